@@ -258,3 +258,21 @@ def test_workspace_is_reused_across_grid_sizes_and_stamp_wraps() -> None:
     ws.stamp = 2**31 - 2  # the next search would overflow the stamp field: it starts afresh
     compare_with_dijkstra(big, (0, 0), (119, 89), True)
     assert ws.stamp == 1
+
+
+@pytest.mark.parametrize("cut", [False, True])
+def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: bool) -> None:
+    import importlib
+
+    module = importlib.import_module("dronenav.planning.grid_path")
+    # A three-column zigzag: every turn is a jump point, so the path alone has more jump points
+    # than the open list's first room (one entry per 8 cells).
+    rows = 201
+    blocked = np.zeros((rows, 3), bool)
+    for k, r in enumerate(range(1, rows, 2)):
+        blocked[r, :] = True
+        blocked[r, 0 if k % 2 else 2] = False
+    ws = module._WORKSPACE
+    ws.heap = np.empty(4, np.int64)
+    compare_with_dijkstra(blocked, (0, 0), (rows - 1, 0), cut)
+    assert ws.heap.shape[0] > rows * 3 // 8

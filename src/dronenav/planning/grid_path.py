@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from dronenav.planning._kernels.jps import jps, pack, packed_layout, successor_table
+from dronenav.planning._kernels.jps import jps, pack, packed_layout, path_cells, successor_table
 from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidMapError,
@@ -88,6 +88,13 @@ class _Workspace(threading.local):
             self.bits = np.empty(words, np.int64)
         return self.bits
 
+    def heap_for(self, cells: int) -> np.ndarray:
+        """The open list of a search on ``cells`` cells: room for one entry per 8 cells to
+        begin with (untouched room costs nothing), grown when a search runs out of it."""
+        if self.heap.shape[0] < cells // 8:
+            self.heap = np.empty(cells // 8, np.int64)
+        return self.heap
+
     def successor_buffers(self, rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
         """Room for the successors of one expansion (at most two per diagonal step)."""
         n = 4 * (rows + cols) + 16
@@ -117,18 +124,12 @@ def _successors(corner_cutting: bool) -> np.ndarray:
     return successor_table(corner_cutting)
 
 
-def _as_cells(jump_points: np.ndarray, shift: int) -> list[Cell]:
-    """The cells of the path through ``jump_points`` (node indices, goal first)."""
-    nodes = jump_points[::-1]
-    pts = np.stack([nodes >> shift, nodes & ((1 << shift) - 1)])
-    seg = np.diff(pts, axis=1)
-    steps = np.abs(seg).max(axis=0)  # consecutive jump points share a row, column or diagonal
-    cells = np.empty((2, int(steps.sum()) + 1), np.int64)
-    for axis, unit in enumerate(np.sign(seg)):  # rows, then columns: one unit step at a time
-        cells[axis, 0] = pts[axis, 0]
-        np.cumsum(np.repeat(unit, steps), out=cells[axis, 1:])
-        cells[axis, 1:] += pts[axis, 0]
-    # Python ints for the coordinates, made once per value rather than twice per cell
+def _as_cells(jump_points: np.ndarray, shift: int, count: int) -> list[Cell]:
+    """The ``count`` cells of the path through ``jump_points`` (node indices, goal first)."""
+    cells = np.empty((2, count), np.int64)
+    path_cells(jump_points, shift, cells)
+    # Python ints for the coordinates, made once per value rather than once per cell: half the
+    # new objects, and half the fresh memory to page in.
     ints = np.arange(int(cells.max()) + 1).astype(object)
     rows, cols = ints[cells[0]].tolist(), ints[cells[1]].tolist()
     # A long path is tens of thousands of new tuples: with the cyclic GC on, a young-generation
@@ -199,7 +200,6 @@ class GridPathPlanner:
         ).bit_length() > 54:
             raise InvalidMapError(f"a {rows}x{cols} grid is too large to search")
         ws = _WORKSPACE
-        stamp = ws.begin(rows << shift)
         bits = ws.bits_for(rows, cols)
         pack(blocked, bits)
         w0, w1, base1, _ = packed_layout(rows, cols)
@@ -207,26 +207,32 @@ class GridPathPlanner:
         layout = np.array([rows, cols, w0, w1, base1, shift, -1 if cut else 0], np.int64)
         ends = np.array([s[0], s[1], t[0], t[1]], np.int64)
         buf, gbuf = ws.successor_buffers(rows, cols)
-        chain, popped, inter, ws.heap = jps(
-            bits,
-            layout,
-            ends,
-            _successors(cut),
-            ws.state,
-            ws.state.view(np.float64),
-            stamp,
-            ws.heap,
-            buf,
-            gbuf,
-        )
+        while True:
+            stamp = ws.begin(rows << shift)
+            heap = ws.heap_for(rows * cols)
+            count, cells, popped, inter = jps(
+                bits,
+                layout,
+                ends,
+                _successors(cut),
+                ws.state,
+                ws.state.view(np.float64),
+                stamp,
+                heap,
+                buf,
+                gbuf,
+            )
+            if count >= 0:
+                break
+            ws.heap = np.empty(2 * heap.shape[0], np.int64)  # ran out of room: search again
         self.last_stats = {
             "expanded": int(popped + inter),
             "heap_expanded": int(popped),
             "diagonal_expanded": int(inter),
         }
-        if chain.shape[0] == 0:
+        if count == 0:
             return None
-        return _as_cells(chain, shift)
+        return _as_cells(heap[:count], shift, cells)
 
 
 #: The planner; see :meth:`GridPathPlanner.__call__`.

@@ -196,7 +196,7 @@ def pack(blocked: np.ndarray, flat: np.ndarray) -> None:
 # ----------------------------------------------------------------------------- search
 
 
-@njit(cache=True, nogil=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)  # type: ignore[call-overload]
+@njit(inline="always")  # type: ignore[call-overload]
 def _scan(bits: np.ndarray, L: int, W: int, p: int, d: int, gp: int, m: int) -> int:
     """Jump from cell ``p`` of the line whose words start at ``L`` in direction ``d`` (+1 / -1).
 
@@ -244,15 +244,6 @@ def _scan(bits: np.ndarray, L: int, W: int, p: int, d: int, gp: int, m: int) -> 
     return x
 
 
-@njit(cache=True, nogil=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)  # type: ignore[call-overload]
-def _grown(a: np.ndarray) -> np.ndarray:
-    """A copy of ``a`` with twice the room."""
-    out = np.empty(2 * a.shape[0], np.int64)
-    for i in range(a.shape[0]):
-        out[i] = a[i]
-    return out
-
-
 @njit(cache=True, nogil=True)
 def jps(
     bits: np.ndarray,
@@ -265,10 +256,14 @@ def jps(
     heap: np.ndarray,
     buf: np.ndarray,
     gbuf: np.ndarray,
-) -> tuple[np.ndarray, int, int, np.ndarray]:
-    """Jump point search; returns (jump points of the path, goal first, as node indices, or an
-    empty array when the goal is unreachable; nodes expanded off the heap; diagonal jump points
-    expanded on the spot; the heap array, maybe grown).
+) -> tuple[int, int, int, int]:
+    """Jump point search; returns (jump points on the path, cells on the path, nodes expanded
+    off the heap, diagonal jump points expanded on the spot).
+
+    The path's jump points are left in ``heap[:count]``, goal first, as node indices (see
+    :func:`path_cells`). The count is 0 when the goal is unreachable and -1 when ``heap`` ran
+    out of room: the caller retries with a larger one. Nothing is allocated or reassigned in
+    here: a growable array would cost two atomic reference count updates around every push.
 
     ``lay`` = (R, C, W0, W1, base1, shift, m) (m = -1 with corner cutting, else 0), ``ends`` =
     (start row, col, goal row, col); ``bits`` from :func:`pack`; ``table`` from
@@ -277,6 +272,8 @@ def jps(
     workspace; ``stamp`` (1 .. 2**31 - 1) must differ from every stamp used on this workspace
     since it was last zeroed. ``buf`` (4 x n int64) and ``gbuf`` (2 x n float64), with
     n >= 4 (R + C) + 16, hold the successors of one expansion and the jump points of one walk.
+    ``heap`` holds the open list from its start and, from its end, the stack of nodes as cheap
+    as the current minimum.
 
     A diagonal jump point (one whose straight scans found jump points) is expanded as soon as the
     diagonal walk reaches it: its straight jump points become successors with it as parent, and
@@ -310,7 +307,7 @@ def jps(
     state[s, 1] = st | (s << 1)
     heap[0] = s
     n = 1
-    stk = np.empty(64, np.int64)
+    cap = heap.shape[0]
     popped = 0
     inter = 0
     goal_q = -1  # quantised f of the goal once it was taken off the heap
@@ -318,8 +315,8 @@ def jps(
     top = 0  # entries on the stack of nodes as cheap as the current minimum
     while True:
         if top > 0:
+            key = heap[cap - top]
             top -= 1
-            key = stk[top]
         elif n > 0:
             key = heap[0]
             # ---- pop the minimum of the 4-ary heap
@@ -480,17 +477,15 @@ def jps(
             ar = abs(gr - (v >> sh))
             ac = abs(gc - (v & cmask))
             key = (int((ng + max(ar, ac) + OCT * min(ar, ac)) * scale) << cellbits) | v
+            if n + top == cap:
+                return -1, 0, popped, inter
             if key >> cellbits <= fq:
                 # f as low as the node being expanded, the minimum: this successor would be
                 # popped next anyway, so it skips the heap (last in, first out)
-                if top == stk.shape[0]:
-                    stk = _grown(stk)
-                stk[top] = key
                 top += 1
+                heap[cap - top] = key
                 continue
             # ---- push onto the 4-ary heap
-            if n == heap.shape[0]:
-                heap = _grown(heap)
             i = n
             while i > 0:
                 pi = (i - 1) >> 2
@@ -500,18 +495,46 @@ def jps(
                 i = pi
             heap[i] = key
             n += 1
-    chain = np.empty(0, np.int64)
-    if goal_q >= 0:
-        # One walk up the parents (each step a likely cache miss), into the stack's memory.
-        length = 0
-        v = t
-        while True:
-            if length == stk.shape[0]:
-                stk = _grown(stk)
-            stk[length] = v
-            length += 1
-            if v == s:
-                break
-            v = (state[v, 1] >> 1) & 0x7FFFFFFF
-        chain = stk[:length]
-    return chain, popped, inter, heap
+    if goal_q < 0:
+        return 0, 0, popped, inter
+    # One walk up the parents (each step a likely cache miss), into the heap's memory.
+    length = 0
+    cells = 1
+    v = t
+    while True:
+        if length == cap:
+            return -1, 0, popped, inter
+        heap[length] = v
+        length += 1
+        if v == s:
+            break
+        p = (state[v, 1] >> 1) & 0x7FFFFFFF
+        cells += max(abs((v >> sh) - (p >> sh)), abs((v & cmask) - (p & cmask)))
+        v = p
+    return length, cells, popped, inter
+
+
+@njit(cache=True, nogil=True)
+def path_cells(chain: np.ndarray, shift: int, out: np.ndarray) -> None:
+    """Writes into ``out`` (2 x cells int64: rows, then columns) the cells of the path through
+    the jump points ``chain`` (node indices ``row << shift | col``, goal first); consecutive
+    jump points share a row, a column or a diagonal."""
+    cmask = (1 << shift) - 1
+    v = chain[chain.shape[0] - 1]
+    r = v >> shift
+    c = v & cmask
+    out[0, 0] = r
+    out[1, 0] = c
+    k = 0
+    for j in range(chain.shape[0] - 2, -1, -1):
+        w = chain[j]
+        wr = w >> shift
+        wc = w & cmask
+        dr = int(wr > r) - int(wr < r)
+        dc = int(wc > c) - int(wc < c)
+        while r != wr or c != wc:
+            r += dr
+            c += dc
+            k += 1
+            out[0, k] = r
+            out[1, k] = c
