@@ -12,6 +12,8 @@ from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from dronenav.planning._kernels import _jps
+from dronenav.planning._kernels.jps import PAD, packed_layout, successor_table
 from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidMapError,
@@ -70,10 +72,15 @@ def check_path(path: list[tuple[int, int]], blocked: np.ndarray, start, goal, cu
     return cost
 
 
-def compare_with_dijkstra(blocked: np.ndarray, start, goal, cut: bool) -> None:
+def dijkstra_length(blocked: np.ndarray, start, goal, cut: bool) -> float:
+    """The shortest path length from start to goal (cells; inf when unreachable)."""
     cols = blocked.shape[1]
     dist = dijkstra(grid_graph(blocked, cut), indices=start[0] * cols + start[1])
-    best = dist[goal[0] * cols + goal[1]]
+    return float(dist[goal[0] * cols + goal[1]])
+
+
+def compare_with_dijkstra(blocked: np.ndarray, start, goal, cut: bool) -> None:
+    best = dijkstra_length(blocked, start, goal, cut)
     path = grid_path(blocked, start, goal, corner_cutting=cut)
     if math.isinf(best):
         assert path is None
@@ -254,25 +261,43 @@ def test_workspace_is_reused_across_grid_sizes_and_stamp_wraps() -> None:
     big[0, 0] = big[-1, -1] = small[0, 0] = small[-1, -1] = False
     for blocked in (big, small, big):
         compare_with_dijkstra(blocked, (0, 0), (blocked.shape[0] - 1, blocked.shape[1] - 1), False)
-    ws = module._WORKSPACE
-    ws.stamp = 2**31 - 2  # the next search would overflow the stamp field: it starts afresh
+    core = module._WORKSPACE.core
+    core.stamp = 2**31 - 2  # the next search would overflow the stamp field: it starts afresh
     compare_with_dijkstra(big, (0, 0), (119, 89), True)
-    assert ws.stamp == 1
+    assert core.stamp == 1
 
 
 @pytest.mark.parametrize("cut", [False, True])
 def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: bool) -> None:
-    import importlib
-
-    module = importlib.import_module("dronenav.planning.grid_path")
     # A three-column zigzag: every turn is a jump point, so the path alone has more jump points
-    # than the open list's first room (one entry per 8 cells).
+    # than a fresh workspace's first room (one entry per 8 cells).
     rows = 201
     blocked = np.zeros((rows, 3), bool)
     for k, r in enumerate(range(1, rows, 2)):
         blocked[r, :] = True
         blocked[r, 0 if k % 2 else 2] = False
-    ws = module._WORKSPACE
-    ws.heap = np.empty(4, np.int64)
-    compare_with_dijkstra(blocked, (0, 0), (rows - 1, 0), cut)
-    assert ws.heap.shape[0] > rows * 3 // 8
+    core = _jps.Workspace(successor_table(False), successor_table(True))
+    path, _, _ = core.search(blocked, 0, 0, rows - 1, 0, cut)
+    assert path is not None
+    expected = dijkstra_length(blocked, (0, 0), (rows - 1, 0), cut)
+    assert check_path(path, blocked, (0, 0), (rows - 1, 0), cut) == pytest.approx(expected)
+    assert core.heap_len > rows * 3 // 8 + 8
+
+
+def test_the_packed_grid_matches_numpy_bit_packing() -> None:
+    rng = np.random.default_rng(11)
+    for rows, cols in [(1, 1), (3, 70), (64, 64), (65, 129), (200, 7), (8, 8)]:
+        blocked = rng.random((rows, cols)) < 0.3
+        assert _jps.pack(blocked) == reference_pack(blocked), (rows, cols)
+
+
+def reference_pack(blocked: np.ndarray) -> bytes:
+    """The packed layout of _kernels/jps.py, made with numpy, cell by cell."""
+    rows, cols = blocked.shape
+    w0, w1, base1, total = packed_layout(rows, cols)
+    bits = np.ones(total * 64, np.uint8)
+    for r in range(rows):
+        for c in range(cols):
+            bits[((r + 1) * w0 + PAD) * 64 + c] = blocked[r, c]
+            bits[(base1 + (c + 1) * w1 + PAD) * 64 + r] = blocked[r, c]
+    return np.packbits(bits, bitorder="little").tobytes()

@@ -1,6 +1,6 @@
 """Fast, exactly optimal shortest paths on 8-connected occupancy grids.
 
-:func:`grid_path` is the planning core: a compiled (numba) search over a boolean grid, with
+:func:`grid_path` is the planning core: a compiled (C) search over a boolean grid, with
 octile move costs (1 cell for a straight step, sqrt(2) cells for a diagonal one) and no
 inflation. It knows both diagonal rules used in the literature:
 
@@ -11,15 +11,14 @@ inflation. It knows both diagonal rules used in the literature:
 
 from __future__ import annotations
 
-import functools
-import gc
 import numbers
 import threading
 from typing import Any
 
 import numpy as np
 
-from dronenav.planning._kernels.jps import jps, pack, packed_layout, path_cells, successor_table
+from dronenav.planning._kernels import _jps
+from dronenav.planning._kernels.jps import successor_table
 from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidMapError,
@@ -66,7 +65,7 @@ def _blocked_grid(grid: Any) -> np.ndarray:
 
 
 class _Workspace(threading.local):
-    """Search memory kept between calls, one per thread.
+    """Search memory kept between calls, one per thread (the compiled core's ``Workspace``).
 
     A fresh array costs a page fault per 4 KiB touched (about 1 us each, 15 ms for a 2048 x 2048
     search), more than the search itself; a reused one is validated per entry by a call stamp
@@ -74,74 +73,10 @@ class _Workspace(threading.local):
     """
 
     def __init__(self) -> None:
-        self.state = np.zeros((0, 2), np.int64)
-        self.stamp = 0
-        self.heap = np.empty(1 << 12, np.int64)
-        self.bits = np.empty(0, np.int64)
-        self.buf = np.empty((4, 0), np.int64)
-        self.gbuf = np.empty((2, 0), np.float64)
-
-    def bits_for(self, rows: int, cols: int) -> np.ndarray:
-        """A buffer for the packed rows x cols grid (see ``_kernels.jps.pack``)."""
-        words = packed_layout(rows, cols)[3]
-        if self.bits.shape[0] < words:
-            self.bits = np.empty(words, np.int64)
-        return self.bits
-
-    def heap_for(self, cells: int) -> np.ndarray:
-        """The open list of a search on ``cells`` cells: room for one entry per 8 cells to
-        begin with (untouched room costs nothing), grown when a search runs out of it."""
-        if self.heap.shape[0] < cells // 8:
-            self.heap = np.empty(cells // 8, np.int64)
-        return self.heap
-
-    def successor_buffers(self, rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
-        """Room for the successors of one expansion (at most two per diagonal step)."""
-        n = 4 * (rows + cols) + 16
-        if self.gbuf.shape[1] < n:
-            self.buf = np.empty((4, n), np.int64)
-            self.gbuf = np.empty((2, n), np.float64)
-        return self.buf, self.gbuf
-
-    def begin(self, cells: int) -> int:
-        """Makes room for ``cells`` nodes and returns the stamp of a new search."""
-        if self.state.shape[0] < cells:
-            self.state = np.zeros((cells, 2), np.int64)
-            self.stamp = 0
-        self.stamp += 1
-        if self.stamp >= 2**31 - 1:
-            self.state[:] = 0
-            self.stamp = 1
-        return self.stamp
+        self.core = _jps.Workspace(successor_table(False), successor_table(True))
 
 
 _WORKSPACE = _Workspace()
-
-
-@functools.cache
-def _successors(corner_cutting: bool) -> np.ndarray:
-    """The jump point search successor table of a corner rule (a constant, built once)."""
-    return successor_table(corner_cutting)
-
-
-def _as_cells(jump_points: np.ndarray, shift: int, count: int) -> list[Cell]:
-    """The ``count`` cells of the path through ``jump_points`` (node indices, goal first)."""
-    cells = np.empty((2, count), np.int64)
-    path_cells(jump_points, shift, cells)
-    # Python ints for the coordinates, made once per value rather than once per cell: half the
-    # new objects, and half the fresh memory to page in.
-    ints = np.arange(int(cells.max()) + 1).astype(object)
-    rows, cols = ints[cells[0]].tolist(), ints[cells[1]].tolist()
-    # A long path is tens of thousands of new tuples: with the cyclic GC on, a young-generation
-    # collection would run every 700 of them, a third of the time spent here. None can be
-    # part of a cycle, so collections pause while they are made (and resume as they were).
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        return list(zip(rows, cols, strict=True))
-    finally:
-        if enabled:
-            gc.enable()
 
 
 class GridPathPlanner:
@@ -199,40 +134,15 @@ class GridPathPlanner:
             1.5 * (rows * cols + rows + cols) + 2
         ).bit_length() > 54:
             raise InvalidMapError(f"a {rows}x{cols} grid is too large to search")
-        ws = _WORKSPACE
-        bits = ws.bits_for(rows, cols)
-        pack(blocked, bits)
-        w0, w1, base1, _ = packed_layout(rows, cols)
-        cut = bool(corner_cutting)
-        layout = np.array([rows, cols, w0, w1, base1, shift, -1 if cut else 0], np.int64)
-        ends = np.array([s[0], s[1], t[0], t[1]], np.int64)
-        buf, gbuf = ws.successor_buffers(rows, cols)
-        while True:
-            stamp = ws.begin(rows << shift)
-            heap = ws.heap_for(rows * cols)
-            count, cells, popped, inter = jps(
-                bits,
-                layout,
-                ends,
-                _successors(cut),
-                ws.state,
-                ws.state.view(np.float64),
-                stamp,
-                heap,
-                buf,
-                gbuf,
-            )
-            if count >= 0:
-                break
-            ws.heap = np.empty(2 * heap.shape[0], np.int64)  # ran out of room: search again
+        path, popped, inter = _WORKSPACE.core.search(
+            blocked, s[0], s[1], t[0], t[1], bool(corner_cutting)
+        )
         self.last_stats = {
-            "expanded": int(popped + inter),
-            "heap_expanded": int(popped),
-            "diagonal_expanded": int(inter),
+            "expanded": popped + inter,
+            "heap_expanded": popped,
+            "diagonal_expanded": inter,
         }
-        if count == 0:
-            return None
-        return _as_cells(heap[:count], shift, cells)
+        return path
 
 
 #: The planner; see :meth:`GridPathPlanner.__call__`.

@@ -1,4 +1,6 @@
-"""Compiled (numba) search kernels behind :func:`dronenav.planning.grid_path.grid_path`.
+"""The compiled search core behind :func:`dronenav.planning.grid_path.grid_path`.
 
-Private: the kernels trust their arguments, which the public wrapper validates.
+``_jps`` is C, built when the package is installed; ``jps`` holds what it is built from in
+Python (the successor tables, the packed layout). Private: the core trusts its arguments,
+which the public wrapper validates.
 """
