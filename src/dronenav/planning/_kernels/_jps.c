@@ -31,7 +31,7 @@ static inline int64_t clz64(uint64_t x) { return (int64_t)__builtin_clzll(x); }
 
 #define PAD 2        /* blocked words on each side of a packed line */
 #define START 8      /* arrival "direction" of the start node: search all eight */
-#define ARITY 4      /* children per heap node: one aligned group of 32 bytes */
+#define ARITY 8      /* children per heap node: one aligned group of 64 bytes, a cache line */
 #define HEAP0 (ARITY - 1)
 #define TABLE_SIZE (9 * 512)
 
@@ -251,20 +251,30 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
             n--;
             const int64_t end = HEAP0 + n;
             const int64_t last = heap[end];
+            heap[end] = INT64_MAX; /* slots past the end read as +infinity */
+            /* Bottom-up: move the hole down to a leaf along the smaller children (no test
+             * against `last`, which came from the bottom and mostly belongs there), then let
+             * `last` rise from it. Every group of siblings is read whole, without branches. */
             int64_t i = HEAP0;
             for (;;) {
                 const int64_t ch = ARITY * (i - ARITY + 2);
                 if (ch >= end) break;
-                int64_t mi = ch, mk = heap[ch];
-                const int64_t lim = ch + ARITY < end ? ch + ARITY : end;
-                for (int64_t j = ch + 1; j < lim; j++)
-                    if (heap[j] < mk) {
-                        mk = heap[j];
-                        mi = j;
-                    }
-                if (mk >= last) break;
-                heap[i] = mk;
-                i = mi;
+                const int64_t a0 = heap[ch], a1 = heap[ch + 1], a2 = heap[ch + 2], a3 = heap[ch + 3];
+                const int64_t i01 = a1 < a0 ? ch + 1 : ch, m01 = a1 < a0 ? a1 : a0;
+                const int64_t i23 = a3 < a2 ? ch + 3 : ch + 2, m23 = a3 < a2 ? a3 : a2;
+                const int64_t a4 = heap[ch + 4], a5 = heap[ch + 5], a6 = heap[ch + 6], a7 = heap[ch + 7];
+                const int64_t i45 = a5 < a4 ? ch + 5 : ch + 4, m45 = a5 < a4 ? a5 : a4;
+                const int64_t i67 = a7 < a6 ? ch + 7 : ch + 6, m67 = a7 < a6 ? a7 : a6;
+                const int64_t iA = m23 < m01 ? i23 : i01, mA = m23 < m01 ? m23 : m01;
+                const int64_t iB = m67 < m45 ? i67 : i45, mB = m67 < m45 ? m67 : m45;
+                heap[i] = mB < mA ? mB : mA;
+                i = mB < mA ? iB : iA;
+            }
+            while (i > HEAP0) {
+                const int64_t pi = i / ARITY + ARITY - 2;
+                if (heap[pi] <= last) break;
+                heap[i] = heap[pi];
+                i = pi;
             }
             heap[i] = last;
             PREFETCH(&state[heap[HEAP0] & kmask]); /* the next node's state, likely a miss */
@@ -396,7 +406,7 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
             const double fv = ng + (double)(ar > ac ? ar : ac) + OCT * (double)(ar < ac ? ar : ac);
             const int64_t vq = (int64_t)(fv * scale);
             const int64_t vkey = (vq << cellbits) | v;
-            if (n + top == cap) {
+            if (n + top + ARITY >= cap) {
                 out.count = -1;
                 return out;
             }
@@ -408,6 +418,8 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                 continue;
             }
             int64_t i = HEAP0 + n;
+            if (i % ARITY == 0) /* the first of a new group of siblings: the rest read as +inf */
+                for (int64_t z = 1; z < ARITY; z++) heap[i + z] = INT64_MAX;
             while (i > HEAP0) {
                 const int64_t pi = i / ARITY + ARITY - 2;
                 if (heap[pi] <= vkey) break;
