@@ -18,6 +18,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define HAVE_SSE2 1
+#endif
+
 #if defined(_MSC_VER)
 #include <intrin.h>
 static inline int64_t ctz64(uint64_t x) { unsigned long i; _BitScanForward64(&i, x); return (int64_t)i; }
@@ -113,11 +118,24 @@ static void pack(const uint8_t *grid, const Layout *lay, uint64_t *bits) {
     for (int64_t r = 0; r < rows; r++) {
         const uint8_t *src = grid + r * cols;
         uint8_t *dst = row_bytes + ((r + 1) * w0 + PAD) * 8;
-        for (int64_t k = 0; k < full; k++) {
+        int64_t k = 0;
+#ifdef HAVE_SSE2
+        /* 16 cells at a time: a byte compare with zero and its sign bits */
+        const __m128i zero = _mm_setzero_si128();
+        for (; 2 * k + 1 < full; k += 2) {
+            const __m128i x = _mm_loadu_si128((const __m128i *)(src + 8 * k));
+            const int free = _mm_movemask_epi8(_mm_cmpeq_epi8(x, zero));
+            const uint16_t blocked = (uint16_t)~free;
+            memcpy(dst + k, &blocked, 2);
+        }
+#endif
+        for (; k < full; k++) {
             uint64_t x;
             memcpy(&x, src + 8 * k, 8);
-            x = (x | (x >> 1) | (x >> 2) | (x >> 3) | (x >> 4) | (x >> 5) | (x >> 6) | (x >> 7));
             /* any non-zero byte as 1: fold its bits into its lowest one */
+            x |= x >> 4;
+            x |= x >> 2;
+            x |= x >> 1;
             x &= 0x0101010101010101ULL;
             dst[k] = (uint8_t)gather8(x);
         }
