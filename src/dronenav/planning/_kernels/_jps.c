@@ -166,6 +166,43 @@ static void pack(const uint8_t *grid, const Layout *lay, uint64_t *bits) {
     }
 }
 
+/*
+ * The jump masks of the packed grid: for each word of each line, the cells where a jump in
+ * that direction along the line stops (blocked, or a jump point by the corner rule), one array
+ * for jumps towards higher indices (fwd) and one towards lower (bwd), in the layout of bits.
+ * A jump then reads one word per 64 cells instead of seven.
+ */
+static void jump_masks(const uint64_t *restrict bits, const Layout *lay, int cut,
+                       uint64_t *restrict fwd, uint64_t *restrict bwd) {
+    const int64_t parts[2][3] = {{0, lay->rows, lay->w0}, {lay->base1, lay->cols, lay->w1}};
+    for (int part = 0; part < 2; part++) {
+        const int64_t base = parts[part][0], lines = parts[part][1], W = parts[part][2];
+        for (int64_t k = 0; k < W; k++) { /* the border lines: all blocked */
+            fwd[base + k] = bwd[base + k] = ~0ULL;
+            fwd[base + (lines + 1) * W + k] = bwd[base + (lines + 1) * W + k] = ~0ULL;
+        }
+        for (int64_t line = 1; line <= lines; line++) {
+            const int64_t L = base + line * W;
+            const uint64_t *restrict up = bits + L - W, *restrict cur = bits + L,
+                                     *restrict dn = bits + L + W;
+            uint64_t *restrict f = fwd + L, *restrict b = bwd + L;
+            f[0] = b[0] = f[W - 1] = b[W - 1] = ~0ULL;
+            for (int64_t i = 1; i < W - 1; i++) {
+                const uint64_t u = up[i], d = dn[i];
+                const uint64_t u_lo = (u << 1) | (up[i - 1] >> 63), d_lo = (d << 1) | (dn[i - 1] >> 63);
+                const uint64_t u_hi = (u >> 1) | (up[i + 1] << 63), d_hi = (d >> 1) | (dn[i + 1] << 63);
+                if (cut) {
+                    f[i] = cur[i] | (u & ~u_hi) | (d & ~d_hi);
+                    b[i] = cur[i] | (u & ~u_lo) | (d & ~d_lo);
+                } else {
+                    f[i] = cur[i] | (~u & u_lo) | (~d & d_lo);
+                    b[i] = cur[i] | (~u & u_hi) | (~d & d_hi);
+                }
+            }
+        }
+    }
+}
+
 /* ------------------------------------------------------------------------------- search */
 
 /*
@@ -173,29 +210,14 @@ static void pack(const uint8_t *grid, const Layout *lay, uint64_t *bits) {
  * jump point's index on the line, or -1 at a dead end. gp is the goal's index on this line
  * (-1 when the goal is not on it); m is all ones with corner cutting, else 0.
  */
-static inline int64_t scan(const uint64_t *bits, int64_t L, int64_t W, int64_t p, int64_t d,
-                           int64_t gp, uint64_t m) {
+static inline int64_t scan(const uint64_t *bits, const uint64_t *stops, int64_t L, int64_t p,
+                           int64_t d, int64_t gp) {
     int64_t x = p + d;
     int64_t w = L + (x >> 6) + PAD;
-    const uint64_t nm = ~m;
     uint64_t mask = d > 0 ? ~0ULL << (x & 63) : (2ULL << (x & 63)) - 1;
-    uint64_t cur, hit;
+    uint64_t hit;
     for (;;) {
-        cur = bits[w];
-        const uint64_t up = bits[w - W], dn = bits[w + W];
-        /* the side cells of x - 1 (lo) and x + 1 (hi), moved to bit x */
-        const uint64_t up_lo = (up << 1) | (bits[w - W - 1] >> 63);
-        const uint64_t dn_lo = (dn << 1) | (bits[w + W - 1] >> 63);
-        const uint64_t up_hi = (up >> 1) | (bits[w - W + 1] << 63);
-        const uint64_t dn_hi = (dn >> 1) | (bits[w + W + 1] << 63);
-        uint64_t jp;
-        if (d > 0)
-            jp = ((up ^ nm) & ((~up_hi & m) | (up_lo & nm))) |
-                 ((dn ^ nm) & ((~dn_hi & m) | (dn_lo & nm)));
-        else
-            jp = ((up ^ nm) & ((~up_lo & m) | (up_hi & nm))) |
-                 ((dn ^ nm) & ((~dn_lo & m) | (dn_hi & nm)));
-        hit = (jp | cur) & mask;
+        hit = stops[w] & mask;
         if (hit) break;
         w += d;
         mask = ~0ULL;
@@ -207,7 +229,7 @@ static inline int64_t scan(const uint64_t *bits, int64_t L, int64_t W, int64_t p
         x = (w - L - PAD) * 64 + 63 - clz64(hit);
         if (x < gp && gp < p) return gp;
     }
-    if ((cur >> (x & 63)) & 1) return -1;
+    if ((bits[w] >> (x & 63)) & 1) return -1;
     return x;
 }
 
@@ -237,7 +259,7 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                       double *gbuf, int64_t buf_len) {
     const int64_t R = lay->rows, C = lay->cols, W0 = lay->w0, W1 = lay->w1;
     const int64_t base1 = lay->base1, sh = lay->shift;
-    const uint64_t m = cut ? ~0ULL : 0;
+    const uint64_t *const fwd = bits + lay->total, *const bwd = bits + 2 * lay->total;
     int64_t *const b0 = buf, *const b1 = buf + buf_len, *const b2 = buf + 2 * buf_len,
                    *const b3 = buf + 3 * buf_len;
     double *const g0 = gbuf, *const g1 = gbuf + buf_len;
@@ -356,7 +378,8 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                 }
                 const int64_t found = ns;
                 if (dc != 0) {
-                    const int64_t x = scan(bits, (yr + 1) * W0, W0, xc, dc, gr == yr ? gc : -1, m);
+                    const int64_t x =
+                        scan(bits, dc > 0 ? fwd : bwd, (yr + 1) * W0, xc, dc, gr == yr ? gc : -1);
                     if (x >= 0) {
                         const int64_t w = (yr << sh) | x;
                         PREFETCH(&state[w]); /* read when the successors are relaxed */
@@ -368,7 +391,8 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                 }
                 if (dr != 0) {
                     const int64_t x =
-                        scan(bits, base1 + (xc + 1) * W1, W1, yr, dr, gc == xc ? gr : -1, m);
+                        scan(bits, dr > 0 ? fwd : bwd, base1 + (xc + 1) * W1, yr, dr,
+                             gc == xc ? gr : -1);
                     if (x >= 0) {
                         const int64_t w = (x << sh) | xc;
                         PREFETCH(&state[w]);
@@ -611,7 +635,7 @@ static PyObject *Workspace_search(Workspace *self, PyObject *args) {
     int fresh = grow((void **)&self->state, &self->state_len, nodes, sizeof(Node), 1);
     if (fresh < 0) goto done;
     if (fresh) self->stamp = 0;
-    if (grow((void **)&self->bits, &self->bits_len, lay.total, 8, 0) < 0) goto done;
+    if (grow((void **)&self->bits, &self->bits_len, 3 * lay.total, 8, 0) < 0) goto done;
     const int64_t nbuf = 4 * (rows + cols) + 16;
     if (self->buf_len < nbuf) {
         free(self->buf);
@@ -634,6 +658,7 @@ static PyObject *Workspace_search(Workspace *self, PyObject *args) {
     int failed = 0;
     Py_BEGIN_ALLOW_THREADS
     pack((const uint8_t *)view.buf, &lay, self->bits);
+    jump_masks(self->bits, &lay, cut, self->bits + lay.total, self->bits + 2 * lay.total);
     for (;;) {
         next_stamp(self);
         const int64_t skip = (int64_t)(((uintptr_t)0 - (uintptr_t)self->heap_mem) / 8 % ARITY);
