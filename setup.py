@@ -10,7 +10,7 @@ from setuptools import Extension, setup
 
 # Exact, portable floating point: no fused multiply-adds, so that every platform finds the same
 # path and counts the same expansions.
-FLAGS = ["/O2", "/fp:precise"] if os.name == "nt" else ["-O3", "-ffp-contract=off"]
+FLAGS = ["/O2", "/fp:precise"] if os.name == "nt" else ["-O2", "-ffp-contract=off"]
 
 setup(
     ext_modules=[

@@ -96,16 +96,17 @@ static Layout layout_of(int64_t rows, int64_t cols) {
 /* The 8 bytes of x, each 0 or 1, as the bits of one byte (byte i -> bit i). */
 static inline uint64_t gather8(uint64_t x) { return (x * 0x0102040810204080ULL) >> 56; }
 
-/* Transposes the 8 x 8 bit matrix x (byte i = row i, bit j = column j). */
-static inline uint64_t transpose8(uint64_t x) {
-    uint64_t t;
-    t = (x ^ (x >> 7)) & 0x00AA00AA00AA00AAULL;
-    x = x ^ t ^ (t << 7);
-    t = (x ^ (x >> 14)) & 0x0000CCCC0000CCCCULL;
-    x = x ^ t ^ (t << 14);
-    t = (x ^ (x >> 28)) & 0x00000000F0F0F0F0ULL;
-    x = x ^ t ^ (t << 28);
-    return x;
+/* Transposes the 64 x 64 bit matrix a (bit j of a[i] is row i, column j), in place: blocks of
+ * 32, 16, ... 1 rows and columns swap across the diagonal (Hacker's Delight, 7-3). */
+static inline void transpose64(uint64_t *a) {
+    uint64_t m = 0x00000000FFFFFFFFULL;
+    for (int j = 32; j != 0; j >>= 1, m ^= m << j) {
+        for (int k = 0; k < 64; k = ((k | j) + 1) & ~j) {
+            const uint64_t t = ((a[k] >> j) ^ a[k | j]) & m;
+            a[k | j] ^= t;
+            a[k] ^= t << j;
+        }
+    }
 }
 
 /* Packs the rows x cols grid of bytes (non-zero = blocked) into bits, as jps.py describes. */
@@ -113,7 +114,6 @@ static void pack(const uint8_t *grid, const Layout *lay, uint64_t *bits) {
     const int64_t rows = lay->rows, cols = lay->cols, w0 = lay->w0, w1 = lay->w1;
     memset(bits, 0xFF, (size_t)lay->total * 8);
     uint8_t *row_bytes = (uint8_t *)bits;
-    uint8_t *col_bytes = (uint8_t *)(bits + lay->base1);
     const int64_t full = cols >> 3;
     for (int64_t r = 0; r < rows; r++) {
         const uint8_t *src = grid + r * cols;
@@ -146,21 +146,22 @@ static void pack(const uint8_t *grid, const Layout *lay, uint64_t *bits) {
             dst[full] = b;
         }
     }
-    /* Columns: 8 x 8 blocks of the row bytes, transposed. Rows past the edge read as blocked. */
-    const int64_t rblocks = (rows + 7) >> 3, cblocks = (cols + 7) >> 3;
-    for (int64_t rb = 0; rb < rblocks; rb++) {
-        for (int64_t cb = 0; cb < cblocks; cb++) {
-            uint64_t x = 0;
-            for (int64_t i = 0; i < 8; i++) {
-                int64_t r = rb * 8 + i;
-                uint64_t byte = r < rows ? row_bytes[((r + 1) * w0 + PAD) * 8 + cb] : 0xFF;
-                x |= byte << (8 * i);
+    /* Columns: 64 x 64 blocks of the row words, transposed. Rows past the edge read as blocked. */
+    const uint64_t *row_words = bits;
+    uint64_t *col_words = bits + lay->base1;
+    const int64_t rwords = (rows + 63) >> 6, cwords = (cols + 63) >> 6;
+    uint64_t a[64];
+    for (int64_t rb = 0; rb < rwords; rb++) {
+        for (int64_t cw = 0; cw < cwords; cw++) {
+            for (int64_t i = 0; i < 64; i++) {
+                const int64_t r = rb * 64 + i;
+                a[i] = r < rows ? row_words[(r + 1) * w0 + PAD + cw] : ~0ULL;
             }
-            x = transpose8(x);
-            for (int64_t j = 0; j < 8; j++) {
-                int64_t c = cb * 8 + j;
+            transpose64(a);
+            for (int64_t j = 0; j < 64; j++) {
+                const int64_t c = cw * 64 + j;
                 if (c >= cols) break;
-                col_bytes[((c + 1) * w1 + PAD) * 8 + rb] = (uint8_t)(x >> (8 * j));
+                col_words[(c + 1) * w1 + PAD + rb] = a[j];
             }
         }
     }
