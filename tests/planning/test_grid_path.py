@@ -301,3 +301,21 @@ def reference_pack(blocked: np.ndarray) -> bytes:
             bits[((r + 1) * w0 + PAD) * 64 + c] = blocked[r, c]
             bits[(base1 + (c + 1) * w1 + PAD) * 64 + r] = blocked[r, c]
     return np.packbits(bits, bitorder="little").tobytes()
+
+
+def test_threads_search_at_once_each_with_its_own_workspace() -> None:
+    # The search runs without the GIL; every thread has its own search memory.
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(21)
+    grids = []
+    for k in range(8):
+        blocked = rng.random((150 + 10 * k, 170)) < 0.25
+        blocked[0, 0] = blocked[-1, -1] = False
+        grids.append(blocked)
+    expected = [grid_path(b, (0, 0), (b.shape[0] - 1, b.shape[1] - 1)) for b in grids]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        got = list(
+            pool.map(lambda b: grid_path(b, (0, 0), (b.shape[0] - 1, b.shape[1] - 1)), grids * 3)
+        )
+    assert got == expected * 3
