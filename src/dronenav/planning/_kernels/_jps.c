@@ -59,7 +59,7 @@ typedef struct {
     int64_t stamp;
     int64_t *heap_mem; /* heap: heap_mem from an ARITY-word boundary */
     int64_t heap_len;
-    uint64_t *bits;
+    uint64_t *bits; /* the packed grid, then its forward and backward jump masks */
     int64_t bits_len;
     int64_t *buf; /* 4 x buf_len */
     double *gbuf; /* 2 x buf_len */
@@ -247,6 +247,11 @@ static inline int64_t neighbourhood(const uint64_t *bits, int64_t w0, int64_t r,
     return nb;
 }
 
+/* Whether cell (y, x) is blocked; one step past the edge reads as blocked. */
+static inline int blocked_at(const uint64_t *bits, int64_t w0, int64_t y, int64_t x) {
+    return (int)((bits[(y + 1) * w0 + (x >> 6) + PAD] >> (x & 63)) & 1);
+}
+
 typedef struct {
     int64_t count; /* jump points on the path (0: unreachable, -1: the heap ran out of room) */
     int64_t cells; /* cells on the path */
@@ -368,8 +373,10 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                     gx += SQRT2;
                     v = (yr << sh) | xc;
                     PREFETCH(&state[v]); /* read after the scans if they find jump points */
-                    nb = neighbourhood(bits, W0, yr, xc);
-                    if (v == t || table[k * 512 + nb] >> 8) {
+                    /* Without corner cutting a diagonal step forces nothing: only the goal
+                     * stops it here, and three cells decide whether the walk goes on. */
+                    if (cut) nb = neighbourhood(bits, W0, yr, xc);
+                    if (v == t || (cut && table[k * 512 + nb] >> 8)) {
                         b0[ns] = v; /* the goal, or a jump point with forced neighbours */
                         b1[ns] = u;
                         g0[ns] = gx;
@@ -410,7 +417,13 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                     g1[nrec] = gx;
                     nrec++;
                 }
-                if (!((table[k * 512 + nb] >> k) & 1)) break; /* the next step is illegal */
+                if (!cut) {
+                    if (blocked_at(bits, W0, yr + dr, xc + dc) | blocked_at(bits, W0, yr + dr, xc) |
+                        blocked_at(bits, W0, yr, xc + dc))
+                        break; /* the next step is illegal */
+                } else if (!((table[k * 512 + nb] >> k) & 1)) {
+                    break;
+                }
             }
             /* The walk's jump points in order; the first one reached as cheaply before ends it
              * (its successors, and those of the cells past it, exist already). Checking after
