@@ -319,3 +319,26 @@ def test_threads_search_at_once_each_with_its_own_workspace() -> None:
             pool.map(lambda b: grid_path(b, (0, 0), (b.shape[0] - 1, b.shape[1] - 1)), grids * 3)
         )
     assert got == expected * 3
+
+
+@pytest.mark.parametrize(
+    ("cut", "straight", "diagonal", "expanded"),
+    [(False, 188, 155, 10178), (True, 100, 199, 556)],
+)
+def test_golden_path_and_expansions_on_a_seeded_grid(
+    cut: bool, straight: int, diagonal: int, expanded: int
+) -> None:
+    # The search is deterministic: the same grid gives the same path and the same work. A change
+    # here is a change of the algorithm (and should be measured with bench/peerbench_run.py).
+    rng = np.random.default_rng(2026)
+    blocked = rng.random((200, 300)) < 0.2
+    blocked[0, 0] = blocked[-1, -1] = False
+    path = grid_path(blocked, (0, 0), (199, 299), corner_cutting=cut)
+    assert path is not None
+    steps = list(itertools.pairwise(path))
+    diagonals = sum(1 for (r0, c0), (r1, c1) in steps if r0 != r1 and c0 != c1)
+    assert (len(steps) - diagonals, diagonals) == (straight, diagonal)
+    assert check_path(path, blocked, (0, 0), (199, 299), cut) == pytest.approx(
+        straight + diagonal * SQRT2
+    )
+    assert grid_path.last_stats["expanded"] == expanded
