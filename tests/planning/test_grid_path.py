@@ -286,7 +286,7 @@ def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: b
 
 def test_the_packed_grid_matches_numpy_bit_packing() -> None:
     rng = np.random.default_rng(11)
-    for rows, cols in [(1, 1), (3, 70), (64, 64), (65, 129), (200, 7), (8, 8)]:
+    for rows, cols in [(1, 1), (3, 70), (64, 64), (65, 129), (200, 7), (8, 8), (5, 24), (9, 200)]:
         blocked = rng.random((rows, cols)) < 0.3
         assert _jps.pack(blocked) == reference_pack(blocked), (rows, cols)
 

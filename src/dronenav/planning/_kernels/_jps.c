@@ -24,6 +24,7 @@
 #endif
 
 #if defined(_MSC_VER)
+#define restrict __restrict
 #include <intrin.h>
 static inline int64_t ctz64(uint64_t x) { unsigned long i; _BitScanForward64(&i, x); return (int64_t)i; }
 static inline int64_t clz64(uint64_t x) { unsigned long i; _BitScanReverse64(&i, x); return 63 - (int64_t)i; }
