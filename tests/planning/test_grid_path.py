@@ -270,8 +270,8 @@ def test_workspace_is_reused_across_grid_sizes_and_stamp_wraps() -> None:
 @pytest.mark.parametrize("cut", [False, True])
 def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: bool) -> None:
     # A three-column zigzag: every turn is a jump point, so the path alone has more jump points
-    # than a fresh workspace's first room (one entry per 8 cells).
-    rows = 201
+    # than a fresh workspace's first room (one entry per 8 cells, and 256).
+    rows = 601
     blocked = np.zeros((rows, 3), bool)
     for k, r in enumerate(range(1, rows, 2)):
         blocked[r, :] = True
@@ -281,7 +281,7 @@ def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: b
     assert path is not None
     expected = dijkstra_length(blocked, (0, 0), (rows - 1, 0), cut)
     assert check_path(path, blocked, (0, 0), (rows - 1, 0), cut) == pytest.approx(expected)
-    assert core.heap_len > rows * 3 // 8 + 8
+    assert core.heap_len > rows * 3 // 8 + 256
 
 
 def test_the_packed_grid_matches_numpy_bit_packing() -> None:

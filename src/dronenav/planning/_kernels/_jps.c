@@ -666,7 +666,7 @@ static PyObject *Workspace_search(Workspace *self, PyObject *args) {
     }
     /* Room for one open-list entry per 8 cells to begin with (untouched room costs nothing);
      * a search that runs out of it runs again with twice as much. */
-    const int64_t want = rows * cols / 8 + 2 * ARITY;
+    const int64_t want = rows * cols / 8 + 256;
     if (grow((void **)&self->heap_mem, &self->heap_len, want, sizeof(int64_t), 0) < 0) goto done;
     const int64_t *table = self->table[cut ? 1 : 0];
     Outcome out;
