@@ -61,7 +61,11 @@ def heap_push(
     its new size."""
     if size == heap.shape[0]:
         grown = np.empty((2 * heap.shape[0], 4), dtype=np.float64)
-        grown[:size] = heap[:size]
+        # element by element: a slice assignment would compile numba's shape-mismatch error
+        # message (string formatting), three seconds of the first call
+        for r in range(size):
+            for k in range(4):
+                grown[r, k] = heap[r, k]
         heap = grown
     s = float(state)
     pos = size
@@ -215,7 +219,8 @@ def record_cell(order: np.ndarray, count: int, cell: int) -> tuple[np.ndarray, i
     regrown) array and the new count."""
     if count == order.shape[0]:
         grown = np.empty(2 * order.shape[0], dtype=np.int64)
-        grown[:count] = order[:count]
+        for r in range(count):  # not a slice assignment: see heap_push
+            grown[r] = order[r]
         order = grown
     order[count] = cell
     return order, count + 1
