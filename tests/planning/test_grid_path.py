@@ -271,7 +271,7 @@ def test_workspace_is_reused_across_grid_sizes_and_stamp_wraps() -> None:
 def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: bool) -> None:
     # A three-column zigzag: every turn is a jump point, so the path alone has more jump points
     # than a fresh workspace's first room (one entry per 8 cells, and 256).
-    rows = 2001
+    rows = 4001
     blocked = np.zeros((rows, 3), bool)
     for k, r in enumerate(range(1, rows, 2)):
         blocked[r, :] = True
