@@ -253,6 +253,17 @@ static inline int blocked_at(const uint64_t *bits, int64_t w0, int64_t y, int64_
     return (int)((bits[(y + 1) * w0 + (x >> 6) + PAD] >> (x & 63)) & 1);
 }
 
+/* Puts key in the heap's hole at position i, moving parents down until it has its place. */
+static inline void heap_rise(int64_t *heap, int64_t i, int64_t key) {
+    while (i > HEAP0) {
+        const int64_t pi = i / ARITY + ARITY - 2;
+        if (heap[pi] <= key) break;
+        heap[i] = heap[pi];
+        i = pi;
+    }
+    heap[i] = key;
+}
+
 typedef struct {
     int64_t count; /* jump points on the path (0: unreachable, -1: the heap ran out of room) */
     int64_t cells; /* cells on the path */
@@ -317,13 +328,7 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                 heap[i] = mB < mA ? mB : mA;
                 i = mB < mA ? iB : iA;
             }
-            while (i > HEAP0) {
-                const int64_t pi = i / ARITY + ARITY - 2;
-                if (heap[pi] <= last) break;
-                heap[i] = heap[pi];
-                i = pi;
-            }
-            heap[i] = last;
+            heap_rise(heap, i, last);
             PREFETCH(&state[heap[HEAP0] & kmask]); /* the next node's state, likely a miss */
         } else {
             break;
@@ -474,16 +479,10 @@ static Outcome search(const uint64_t *bits, const Layout *lay, int64_t sr, int64
                 heap[HEAP0 + cap - top] = vkey;
                 continue;
             }
-            int64_t i = HEAP0 + n;
+            const int64_t i = HEAP0 + n;
             if (i % ARITY == 0) /* the first of a new group of siblings: the rest read as +inf */
                 for (int64_t z = 1; z < ARITY; z++) heap[i + z] = INT64_MAX;
-            while (i > HEAP0) {
-                const int64_t pi = i / ARITY + ARITY - 2;
-                if (heap[pi] <= vkey) break;
-                heap[i] = heap[pi];
-                i = pi;
-            }
-            heap[i] = vkey;
+            heap_rise(heap, i, vkey);
             n++;
         }
     }
