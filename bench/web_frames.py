@@ -37,10 +37,11 @@ def rooms_map(size: int, seed: int = 1) -> np.ndarray:
     for k in range(step, size, step):
         cells[k : k + 3, :] = 100
         cells[:, k : k + 3] = 100
+        wide = max(step // 8, 12)  # at least 1.2 m: a drone with a safe distance gets through
         for d in range(0, size, step):  # a door in every wall segment
             door = d + int(rng.integers(step // 4, step // 2))
-            cells[k : k + 3, door : door + step // 8] = 0
-            cells[door : door + step // 8, k : k + 3] = 0
+            cells[k : k + 3, door : door + wide] = 0
+            cells[door : door + wide, k : k + 3] = 0
     for _ in range(size // 2):
         x, y = rng.integers(0, size - 6, size=2)
         cells[y : y + 5, x : x + 5] = 100
