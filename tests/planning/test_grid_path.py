@@ -342,3 +342,15 @@ def test_golden_path_and_expansions_on_a_seeded_grid(
         straight + diagonal * SQRT2
     )
     assert grid_path.last_stats["expanded"] == expanded
+
+
+def test_the_core_refuses_a_grid_too_large_for_its_keys() -> None:
+    # grid_path says so first (InvalidMapError); the core checks again on its own.
+    core = _jps.Workspace(successor_table(False), successor_table(True))
+    with pytest.raises(ValueError, match="too large to search"):
+        core.search(np.zeros((1, 2**25), bool), 0, 0, 0, 1, False)
+    huge = np.zeros((2**14, 2**14), bool)  # never touched: its pages stay unmapped
+    with pytest.raises(ValueError, match="too large to search"):
+        core.search(huge, 0, 0, 1, 1, False)
+    with pytest.raises(InvalidMapError, match="too large to search"):
+        grid_path(huge, (0, 0), (1, 1))

@@ -644,6 +644,20 @@ static PyObject *Workspace_search(Workspace *self, PyObject *args) {
         PyErr_SetString(PyExc_ValueError, "start and goal must lie on a non-empty grid");
         goto done;
     }
+    /* Heap keys hold a node index and a fixed-point f (< 1.5 cells per cell of the grid) in 62
+     * bits; keep at least 8 bits for the fraction (grid_path checks this first). */
+    int64_t cb = 1, ib = 1;
+    if (rows <= ((int64_t)1 << 24) && cols <= ((int64_t)1 << 24)) {
+        const int64_t most = rows << layout_of(rows, cols).shift;
+        while (cb < 62 && ((int64_t)1 << cb) < most) cb++;
+        while (ib < 62 && (double)((int64_t)1 << ib) < 1.5 * (double)(rows * cols + rows + cols) + 2.0)
+            ib++;
+    }
+    if (rows > ((int64_t)1 << 24) || cols > ((int64_t)1 << 24) || cb + ib > 54) {
+        PyErr_Format(PyExc_ValueError, "a %lldx%lld grid is too large to search", (long long)rows,
+                     (long long)cols);
+        goto done;
+    }
     const Layout lay = layout_of(rows, cols);
     const int64_t nodes = rows << lay.shift;
     int fresh = grow((void **)&self->state, &self->state_len, nodes, sizeof(Node), 1);
