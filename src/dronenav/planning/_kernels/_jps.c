@@ -521,13 +521,12 @@ static int grow(void **ptr, int64_t *len, int64_t need, size_t item, int zeroed)
     return 1;
 }
 
-static int next_stamp(Workspace *ws) {
+static void next_stamp(Workspace *ws) {
     ws->stamp++;
     if (ws->stamp < 1 || ws->stamp >= ((int64_t)1 << 31) - 1) {
         memset(ws->state, 0, (size_t)ws->state_len * sizeof(Node));
         ws->stamp = 1;
     }
-    return 0;
 }
 
 static int read_table(PyObject *obj, int64_t *dst, const char *name) {
@@ -647,19 +646,17 @@ static PyObject *Workspace_search(Workspace *self, PyObject *args) {
     /* Heap keys hold a node index and a fixed-point f (< 1.5 cells per cell of the grid) in 62
      * bits; keep at least 8 bits for the fraction (grid_path checks this first). */
     int64_t cb = 1, ib = 1;
-    if (rows <= ((int64_t)1 << 24) && cols <= ((int64_t)1 << 24)) {
-        const int64_t most = rows << layout_of(rows, cols).shift;
-        while (cb < 62 && ((int64_t)1 << cb) < most) cb++;
-        while (ib < 62 && (double)((int64_t)1 << ib) < 1.5 * (double)(rows * cols + rows + cols) + 2.0)
-            ib++;
-    }
-    if (rows > ((int64_t)1 << 24) || cols > ((int64_t)1 << 24) || cb + ib > 54) {
+    const int fits = rows <= ((int64_t)1 << 24) && cols <= ((int64_t)1 << 24);
+    const Layout lay = layout_of(fits ? rows : 1, fits ? cols : 1);
+    const int64_t nodes = fits ? rows << lay.shift : 0;
+    while (fits && cb < 62 && ((int64_t)1 << cb) < nodes) cb++;
+    while (fits && ib < 62 && (double)((int64_t)1 << ib) < 1.5 * (double)(rows * cols + rows + cols) + 2.0)
+        ib++;
+    if (!fits || cb + ib > 54) {
         PyErr_Format(PyExc_ValueError, "a %lldx%lld grid is too large to search", (long long)rows,
                      (long long)cols);
         goto done;
     }
-    const Layout lay = layout_of(rows, cols);
-    const int64_t nodes = rows << lay.shift;
     int fresh = grow((void **)&self->state, &self->state_len, nodes, sizeof(Node), 1);
     if (fresh < 0) goto done;
     if (fresh) self->stamp = 0;
