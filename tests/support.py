@@ -1,9 +1,15 @@
-"""Helpers for the tests: where the shared fixtures live, and skip-or-fail for external parts."""
+"""What the tests share: where the shared fixtures live, skip-or-fail for external parts, free
+ports, and reading a child process's output with a deadline."""
 
 from __future__ import annotations
 
 import os
+import queue
+import socket
+import threading
+import time
 from pathlib import Path
+from typing import IO
 
 import pytest
 
@@ -12,11 +18,100 @@ SHARED = ROOT.parent / "shared"
 LAB_MAPS = SHARED / "reference" / "lab7-maps"
 MOVINGAI = SHARED / "benchmarks" / "movingai"
 
+#: The ports a bare ``dronenav fly`` takes (rosbridge, page): no test may listen on them.
+DEFAULT_PORTS = (9090, 8080)
+
 
 def require(condition: bool, reason: str) -> None:
-    """Skip when ``condition`` is false, or fail in CI (CI=true), where everything is installed."""
+    """Skip when ``condition`` is false, or fail in CI (CI=true), where everything is installed.
+
+    The one way a test depends on a part from outside the project (a program, a package, the
+    shared data beside the checkout), so that CI never passes by skipping.
+    """
     if condition:
         return
     if os.environ.get("CI") == "true":
         pytest.fail(f"required in CI: {reason}")
     pytest.skip(reason)
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 nothing listens on right now (never one of DEFAULT_PORTS)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def can_listen(port: int) -> bool:
+    """Whether a server could listen on 127.0.0.1:``port`` now (bound as the project's servers
+    bind: with SO_REUSEADDR, so that a port in TIME_WAIT counts as free)."""
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+        return True
+
+
+class Lines:
+    """The lines of a child process's text stream, read by a thread as they come, so that a
+    test waits for one with a deadline instead of blocking on the pipe (which also keeps the
+    pipe drained: a child never stalls on a full one)."""
+
+    def __init__(self, stream: IO[str] | None, name: str = "output") -> None:
+        assert stream is not None, f"{name}: the child's stream is not a pipe"
+        self.name = name
+        self.seen: list[str] = []  # every line taken so far, newlines kept
+        self._queue: queue.Queue[str | None] = queue.Queue()
+        self._ended = False
+        self._thread = threading.Thread(
+            target=self._pump, args=(stream,), name=f"read-{name}", daemon=True
+        )
+        self._thread.start()
+
+    def _pump(self, stream: IO[str]) -> None:
+        try:
+            for line in stream:
+                self._queue.put(line)
+        finally:
+            self._queue.put(None)
+
+    def _take(self, timeout_s: float) -> str | None:
+        """The next line; None at the end of the stream; queue.Empty after ``timeout_s``."""
+        line = self._queue.get(timeout=max(timeout_s, 0.0))
+        if line is None:
+            self._ended = True
+        else:
+            self.seen.append(line)
+        return line
+
+    def wait_for(self, text: str, timeout_s: float = 60.0) -> str:
+        """The next line holding ``text``; fails, with what was read so far, if the stream
+        ends or ``timeout_s`` seconds pass first."""
+        end = time.monotonic() + timeout_s
+        while not self._ended:
+            try:
+                line = self._take(end - time.monotonic())
+            except queue.Empty:
+                break
+            if line is not None and text in line:
+                return line
+        why = "ended" if self._ended else f"gave no such line within {timeout_s:g} s"
+        pytest.fail(f"{self.name} {why} (waiting for {text!r}); read so far:\n{self.text}")
+
+    def rest(self, timeout_s: float = 10.0) -> str:
+        """Everything the stream held, once it ends (the child exited); fails, with what was
+        read so far, if it is still open after ``timeout_s`` seconds."""
+        end = time.monotonic() + timeout_s
+        while not self._ended:
+            try:
+                self._take(end - time.monotonic())
+            except queue.Empty:
+                pytest.fail(f"{self.name} still open after {timeout_s:g} s; read:\n{self.text}")
+        return self.text
+
+    @property
+    def text(self) -> str:
+        """The lines taken so far, as one string."""
+        return "".join(self.seen)

@@ -31,7 +31,11 @@ def test_no_command_prints_help_and_fails(capsys: pytest.CaptureFixture[str]) ->
 
 def test_installed_entry_point() -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "dronenav", "--version"], capture_output=True, text=True, check=False
+        [sys.executable, "-m", "dronenav", "--version"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
     )
     assert result.returncode == 0
     assert __version__ in result.stdout
@@ -54,7 +58,7 @@ def test_version_does_not_import_the_heavy_parts() -> None:
         "print(sorted(m for m in ('numba', 'scipy') if m in sys.modules))"
     )
     result = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60
     )
     assert result.stdout.strip().endswith("[]"), result.stdout
 

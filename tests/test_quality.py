@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _run(*cmd: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, timeout=100)
 
 
 @pytest.mark.parametrize(

@@ -20,7 +20,7 @@ from dronenav.cli import main
 from dronenav.cli.fly import FlyOptions, FlySession, _map_argument, _pick_port, has_display
 from dronenav.errors import DronenavError
 from dronenav.maps import data_dir
-from tests.support import ROOT
+from tests.support import ROOT, Lines, can_listen
 
 
 @pytest.fixture
@@ -54,7 +54,7 @@ def test_help_ends_with_an_example(capsys: pytest.CaptureFixture[str]) -> None:
 def test_bad_options_are_one_line_errors(
     capsys: pytest.CaptureFixture[str], argv: list[str], message: str
 ) -> None:
-    assert main(["fly", "--no-browser", *argv]) == 2
+    assert main(["fly", "--no-browser", "--port", "0", "--http-port", "0", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("dronenav fly: error: ")
     assert message in err
@@ -99,12 +99,15 @@ def test_display_detection(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["int", "term"])
+@pytest.mark.slow
 def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
     tmp_path: Path, stop_signal: signal.Signals
 ) -> None:
-    # a fresh install: nothing in the home folder, no display, no options at all (the default
-    # ports, or free ones when something here already holds 9090 or 8080)
-    env = dict(os.environ, HOME=str(tmp_path))
+    # a fresh install: nothing in the home folder, no display, no options at all; 9090 and 8080
+    # are held (by the suite's guard, or by a `dronenav fly` of one's own), so it moves to free
+    # ports and says which
+    assert not can_listen(9090) and not can_listen(8080)
+    env = dict(os.environ, HOME=str(tmp_path), PYTHONUNBUFFERED="1")
     env.pop("DISPLAY", None)
     env.pop("WAYLAND_DISPLAY", None)
     proc = subprocess.Popen(
@@ -115,37 +118,39 @@ def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
         stderr=subprocess.PIPE,
         text=True,
     )
+    out, err = Lines(proc.stdout, "stdout"), Lines(proc.stderr, "stderr")
     try:
-        assert proc.stdout is not None
-        lines = []
-        for line in proc.stdout:
-            lines.append(line)
-            if line.startswith("open http://"):
-                break
-        url = lines[-1].split()[1]
-        assert url.startswith("http://127.0.0.1:")
+        bridge_line = out.wait_for("rosbridge on ", timeout_s=60)
+        url = out.wait_for("open http://", timeout_s=10).split()[1]
+        assert url.startswith("http://127.0.0.1:") and not url.startswith("http://127.0.0.1:8080/")
         with urllib.request.urlopen(url + "config.json", timeout=10) as resp:
             config = json.load(resp)
         assert config["maps_dir"] == str(tmp_path / "dronenav-maps")
         assert config["map_file"] == "medium0.yaml"
-        assert f"rosbridge on ws://127.0.0.1:{config['bridge_port']}\n" in lines
+        bridge_port = config["bridge_port"]
+        assert bridge_port != 9090
+        assert bridge_line == (
+            f"rosbridge on ws://127.0.0.1:{bridge_port}  (9090 was taken: "
+            f"give --port {bridge_port} to dronenav topic, param, ...)\n"
+        )
         with urllib.request.urlopen(url, timeout=10) as resp:
             assert b"dronenav" in resp.read()
         # the bridge the page is told about serves the stack's latched map
-        with connect(f"ws://127.0.0.1:{config['bridge_port']}", open_timeout=10) as ws:
+        with connect(f"ws://127.0.0.1:{bridge_port}", open_timeout=10) as ws:
             ws.send(json.dumps({"op": "subscribe", "topic": "/map_metadata"}))
             reply = json.loads(ws.recv(timeout=10))
         assert reply["op"] == "publish" and reply["topic"] == "/map_metadata"
         assert reply["msg"]["width"] > 0
         proc.send_signal(stop_signal)
-        out, err = proc.communicate(timeout=30)
+        proc.wait(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
-            proc.communicate()
-    assert proc.returncode == 0, err
-    assert "dronenav fly: stopped" in out
-    assert "Traceback" not in err
+            proc.wait(timeout=10)
+    stdout, stderr = out.rest(), err.rest()
+    assert proc.returncode == 0, stderr
+    assert "dronenav fly: stopped" in stdout
+    assert "Traceback" not in stderr
 
 
 def test_a_broken_map_file_is_named_before_anything_starts(
@@ -157,7 +162,7 @@ def test_a_broken_map_file_is_named_before_anything_starts(
         "occupied_thresh: 0.65\nfree_thresh: 0.2\nnegate: 0\n"
     )
     (tmp_path / "bad.png").write_bytes(b"not a png")
-    assert main(["fly", "--no-browser", "--map", str(bad)]) == 2
+    assert main(["fly", "--no-browser", "--port", "0", "--http-port", "0", "--map", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"dronenav fly: error: {bad}")
     assert "fly.launch" not in err and err.count("\n") == 1

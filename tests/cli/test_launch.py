@@ -96,7 +96,7 @@ def test_malformed_file_names_file_and_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     file = write(tmp_path, "bad.launch", "<launch>\n  <node name='x' pkg='dronenav'/>\n</launch>\n")
-    assert main(["launch", str(file)]) == 2
+    assert main(["launch", str(file), "--port", "0"]) == 2
     err = capsys.readouterr().err
     assert f"{file}:2: <node name=\"x\">: missing required attribute 'type'" in err
 

@@ -25,7 +25,8 @@ from dronenav.msgs import (
     Time,
     Vector3,
 )
-from tests.cli.bridge_cli import Child, Result, free_port, run_cli
+from tests.cli.bridge_cli import Child, Result, run_cli
+from tests.support import free_port
 from tests.web.bridge_stack import Stack, running_stack, wait_for
 
 pytestmark = pytest.mark.bridge
@@ -166,6 +167,7 @@ def test_echo_a_field(capsys: pytest.CaptureFixture[str], stack: Stack) -> None:
     )
 
 
+@pytest.mark.slow
 def test_echo_a_million_cell_map(
     capsys: pytest.CaptureFixture[str], stack: Stack, node: Node
 ) -> None:
@@ -181,6 +183,7 @@ def test_echo_a_million_cell_map(
     assert "  width: 1000\n" in short
 
 
+@pytest.mark.slow
 def test_hz(capsys: pytest.CaptureFixture[str], stack: Stack) -> None:
     result = topic(capsys, stack, "hz", "/uav/sensors/gps", "--duration", "2.2")
     assert result.status == 0, result.err
@@ -263,6 +266,7 @@ def test_pub_latches_until_interrupted(stack: Stack) -> None:
     assert wait_for(lambda: stack.graph.latched_message("/cli/latched") is None)
 
 
+@pytest.mark.slow
 def test_pub_at_a_rate(stack: Stack, node: Node) -> None:
     got: list[Vector3] = []
     node.create_subscription("/cli/rate", Vector3, got.append, queue_size=0)

@@ -10,7 +10,8 @@ import pytest
 
 from dronenav.web.bridge_errors import NoStackError
 from dronenav.web.client import BridgeClient
-from tests.cli.bridge_cli import Child, free_port, run_cli
+from tests.cli.bridge_cli import Child, run_cli
+from tests.support import free_port
 
 pytestmark = [pytest.mark.bridge, pytest.mark.slow]
 

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+import time
 
 import pytest
 
@@ -113,6 +114,7 @@ def test_sim_timers_run_in_time_order_without_waiting(graph: LocalGraph) -> None
     assert graph.now() == pytest.approx(0.5)
 
 
+@pytest.mark.slow
 def test_an_hour_of_sim_time_is_fast(graph: LocalGraph) -> None:
     node = Node("n", graph)
     count = [0]
@@ -235,15 +237,43 @@ def test_introspection(graph: LocalGraph) -> None:
 
 
 def test_wall_clock_pause_and_speed() -> None:
-    clock = Clock(ClockMode.WALL, start=100.0, speed=1000.0)
+    def read(clock: Clock) -> tuple[float, float, float]:
+        """(wall before, clock, wall after): the clock was read between the two wall times."""
+        before = time.monotonic()
+        now = clock.now()
+        return before, now, time.monotonic()
+
+    def ran_at(clock: Clock, speed: float, wall_s: float) -> None:
+        """Over a real sleep of ``wall_s``, the clock advances ``speed`` times the wall time
+        between the readings (bounded by the earliest and latest wall times they could have)."""
+        b0, t0, a0 = read(clock)
+        time.sleep(wall_s)
+        b1, t1, a1 = read(clock)
+        assert speed * (b1 - a0) - 1e-6 <= t1 - t0 <= speed * (a1 - b0) + 1e-6
+
+    began = time.monotonic()
+    clock = Clock(ClockMode.WALL, start=100.0)
+    _, first, after = read(clock)
+    assert 100.0 <= first <= 100.0 + (after - began) + 1e-6  # starts at ``start``
+    ran_at(clock, 1.0, 0.1)
     clock.pause()
     frozen = clock.now()
-    assert clock.now() == frozen
+    time.sleep(0.1)
+    assert clock.now() == frozen and clock.paused  # stood still over a real sleep
+    assert clock.wall_seconds_until(frozen + 1.0) is None
+    resumed = time.monotonic()
     clock.resume()
+    _, now, after = read(clock)
+    assert frozen <= now <= frozen + (after - resumed) + 1e-6  # goes on from where it stood
     clock.set_speed(2.0)
     assert clock.speed == 2.0
+    ran_at(clock, 2.0, 0.15)
+    before, now, _ = read(clock)
+    wait = clock.wall_seconds_until(now + 1.0)  # one clock second is half a wall second
+    assert wait is not None and 0.5 - (time.monotonic() - before) <= wait <= 0.5 + 1e-6
     with pytest.raises(GraphError, match="positive"):
         clock.set_speed(0)
+    assert clock.speed == 2.0  # a refused speed changes nothing
 
 
 def test_wall_graph_runs_in_a_thread_and_takes_foreign_publishes() -> None:

@@ -4,13 +4,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import queue
 import signal
 import subprocess
 import sys
 import textwrap
-import threading
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -19,6 +16,7 @@ import websockets.sync.client
 
 from dronenav.graph import Node, ParameterError, Transport
 from dronenav.msgs import Vector3
+from tests.support import Lines
 
 #: The nodes the packaged fly.launch starts, in launch order.
 FLY_NODES = [
@@ -85,7 +83,7 @@ def write(folder: Path, name: str, body: str) -> Path:
 
 
 class Command:
-    """A ``dronenav`` command running in its own process, its stderr read line by line."""
+    """A ``dronenav`` command running in its own process, its output read line by line."""
 
     def __init__(self, *words: str, cwd: Path | None = None) -> None:
         self.proc = subprocess.Popen(
@@ -95,53 +93,35 @@ class Command:
             text=True,
             cwd=cwd,
         )
-        self.lines: queue.Queue[str | None] = queue.Queue()
-        self.seen: list[str] = []
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        assert self.proc.stderr is not None
-        for line in self.proc.stderr:
-            self.lines.put(line.rstrip("\n"))
-        self.lines.put(None)
+        self.out = Lines(self.proc.stdout, "stdout")
+        self.err = Lines(self.proc.stderr, "stderr")
 
     def wait_for(self, text: str, deadline_s: float = 60.0) -> str:
-        """The first stderr line holding ``text``; fails with everything seen if none comes."""
-        end = time.monotonic() + deadline_s
-        while (left := end - time.monotonic()) > 0:
-            try:
-                line = self.lines.get(timeout=left)
-            except queue.Empty:
-                break
-            if line is None:
-                break
-            self.seen.append(line)
-            if text in line:
-                return line
-        self.stop()
-        raise AssertionError(f"no line with {text!r}; stderr so far:\n" + "\n".join(self.seen))
+        """The next stderr line holding ``text``; fails with everything seen if none comes."""
+        try:
+            return self.err.wait_for(text, deadline_s).rstrip("\n")
+        except BaseException:
+            self.stop()
+            raise
 
     def interrupt(
         self, deadline_s: float = 10.0, sig: signal.Signals = signal.SIGINT
     ) -> tuple[int, str, str]:
-        """Send ``sig``; the exit status, stdout and the rest of stderr once it exits."""
+        """Send ``sig``; the exit status, stdout and stderr once it exits."""
         self.proc.send_signal(sig)
         try:
             self.proc.wait(timeout=deadline_s)
         except subprocess.TimeoutExpired:
             self.stop()
-            raise AssertionError(f"no exit within {deadline_s} s of {sig.name}") from None
-        self._reader.join(timeout=5)
-        while (line := self.lines.get_nowait() if not self.lines.empty() else None) is not None:
-            self.seen.append(line)
-        assert self.proc.stdout is not None
-        return self.proc.returncode, self.proc.stdout.read(), "\n".join(self.seen)
+            raise AssertionError(
+                f"no exit within {deadline_s} s of {sig.name}; stderr so far:\n{self.err.text}"
+            ) from None
+        return self.proc.returncode, self.out.rest(), self.err.rest()
 
     def stop(self) -> None:
         if self.proc.poll() is None:
             self.proc.kill()
-            self.proc.wait()
+            self.proc.wait(timeout=10)
 
 
 def call_rosapi(port: int, service: str, **args: Any) -> dict[str, Any]:

@@ -8,6 +8,8 @@ node and the parameter, and survive malformed messages on every topic it subscri
 from __future__ import annotations
 
 import math
+import re
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -169,10 +171,83 @@ def test_unexpected_args_are_refused(graph: LocalGraph, type_name: str) -> None:
     assert graph.node_names() == []
 
 
+class WatchedGraph(LocalGraph):
+    """A graph that also keeps every callback failure it reports to a node, as (node, text)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.failures: list[tuple[str, str]] = []
+
+    def register_node(self, name: str, report_error: Callable[[str], None] | None = None) -> None:
+        def report(text: str) -> None:
+            self.failures.append((name, text))
+            if report_error is not None:
+                report_error(text)
+
+        super().register_node(name, report)
+
+
+_FREE = OccupancyGrid()
+_FREE.info.width, _FREE.info.height, _FREE.info.resolution = 12, 12, 1.0
+_FREE.info.origin.position.x = _FREE.info.origin.position.y = -6.0
+_FREE.data = np.zeros(144, dtype=np.int8)
+
+#: One well-formed message per subscribed type, in the order a stack sends them (map first).
+WELL_FORMED: dict[str, Message] = {
+    "nav_msgs/OccupancyGrid": _FREE,
+    "nav_msgs/MapMetaData": _FREE.info,
+    "geometry_msgs/PoseStamped": PoseStamped(
+        header=Header(frame_id="map"), pose=Pose(position=Point(x=0.0, y=0.0, z=2.0))
+    ),
+    "geometry_msgs/Vector3": Vector3(x=2.0, y=1.0, z=2.0),
+    "geometry_msgs/Twist": Twist(linear=Vector3(x=0.5)),
+    "std_msgs/Bool": Bool(data=False),
+}
+
+#: A well-formed request for each service type a node may offer.
+WELL_FORMED_REQUESTS: dict[str, Message | None] = {
+    "nav_msgs/GetMap": None,  # the type's default request
+    "nav_msgs/LoadMap": LoadMapRequest(map_url="gap.yaml"),
+    "std_srvs/SetBool": SetBoolRequest(data=True),
+    "std_srvs/Trigger": TriggerRequest(),
+}
+
+
+def _reaction(graph: LocalGraph, node: Node) -> tuple[set[str], dict[str, Message]]:
+    """What ``node`` does with well-formed input: the topics it publishes on (its log aside)
+    and its services' answers."""
+    info = graph.node_info(node.name)
+    watcher = Node("watcher", graph)
+    heard: set[str] = set()
+    for topic in info.publications:
+        if topic != "/rosout":
+            msg_type = get_message_class(graph.topic_info(topic).type)
+            watcher.create_subscription(topic, msg_type, lambda _, t=topic: heard.add(t))
+    order = list(WELL_FORMED)
+    for topic in sorted(info.subscriptions, key=lambda t: order.index(graph.topic_info(t).type)):
+        msg_type = get_message_class(graph.topic_info(topic).type)
+        pub = watcher.create_publisher(topic, msg_type)
+        pub.publish(WELL_FORMED[msg_type._type])
+        graph.spin(0.2)
+        pub.close()
+    services = graph.service_types()
+    answers = {
+        name: graph.call_service(name, None, WELL_FORMED_REQUESTS[services[name]])
+        for name in info.services
+    }
+    graph.spin(1.0)
+    watcher.close()
+    return heard, answers
+
+
+def _untimed(msg: Message) -> str:
+    """``msg`` as text, its time stamps left out."""
+    return re.sub(r"Time\(secs=\d+, nsecs=\d+\)", "Time()", repr(msg))
+
+
 @pytest.mark.parametrize("type_name", TYPES)
-def test_survives_malformed_input_on_every_subscribed_topic(
-    graph: LocalGraph, type_name: str
-) -> None:
+def test_survives_malformed_input_on_every_subscribed_topic(type_name: str) -> None:
+    graph = WatchedGraph()
     node = make(type_name, graph)
     graph.spin(0.5)
     tester = Node("tester", graph)
@@ -197,13 +272,28 @@ def test_survives_malformed_input_on_every_subscribed_topic(
             sent += 1
     graph.spin(1.0)
     assert sent > 0
-    crashed = [e.msg for e in logs if e.name == node.name and "raised" in e.msg]
-    assert crashed == []
+    # no callback, timer or service handler of the node raised (the graph reports each one)
+    assert graph.failures == []
     # Bad input never passes silently: the node said what it ignored.
     complaints = [e.msg for e in logs if e.name == node.name and e.level >= Log.WARN]
     assert complaints, f"{type_name} logged nothing about the malformed input"
-    assert node.name in graph.node_names()
+    # and it still works: well-formed input gets the answer a fresh node gives
+    assert graph.node_info(node.name) == info
+    heard, answers = _reaction(graph, node)
+    twin_graph = WatchedGraph()
+    twin = make(type_name, twin_graph)
+    twin_graph.spin(0.5)
+    twin_heard, twin_answers = _reaction(twin_graph, twin)
+    assert graph.failures == twin_graph.failures == []
+    assert heard == twin_heard
+    assert heard or answers or type_name == "mission_observer", f"{type_name} did nothing"
+    assert answers.keys() == twin_answers.keys()
+    for name, answer in answers.items():  # the same answer, whatever the clock read
+        assert _untimed(answer) == _untimed(twin_answers[name]), name
+    if type_name == "mission_observer":  # it publishes nothing but its log: ask it
+        assert node.snapshot().position == twin.snapshot().position == (0.0, 0.0, 2.0)
     node.close()
+    twin.close()
     tester.close()
 
 

@@ -103,6 +103,7 @@ def problems(draw: st.DrawFn) -> tuple[np.ndarray, tuple[int, int], tuple[int, i
     return blocked, start, goal
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None)
 @given(problems(), st.booleans())
 def test_optimal_against_dijkstra(problem, cut: bool) -> None:
@@ -123,6 +124,7 @@ def test_optimal_on_seeded_mid_size_grids(cut: bool, density: float) -> None:
 
 
 @pytest.mark.parametrize("cut", [False, True])
+@pytest.mark.slow
 def test_optimal_in_rooms_and_mazes(cut: bool) -> None:
     """Long walls with doors: many forced neighbours and long straight jumps."""
     rng = np.random.default_rng(7)
@@ -248,7 +250,13 @@ def test_numpy_integer_positions_are_accepted() -> None:
 
 
 def test_declares_its_default_rule() -> None:
-    assert grid_path.corner_cutting is False
+    # without a corner_cutting argument a diagonal step needs both orthogonal cells free
+    pinched = np.array([[0, 1], [1, 0]], dtype=bool)
+    assert grid_path(pinched, (0, 0), (1, 1)) is None
+    assert grid_path(pinched, (0, 0), (1, 1), corner_cutting=True) == [(0, 0), (1, 1)]
+    one_side = np.array([[0, 1], [0, 0]], dtype=bool)
+    assert grid_path(one_side, (0, 0), (1, 1)) == [(0, 0), (1, 0), (1, 1)]
+    assert grid_path(one_side, (0, 0), (1, 1), corner_cutting=True) == [(0, 0), (1, 1)]
 
 
 def test_workspace_is_reused_across_grid_sizes_and_stamp_wraps() -> None:
@@ -303,6 +311,7 @@ def reference_pack(blocked: np.ndarray) -> bytes:
     return np.packbits(bits, bitorder="little").tobytes()
 
 
+@pytest.mark.slow
 def test_threads_search_at_once_each_with_its_own_workspace() -> None:
     # The search runs without the GIL; every thread has its own search memory.
     from concurrent.futures import ThreadPoolExecutor

@@ -95,6 +95,7 @@ def serpentine(size: int) -> np.ndarray:
     return grid
 
 
+@pytest.mark.slow
 def test_very_long_path_is_right_and_lean() -> None:
     grid = serpentine(1000)
     planner = AStarPlanner(safe_distance=1)

@@ -1,4 +1,4 @@
-"""Planning on the original lab's map files (skipped when the reference folder is absent)."""
+"""Planning on the original lab's maps (skipped without the reference folder; failed in CI)."""
 
 from __future__ import annotations
 

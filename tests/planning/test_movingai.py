@@ -48,6 +48,7 @@ def legal_length(path: list[tuple[int, int]], blocked: np.ndarray) -> float:
 
 
 @pytest.mark.parametrize("name", MAPS)
+@pytest.mark.slow
 def test_sampled_scenarios_are_optimal(movingai: Path, name: str) -> None:
     blocked = read_movingai_map(movingai / "maps" / f"{name}.map")
     scenarios = read_movingai_scenarios(movingai / "scen" / f"{name}.map.scen")[

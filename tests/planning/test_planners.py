@@ -104,6 +104,7 @@ def random_problem(
 @pytest.mark.parametrize("planner", PLANNERS)
 @pytest.mark.parametrize("corner_cutting", [False, True], ids=["no-corner-cut", "corner-cut"])
 @pytest.mark.parametrize("safe", [0, 1, 2])
+@pytest.mark.slow
 def test_random_maps_valid_and_optimal(planner: str, corner_cutting: bool, safe: int) -> None:
     rng = np.random.default_rng(1000 * safe + corner_cutting)
     optimal = planner_class(planner).optimal

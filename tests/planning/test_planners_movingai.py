@@ -1,4 +1,4 @@
-"""Every registered planner on MovingAI benchmark scenarios (skipped without the benchmarks).
+"""Every registered planner on MovingAI benchmark scenarios (skipped without the benchmarks; in CI, failed).
 
 The scenario files give each problem's optimal octile length without corner cutting; optimal
 planners must match it (the files keep 6 significant digits), the others must be legal and no
@@ -34,6 +34,7 @@ def read_movingai(
 
 @pytest.mark.parametrize("name", MAPS)
 @pytest.mark.parametrize("planner", planner_names())
+@pytest.mark.slow
 def test_planner_on_movingai(movingai: Path, name: str, planner: str) -> None:
     occupancy, problems = read_movingai(movingai, name)
     classes = build_cost_grid(occupancy, PlanOptions(safe_distance=0)).classes

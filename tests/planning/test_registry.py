@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import ClassVar
 
 import numpy as np
@@ -70,10 +71,31 @@ def test_built_in_planners_take_no_parameters() -> None:
         assert planner_class(name).summary
 
 
-def test_warm_up_runs_every_kernel() -> None:
+def test_warm_up_runs_every_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
     from dronenav.planning import warm_up
 
-    assert warm_up() >= 0.0
-    assert warm_up(["astar"]) >= 0.0
+    ran: set[tuple[str, bool, bool]] = set()
+
+    def recording(cls: type[Planner]) -> type[Planner]:
+        class Recording(cls):
+            def create_plan(self, problem: SearchProblem) -> SearchOutcome:
+                ran.add((self.name, problem.start_in_zone, problem.record))
+                return super().create_plan(problem)
+
+        return Recording
+
+    # every registered planner, each watched doing its real search
+    monkeypatch.setattr(
+        registry, "_REGISTRY", {name: recording(cls) for name, cls in registry._REGISTRY.items()}
+    )
+    # both searches (from a free start and from one inside the zone), with and without a record
+    variants = {(zoned, record) for zoned in (False, True) for record in (False, True)}
+    began = time.perf_counter()
+    spent = warm_up()
+    assert 0.0 < spent <= time.perf_counter() - began
+    assert ran == {(name, *variant) for name in planner_names() for variant in variants}
+    ran.clear()
+    warm_up(["astar"])
+    assert ran == {("astar", *variant) for variant in variants}
     with pytest.raises(UnknownPlannerError):
         warm_up(["nope"])

@@ -112,6 +112,7 @@ def test_unreachable_and_off_map_goals_fail_with_the_reason() -> None:
     assert report.collisions == 0
 
 
+@pytest.mark.slow
 def test_a_slow_minute_long_flight_runs_on_the_sim_clock() -> None:
     # At 0.25 m/s the 16 m flight takes over a minute of simulated time; the test does not
     # wait for it (the clock jumps from timer to timer).
@@ -190,6 +191,7 @@ def test_lab_small0_three_goals(lab_maps: Path) -> None:
         ("custom_map", [(-8.0, -7.0, 5.0), (8.0, -1.5, 2.0), (-9.0, -1.0, 4.0)]),
     ],
 )
+@pytest.mark.slow
 def test_lab_maps_across_rooms(
     lab_maps: Path, name: str, goals: list[tuple[float, float, float]]
 ) -> None:

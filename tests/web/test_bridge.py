@@ -67,7 +67,9 @@ def test_params_travel_as_json(ros: roslibpy.Ros, stack: Stack) -> None:
     ros.delete_param("/fake_gps/cage")
     assert not stack.graph.has_param("/fake_gps/cage")
     has = roslibpy.Service(ros, "/rosapi/has_param", "rosapi/HasParam")
-    assert has.call(roslibpy.ServiceRequest({"name": "/fake_gps/gain"}))["exists"] is True
+    assert (
+        has.call(roslibpy.ServiceRequest({"name": "/fake_gps/gain"}), timeout=5)["exists"] is True
+    )
 
 
 def test_subscribe_receives_gps_messages(ros: roslibpy.Ros) -> None:

@@ -386,6 +386,7 @@ def test_bool_topic_round_trip(raw: RawClient, node: Node) -> None:
     assert wait_for(lambda: got) and got[0].data is True
 
 
+@pytest.mark.slow
 def test_a_client_that_stops_reading_never_stalls_the_graph(stack: Stack, node: Node) -> None:
     cells = np.zeros(1_000_000, np.int8)
     grid = OccupancyGrid(info=MapMetaData(width=1000, height=1000), data=cells)
@@ -422,6 +423,7 @@ def test_options_are_checked(stack: Stack) -> None:
         RosbridgeServer(stack.graph, port=70000)
 
 
+@pytest.mark.slow
 def test_client_facing_something_else() -> None:
     http = ThreadingHTTPServer(("127.0.0.1", 0), BaseHTTPRequestHandler)
     thread = threading.Thread(target=http.serve_forever, daemon=True)

@@ -1,7 +1,7 @@
 """The rosbridge endpoint driven by roslibjs (the JavaScript client) under Node.js.
 
 Needs ``node`` and the pinned roslibjs in tests/web/roslibjs (``npm ci --prefix
-tests/web/roslibjs``); skipped without them.
+tests/web/roslibjs``); skipped without them, failed without them in CI.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from dronenav.msgs import Vector3
+from tests.support import require
 from tests.web.bridge_stack import running_stack, wait_for
 
 pytestmark = pytest.mark.bridge
@@ -21,10 +22,14 @@ pytestmark = pytest.mark.bridge
 CHECK = Path(__file__).parent / "roslibjs"
 
 
+@pytest.mark.slow
 def test_roslibjs_client() -> None:
     node = shutil.which("node")
-    if node is None or not (CHECK / "node_modules" / "roslib").is_dir():
-        pytest.skip("needs node and 'npm ci --prefix tests/web/roslibjs'")
+    require(node is not None, "Node.js is not installed (apt-get install nodejs npm)")
+    require(
+        (CHECK / "node_modules" / "roslib").is_dir(),
+        "roslibjs is not installed: npm ci --prefix tests/web/roslibjs",
+    )
     with running_stack() as stack:
         done = subprocess.run(
             [node, "check.mjs", str(stack.port)],

@@ -16,7 +16,7 @@ from dronenav.maps import cell_to_world, load_map, load_map_array, make_grid, sa
 from dronenav.msgs import OccupancyGrid, Vector3
 from tests.web.conftest import PageUnderTest
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 FlyPage = Callable[..., PageUnderTest]
 
