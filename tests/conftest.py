@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import socket
+import threading
 from collections.abc import Iterator
-from contextlib import ExitStack
 from pathlib import Path
 
 import pytest
@@ -12,24 +12,74 @@ import pytest
 from tests.support import DEFAULT_PORTS, LAB_MAPS, MOVINGAI, require
 
 
-@pytest.fixture(scope="session", autouse=True)
-def default_ports_held() -> Iterator[tuple[int, ...]]:
-    """Holds 127.0.0.1:9090 and :8080 for the whole run, so that a test listening on a default
-    port fails at once (and a bare ``dronenav fly`` under test moves to free ports). A port some
-    other program (a ``dronenav fly`` of one's own) already holds is left to it; either way the
-    suite never takes it. Yields the ports held here."""
-    held = []
-    with ExitStack() as stack:
+class DefaultPortGuard:
+    """Listens on 127.0.0.1:9090 and :8080 while they are free, so that a test listening on a
+    default port fails at once (and a bare ``dronenav fly`` under test moves to free ports); a
+    client that connects there is hung up on at once. A port some other program (a ``dronenav
+    fly`` of one's own) holds is left to it, and taken over as soon as it is free again; either
+    way no test can have it."""
+
+    def __init__(self) -> None:
+        self._sockets: dict[int, socket.socket] = {}
+        self._closing = threading.Event()
+
+    @property
+    def held(self) -> tuple[int, ...]:
+        """The default ports held here (the others are some other program's)."""
+        return tuple(sorted(self._sockets))
+
+    def hold_free_ones(self) -> None:
         for port in DEFAULT_PORTS:
-            # bound, not listening: a bind elsewhere fails (SO_REUSEADDR or not), a connect is
-            # refused rather than left hanging in a backlog nobody accepts from
-            sock = stack.enter_context(socket.socket(socket.AF_INET, socket.SOCK_STREAM))
+            if port in self._sockets:
+                continue
+            # listening, as the project's servers bind (SO_REUSEADDR, so that connections left
+            # in TIME_WAIT do not keep it out): only a listening socket keeps them from binding
+            sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
             try:
                 sock.bind(("127.0.0.1", port))
+                sock.listen()
             except OSError:
-                continue  # taken already, by a program of one's own
-            held.append(port)
-        yield tuple(held)
+                sock.close()  # another program's for now
+                continue
+            sock.settimeout(0.2)
+            self._sockets[port] = sock
+            threading.Thread(
+                target=self._hang_up, args=(sock,), name=f"guard-{port}", daemon=True
+            ).start()
+
+    def _hang_up(self, sock: socket.socket) -> None:
+        while not self._closing.is_set():
+            try:
+                client, _ = sock.accept()
+            except TimeoutError:
+                continue
+            except OSError:
+                return  # closed
+            client.close()
+
+    def release(self) -> None:
+        self._closing.set()
+        for sock in self._sockets.values():
+            sock.close()
+        self._sockets.clear()
+
+
+@pytest.fixture(scope="session")
+def default_port_guard() -> Iterator[DefaultPortGuard]:
+    guard = DefaultPortGuard()
+    try:
+        yield guard
+    finally:
+        guard.release()
+
+
+@pytest.fixture(autouse=True)
+def default_ports_held(default_port_guard: DefaultPortGuard) -> tuple[int, ...]:
+    """Before every test, the default ports that are free are taken (see DefaultPortGuard);
+    the ports held here."""
+    default_port_guard.hold_free_ones()
+    return default_port_guard.held
 
 
 @pytest.fixture

@@ -58,12 +58,10 @@ def test_the_default_ports_are_held_for_the_whole_run(port: int) -> None:
             sock.bind((host, port))
 
 
-def test_the_guard_holds_the_ports_without_taking_connections(
-    default_ports_held: tuple[int, ...],
-) -> None:
-    for port in default_ports_held:  # nothing listens behind the guard: a client is refused
-        with pytest.raises(ConnectionRefusedError):
-            socket.create_connection(("127.0.0.1", port), timeout=5).close()
+def test_the_guard_hangs_up_on_clients(default_ports_held: tuple[int, ...]) -> None:
+    for port in default_ports_held:  # a client of a default port fails at once, never waits
+        with socket.create_connection(("127.0.0.1", port), timeout=5) as client:
+            assert client.recv(1) == b""  # closed by the guard
 
 
 def test_a_free_port_is_free_and_not_a_default() -> None:
