@@ -89,11 +89,11 @@ def test_a_line_that_never_comes_fails_with_what_was_read() -> None:
     try:
         lines = Lines(proc.stdout, "stdout")
         with pytest.raises(pytest.fail.Exception) as info:
-            lines.wait_for("done", timeout_s=0.5)
-        assert "stdout gave no such line within 0.5 s (waiting for 'done')" in str(info.value)
+            lines.wait_for("done", timeout_s=0.2)
+        assert "stdout gave no such line within 0.2 s (waiting for 'done')" in str(info.value)
         assert "read so far:\nready\n" in str(info.value)
-        with pytest.raises(pytest.fail.Exception, match=r"still open after 0\.2 s"):
-            lines.rest(timeout_s=0.2)
+        with pytest.raises(pytest.fail.Exception, match=r"still open after 0\.1 s"):
+            lines.rest(timeout_s=0.1)
     finally:
         proc.kill()
         proc.wait(timeout=10)
