@@ -51,7 +51,7 @@ def test_no_test_skips_by_another_way() -> None:
 
 @pytest.mark.parametrize("port", DEFAULT_PORTS)
 def test_the_default_ports_are_held_for_the_whole_run(port: int) -> None:
-    # by the session's guard, or by a program of one's own that held them first
+    # by the suite's guard, or by a program of one's own that held them first
     assert not can_listen(port)
     for host in ("127.0.0.1", "0.0.0.0"):
         with socket.socket() as sock, pytest.raises(OSError):
