@@ -6,10 +6,9 @@ import argparse
 from collections.abc import Sequence
 
 from dronenav.cli._util import add_command
-from dronenav.cli.run import add_run_options, run_options
+from dronenav.cli.run import add_run_options, run_plan
 from dronenav.errors import DronenavError
-from dronenav.launch import load_launch, packaged_launch_files, start_plan
-from dronenav.launch.runner import configure_logging, run_until_stopped
+from dronenav.launch import load_launch, packaged_launch_files
 from dronenav.launch.summary import dump_params, node_names, summary
 
 
@@ -97,6 +96,4 @@ def run(args: argparse.Namespace) -> int:
         text = {"summary": summary, "nodes": node_names, "params": dump_params}[args.show](plan)
         print(text)
         return 0
-    options = run_options(args)
-    configure_logging()
-    return run_until_stopped(lambda graph: start_plan(plan, graph), options, what="dronenav launch")
+    return run_plan(plan, args, "dronenav launch")

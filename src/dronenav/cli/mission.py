@@ -9,7 +9,7 @@ import math
 
 from dronenav.cli._util import add_command
 from dronenav.maps import load_map
-from dronenav.sim.mission import (
+from dronenav.stack import (
     DEFAULT_ALTITUDE,
     GoalReport,
     MissionConfig,

@@ -3,12 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
-from dronenav.launch import node_type_lookup, packages, start_plan
+from dronenav.launch import LaunchPlan, packages
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
-from dronenav.launch.runner import DEFAULT_PORT, RunOptions, configure_logging, run_until_stopped
+from dronenav.web.client import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
+
+if TYPE_CHECKING:
+    from dronenav.stack import RunOptions, Stack
+
+# The stack and the node classes are imported where a command starts them: they pull in the
+# planners, numba and scipy, which parsing options or printing a launch file does not need.
 
 _RUN_OPTIONS = ("--speed", "--sim-time-speed", "--port", "--no-bridge")
 
@@ -27,8 +36,9 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--port",
         type=int,
-        default=DEFAULT_PORT,
-        help=f"rosbridge WebSocket port on 127.0.0.1 (default {DEFAULT_PORT}; 0 picks a free one)",
+        default=DEFAULT_BRIDGE_PORT,
+        help=f"rosbridge WebSocket port on 127.0.0.1 (default {DEFAULT_BRIDGE_PORT}; "
+        "0 picks a free one)",
     )
     parser.add_argument(
         "--no-bridge",
@@ -39,7 +49,34 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
 
 
 def run_options(args: argparse.Namespace) -> RunOptions:
+    from dronenav.stack import RunOptions
+
     return RunOptions(speed=args.speed, bridge=args.bridge, port=args.port)
+
+
+def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
+    """Run ``plan``'s nodes on the wall clock with the rosbridge endpoint (as the options say)
+    until Ctrl-C or SIGTERM, telling on stderr what runs; ``what`` names the command."""
+    from dronenav.nodes import get_node_type
+    from dronenav.stack import Stack, configure_logging, run_until_stopped
+
+    options = run_options(args)
+    configure_logging()
+    stack = Stack(plan, options.stack_options(), node_types=get_node_type)
+
+    def ready(stack: Stack) -> None:
+        nodes = stack.launched.nodes
+        names = ", ".join(node.name for node in nodes) or "none"
+        print(f"{what}: started {len(nodes)} node(s): {names}", file=sys.stderr)
+        if stack.bridge is not None:
+            print(f"{what}: rosbridge serving {stack.bridge_url}", file=sys.stderr)
+        speed = f" at {options.speed:g}x" if options.speed != 1.0 else ""
+        print(f"{what}: running on wall time{speed}; press Ctrl-C to stop", file=sys.stderr)
+        sys.stderr.flush()
+
+    reason = run_until_stopped(stack, ready=ready)
+    print(f"{what}: {reason}: stopped {len(stack.launched.nodes)} node(s)", file=sys.stderr)
+    return 0
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -65,7 +102,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def run(args: argparse.Namespace) -> int:
     words: list[str] = list(args.words)
-    get = node_type_lookup()
+    from dronenav.nodes import get_node_type
+
+    get = get_node_type
     known_packages = packages()
     if not words:
         raise DronenavError("give the node type to run, e.g. dronenav run map_server gap.yaml")
@@ -87,16 +126,12 @@ def run(args: argparse.Namespace) -> int:
         )
     cls = get(type_name)
     plan = rosrun_plan(pkg, type_name, rest, default_name=default_node_name(cls, type_name))
-    options = run_options(args)
-    configure_logging()
-    return run_until_stopped(
-        lambda graph: start_plan(plan, graph, node_types=get), options, what="dronenav run"
-    )
+    return run_plan(plan, args, "dronenav run")
 
 
-def _is_type(get: object, name: str) -> bool:
+def _is_type(get: Callable[[str], Any], name: str) -> bool:
     try:
-        get(name)  # type: ignore[operator]
+        get(name)
     except DronenavError:
         return False
     return True

@@ -1,8 +1,15 @@
-"""roslaunch XML files for dronenav: load them, print them, and start their nodes on a graph.
+"""roslaunch XML files for dronenav: XML -> :class:`LaunchPlan` -> nodes started on a transport.
+
+The package reads and resolves launch files and starts what they describe; it knows no node
+classes (the caller passes them as ``node_types``) and nothing of the rosbridge endpoint, the
+page or signals: :mod:`dronenav.stack` assembles a running system from a plan.
 
 >>> from dronenav.graph import LocalGraph
 >>> from dronenav.launch import launch
->>> launched = launch("fly.launch", {"map_file": "gap.yaml"}, LocalGraph())  # doctest: +SKIP
+>>> from dronenav.nodes import get_node_type
+>>> launched = launch(
+...     "fly.launch", {"map_file": "gap.yaml"}, LocalGraph(), node_types=get_node_type
+... )  # doctest: +SKIP
 >>> launched.close()  # doctest: +SKIP
 """
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
 import importlib.resources
 import logging
 from collections.abc import Callable, Mapping
@@ -129,16 +128,12 @@ def _close_all(nodes: list[RunningNode]) -> None:
             _log.exception("closing node %s failed", getattr(node, "name", node))
 
 
-def node_type_lookup(node_types: NodeTypes | None = None) -> Callable[[str], type[Any]]:
-    """A function from type name to node class; ``None`` means ``dronenav.nodes.get_node_type``."""
-    if node_types is None:
-        # Imported late: the node classes pull in the planners and the simulator, which
-        # loading or printing a launch file does not need.
-        nodes = importlib.import_module("dronenav.nodes")
-        get = getattr(nodes, "get_node_type", None)
-        if get is None:
-            raise LaunchError("no node types are available: dronenav.nodes has no get_node_type")
-        return get
+def node_type_lookup(node_types: NodeTypes) -> Callable[[str], type[Any]]:
+    """A function from type name to node class, from a mapping or a lookup function.
+
+    The launcher knows no node classes of its own: whoever starts a plan says where they come
+    from (the running stack passes ``dronenav.nodes.get_node_type``).
+    """
     if isinstance(node_types, Mapping):
         table = node_types
 
@@ -156,10 +151,9 @@ def _where(spec: NodeSpec) -> str:
     return f'<node name="{spec.name}" type="{spec.type}">'
 
 
-def start_plan(
-    plan: LaunchPlan, transport: Transport, *, node_types: NodeTypes | None = None
-) -> Launched:
-    """Set the plan's parameters on ``transport``, then start its nodes in order.
+def start_plan(plan: LaunchPlan, transport: Transport, *, node_types: NodeTypes) -> Launched:
+    """Set the plan's parameters on ``transport``, then start its nodes in order, taking
+    each node's class from ``node_types`` (see :data:`NodeTypes`).
 
     Every node type is looked up before anything starts, so an unknown type starts nothing.
     A node that fails to start stops the ones already started and raises a
@@ -203,13 +197,14 @@ def launch(
     args: Mapping[str, str],
     transport: Transport,
     *,
-    node_types: NodeTypes | None = None,
+    node_types: NodeTypes,
     env: Mapping[str, str] | None = None,
 ) -> Launched:
     """Load a launch file (a path, or a packaged name like ``fly.launch`` / ``fly``) with
     ``args`` (``{"map_file": "gap.yaml"}``) and start its nodes on ``transport``.
 
-    ``node_types`` defaults to :func:`dronenav.nodes.get_node_type`; ``env`` to ``os.environ``.
+    ``node_types`` says which class each ``type=`` names (see :data:`NodeTypes`); ``env``
+    defaults to ``os.environ``.
     """
     plan = load_launch(file_or_name, args, env=env)
     return start_plan(plan, transport, node_types=node_types)

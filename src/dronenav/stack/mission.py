@@ -1,7 +1,7 @@
 """Missions without a screen: fly the whole stack in simulated time and report what happened.
 
-:func:`run_mission` starts ``fly.launch`` on a fresh :class:`~dronenav.graph.LocalGraph` with a
-simulated clock (as fast as the CPU allows, the same result every run), adds a
+:func:`run_mission` builds a :class:`~dronenav.stack.Stack` of ``fly.launch`` with a simulated
+clock (as fast as the CPU allows, the same result every run) and no bridge or page, adds a
 ``mission_observer`` node that measures the flight through the topics, and sends the goals on
 ``/uav/input/goal`` one after the other: each once the previous one is reached or has failed
 (as ``/uav/planner/status`` tells) or has run out of time. It returns a :class:`MissionReport`.
@@ -17,10 +17,15 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from dronenav.errors import DronenavError
-from dronenav.graph import LocalGraph, Node
-from dronenav.launch import launch
+from dronenav.graph import ClockMode, LocalGraph, Node
 from dronenav.msgs import Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
+from dronenav.stack.assembly import Stack
+from dronenav.stack.fly import fly_plan
+from dronenav.stack.options import StackOptions
+
+#: A mission's stack: simulated time, spun by the mission itself; no sim_control, bridge or page.
+_MISSION_STACK = StackOptions(clock=ClockMode.SIM, spin_in_background=False, bridge=False)
 
 #: The lab's flying altitude when a goal gives only x and y, metres.
 DEFAULT_ALTITUDE = 5.0
@@ -177,29 +182,27 @@ def _observer_params(params: Mapping[str, Any]) -> dict[str, Any]:
 def run_mission(config: MissionConfig) -> MissionReport:
     """Fly ``config``'s goals in simulated time and report each one (see the module)."""
     began = time.perf_counter()
-    graph = LocalGraph()
-    for name, value in {**config.params, **_observer_params(config.params)}.items():
-        graph.set_param(name, value)
-    graph.set_param("/path_planner/simplify", config.simplify)
-    args = {
-        "map_file": config.map_file,
-        "safe_distance": str(config.safe_distance),
-        "planner": config.planner,
+    params = {
+        **config.params,
+        **_observer_params(config.params),
+        "/path_planner/simplify": config.simplify,
     }
-    launched = launch("fly.launch", args, graph)
-    # Latched /map and /map_metadata reach the observer although it joins after map_server.
-    observer = MissionObserver(graph)
-    commander = _Commander(graph)
-    reports: list[GoalReport] = []
-    try:
-        graph.spin(config.settle_s)
-        for goal in config.goals:
-            reports.append(_fly_goal(graph, commander, observer, goal, config.timeout_s))
-    finally:
-        launched.close()
-        commander.node.close()
-        snapshot = observer.snapshot()
-        observer.close()
+    plan = fly_plan(config.map_file, config.safe_distance, config.planner)
+    with Stack(plan, _MISSION_STACK, params=params).start() as stack:
+        graph = stack.graph
+        # Latched /map and /map_metadata reach the observer although it joins after map_server.
+        observer = MissionObserver(graph)
+        commander = _Commander(graph)
+        reports: list[GoalReport] = []
+        try:
+            graph.spin(config.settle_s)
+            for goal in config.goals:
+                reports.append(_fly_goal(graph, commander, observer, goal, config.timeout_s))
+        finally:
+            # Nothing is spun from here on: closing in any order leaves the snapshot as is.
+            commander.node.close()
+            snapshot = observer.snapshot()
+            observer.close()
     return MissionReport(
         map_file=config.map_file,
         goals=reports,

@@ -1,0 +1,207 @@
+"""The running system: a launch plan's nodes on one graph, with its clock, sim_control, the
+rosbridge endpoint and the page, started in order and stopped in the reverse order."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Mapping, Sequence
+from types import TracebackType
+from typing import Any
+
+from dronenav.errors import DronenavError
+from dronenav.graph import Clock, LocalGraph, Transport
+from dronenav.launch import Launched, LaunchPlan, NodeTypes, RunningNode, start_plan
+from dronenav.nodes import get_node_type
+from dronenav.nodes.sim_control import SimControl
+from dronenav.stack.options import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, StackOptions
+from dronenav.web.bridge import RosbridgeServer
+from dronenav.web.server import WebConfig, WebServer, port_is_free
+
+_log = logging.getLogger(__name__)
+
+NodeFactory = Callable[[Transport], RunningNode]
+"""Makes a node that no launch file names (``lambda t: FakeGps(t)``); the stack starts it after
+the plan's nodes and closes it with them."""
+
+
+def pick_port(host: str, requested: int | None, default: int) -> int:
+    """The port to listen on: the one asked for, else ``default`` when it is free on ``host``,
+    else 0 (any free port)."""
+    if requested is not None:
+        return requested
+    return default if port_is_free(host, default) else 0
+
+
+class Stack:
+    """One running system, built from a launch plan and :class:`StackOptions`.
+
+    :meth:`start` sets ``params`` (global names; the plan's own parameters, set next, win on a
+    clash), starts the plan's nodes (classes from ``node_types``, by default
+    :func:`dronenav.nodes.get_node_type`), then the ``extra_nodes``, the sim_control node, the
+    executor thread, the rosbridge endpoint and the page, as the options ask. :meth:`close`
+    stops the page, the bridge, the executor and the nodes, in that order; a step that fails
+    is logged and the next ones still run. A failed start closes what had started and
+    re-raises. Usable as a context manager (which closes it).
+
+    Attributes:
+        plan: the launch plan.
+        options: how the stack runs.
+        sim_control: the sim_control node (None when off or not started).
+        bridge: the rosbridge endpoint (None when off or not started).
+        web: the page's server (None when off or not started).
+        extra_nodes: the nodes ``extra_nodes`` made, in order.
+    """
+
+    def __init__(
+        self,
+        plan: LaunchPlan,
+        options: StackOptions | None = None,
+        *,
+        node_types: NodeTypes = get_node_type,
+        params: Mapping[str, Any] | None = None,
+        extra_nodes: Sequence[NodeFactory] = (),
+    ) -> None:
+        self.plan = plan
+        self.options = options if options is not None else StackOptions()
+        self._graph = LocalGraph(Clock(self.options.clock, speed=self.options.speed))
+        self._node_types = node_types
+        self._params = dict(params or {})
+        self._factories = tuple(extra_nodes)
+        self._launched: Launched | None = None
+        self.extra_nodes: list[RunningNode] = []
+        self.sim_control: SimControl | None = None
+        self.bridge: RosbridgeServer | None = None
+        self.web: WebServer | None = None
+        self._started = False
+        self._closed = False
+
+    # --- what runs ----------------------------------------------------------------------------
+
+    @property
+    def graph(self) -> LocalGraph:
+        """The in-process graph every node of the stack runs on."""
+        return self._graph
+
+    @property
+    def transport(self) -> Transport:
+        """The graph, seen as the interface nodes use."""
+        return self._graph
+
+    @property
+    def launched(self) -> Launched:
+        """The plan's started nodes; :class:`DronenavError` before :meth:`start`."""
+        if self._launched is None:
+            raise DronenavError("stack: not started")
+        return self._launched
+
+    @property
+    def bridge_url(self) -> str:
+        """The rosbridge endpoint's address (``ws://127.0.0.1:9090``)."""
+        if self.bridge is None:
+            raise DronenavError("stack: no rosbridge endpoint (off, or not started)")
+        return f"ws://{self.options.host}:{self.bridge.port}"
+
+    @property
+    def url(self) -> str:
+        """The page's address (``http://127.0.0.1:8080/``)."""
+        if self.web is None:
+            raise DronenavError("stack: no page (off, or not started)")
+        return self.web.url
+
+    # --- start and stop -----------------------------------------------------------------------
+
+    def start(self) -> Stack:
+        """Start everything the options ask for (see the class); returns the stack."""
+        if self._started:
+            raise DronenavError("stack: already started; a stack starts once")
+        self._started = True
+        o = self.options
+        try:
+            for name, value in self._params.items():
+                self._graph.set_param(name, value)
+            self._launched = start_plan(self.plan, self._graph, node_types=self._node_types)
+            for make in self._factories:
+                self.extra_nodes.append(make(self._graph))
+            if o.sim_control:
+                self.sim_control = SimControl(self._graph, self._graph.clock)
+            if o.spin_in_background:
+                self._graph.start()
+            if o.bridge:
+                port = pick_port(o.host, o.bridge_port, DEFAULT_BRIDGE_PORT)
+                self.bridge = RosbridgeServer(self._graph, o.host, port)
+                self.bridge.start()
+            if o.page is not None:
+                self.web = WebServer(self._web_config())
+                self.web.start()
+        except BaseException:
+            self.close()
+            raise
+        return self
+
+    def _web_config(self) -> WebConfig:
+        page, bridge = self.options.page, self.bridge
+        assert page is not None and bridge is not None  # StackOptions: a page needs the bridge
+        return WebConfig(
+            bridge_port=bridge.port,
+            maps_dir=page.maps_dir.expanduser(),
+            host=self.options.host,
+            port=pick_port(self.options.host, page.http_port, DEFAULT_HTTP_PORT),
+            planners=page.planners,
+            safe_distance=page.safe_distance,
+            planner=page.planner,
+            map_file=page.map_file,
+        )
+
+    def close(self) -> None:
+        """Stop the page, the bridge, the executor and the nodes, in that order (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        steps: tuple[tuple[str, Callable[[], None]], ...] = (
+            ("the page", self._stop_web),
+            ("the rosbridge endpoint", self._stop_bridge),
+            ("the executor", self._graph.shutdown),
+            ("the nodes", self._close_nodes),
+        )
+        for what, step in steps:
+            try:
+                step()
+            except Exception:  # the remaining steps must still run: nothing left half-closed
+                _log.exception("stack: stopping %s failed", what)
+
+    def _stop_web(self) -> None:
+        web, self.web = self.web, None
+        if web is not None:
+            web.stop()
+
+    def _stop_bridge(self) -> None:
+        bridge, self.bridge = self.bridge, None
+        if bridge is not None:
+            bridge.stop()
+
+    def _close_nodes(self) -> None:
+        # The reverse of the start: sim_control, the extra nodes (last first), the plan's nodes
+        # (Launched closes last first and logs a node that fails to close).
+        nodes: list[RunningNode] = []
+        if self.sim_control is not None:
+            nodes.append(self.sim_control)
+            self.sim_control = None
+        nodes.extend(reversed(self.extra_nodes))
+        for node in nodes:
+            try:
+                node.close()
+            except Exception:
+                _log.exception("stack: closing node %s failed", getattr(node, "name", node))
+        if self._launched is not None:
+            self._launched.close()
+
+    def __enter__(self) -> Stack:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

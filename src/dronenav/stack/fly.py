@@ -1,0 +1,108 @@
+"""The stack ``dronenav fly`` runs: ``fly.launch`` on the wall clock, sim_control, the rosbridge
+endpoint and the page.
+
+``fly.launch`` starts map_server, path_planner, state_safety, position_controller and
+quadrotor_sim with the map, safe distance and planner given; the bridge listens on 9090 and the
+page on 8080 (127.0.0.1), or on free ports when those are taken.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dronenav.errors import DronenavError
+from dronenav.graph import ClockMode
+from dronenav.launch import LaunchPlan, load_launch
+from dronenav.maps import load_map, resolve_map
+from dronenav.planning.planners.registry import planner_names
+from dronenav.stack.assembly import Stack
+from dronenav.stack.options import PageOptions, StackOptions
+
+#: The map ``dronenav fly`` flies when none is given.
+DEFAULT_MAP = "medium0.yaml"
+
+
+def default_maps_dir() -> Path:
+    """Where edited maps are saved unless ``--maps-dir`` says otherwise: ``~/dronenav-maps``."""
+    return Path.home() / "dronenav-maps"
+
+
+@dataclass(frozen=True)
+class FlyOptions:
+    """What ``dronenav fly`` starts.
+
+    Attributes:
+        map_file: a packaged map's name (``medium0.yaml``) or a path to a map YAML file.
+        safe_distance: cells the planner keeps between the path and obstacles.
+        planner: the planner's name.
+        bridge_port: the rosbridge WebSocket port; None: 9090, or a free one when it is taken.
+        http_port: the page's port; None: 8080, or a free one when it is taken. 0: any.
+        maps_dir: where the page's editor saves maps and where the page lists them from.
+        speed: the clock's speed factor (1.0: real time).
+        open_browser: whether the command opens the page in a web browser when there is a
+            display (the stack itself never does).
+    """
+
+    map_file: str = DEFAULT_MAP
+    safe_distance: int = 1
+    planner: str = "astar"
+    bridge_port: int | None = None
+    http_port: int | None = None
+    maps_dir: Path = field(default_factory=default_maps_dir)
+    speed: float = 1.0
+    open_browser: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
+            raise DronenavError(
+                f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
+            )
+        known = planner_names()
+        if self.planner not in known:
+            raise DronenavError(f"--planner {self.planner!r} is unknown; known: {', '.join(known)}")
+        if not (math.isfinite(self.speed) and 0.01 <= self.speed <= 100):
+            raise DronenavError(f"--speed must be a factor in 0.01 .. 100, got {self.speed}")
+        for flag, port in (("--port", self.bridge_port), ("--http-port", self.http_port)):
+            if port is not None and not 0 <= port <= 65535:
+                raise DronenavError(f"{flag} must be a TCP port 0..65535, got {port}")
+
+
+def map_argument(map_file: str) -> str:
+    """``map_file`` as fly.launch's map_server takes it: a packaged name as is, a path made
+    absolute (so the page's /change_map and the log show where it came from)."""
+    path = resolve_map(map_file)  # MapError names the file and lists the packaged maps
+    load_map(path)  # a bad map is its own one-line error here, not a node failing to start
+    if Path(map_file).expanduser().is_file():
+        return str(path.resolve())
+    return map_file
+
+
+def fly_plan(map_file: str, safe_distance: int, planner: str) -> LaunchPlan:
+    """``fly.launch`` with its ``map_file``, ``safe_distance`` and ``planner`` args."""
+    args = {"map_file": map_file, "safe_distance": str(safe_distance), "planner": planner}
+    return load_launch("fly.launch", args)
+
+
+def fly_stack(options: FlyOptions) -> Stack:
+    """The (not yet started) stack of ``dronenav fly`` for ``options``; the map is checked
+    here, so a bad one is a one-line :class:`DronenavError` before anything starts."""
+    map_file = map_argument(options.map_file)
+    page = PageOptions(
+        maps_dir=options.maps_dir,
+        http_port=options.http_port,
+        planners=tuple(planner_names()),
+        safe_distance=options.safe_distance,
+        planner=options.planner,
+        map_file=map_file,
+    )
+    stack_options = StackOptions(
+        clock=ClockMode.WALL,
+        speed=options.speed,
+        sim_control=True,
+        bridge=True,
+        bridge_port=options.bridge_port,
+        page=page,
+    )
+    return Stack(fly_plan(map_file, options.safe_distance, options.planner), stack_options)

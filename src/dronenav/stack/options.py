@@ -1,0 +1,122 @@
+"""How a running stack is assembled: clock, sim_control, rosbridge endpoint and page."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from dronenav.errors import DronenavError
+from dronenav.graph import ClockMode
+
+#: The address the rosbridge endpoint and the page listen on: this machine only.
+HOST = "127.0.0.1"
+#: rosbridge's usual WebSocket port.
+DEFAULT_BRIDGE_PORT = 9090
+#: The page's usual HTTP port.
+DEFAULT_HTTP_PORT = 8080
+
+
+def _check_port(what: str, port: int | None) -> None:
+    if port is None:
+        return
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise DronenavError(f"stack: {what} must be a TCP port 0..65535 or None, got {port!r}")
+
+
+@dataclass(frozen=True)
+class PageOptions:
+    """The page's HTTP server and what it tells the page.
+
+    Attributes:
+        maps_dir: where the page's editor saves maps and where the page lists them from.
+        http_port: the page's TCP port; None: 8080, or any free one when 8080 is taken;
+            0: any free one.
+        planners: the planner names the page offers.
+        safe_distance: the safe distance the stack started with, cells (shown by the page).
+        planner: the planner the stack started with.
+        map_file: the map the stack started with, as map_server was given it ("" unknown).
+    """
+
+    maps_dir: Path
+    http_port: int | None = None
+    planners: tuple[str, ...] = ("astar",)
+    safe_distance: int = 1
+    planner: str = "astar"
+    map_file: str = ""
+
+    def __post_init__(self) -> None:
+        _check_port("the page's http_port", self.http_port)
+
+
+@dataclass(frozen=True)
+class StackOptions:
+    """What runs around a launch plan's nodes.
+
+    Attributes:
+        clock: ``ClockMode.WALL`` (wall time times ``speed``, for people and browsers) or
+            ``ClockMode.SIM`` (simulated time, as fast as the CPU allows).
+        speed: the wall clock's speed factor (1.0: real time).
+        spin_in_background: spin the graph in its own thread from ``start()`` on; False: the
+            caller spins it (``stack.graph.spin(...)``), as a mission does.
+        sim_control: add the sim_control node (``/sim/pause``, ``/sim/speed``, ``/sim/status``).
+        bridge: serve the rosbridge WebSocket endpoint on ``host:bridge_port``.
+        bridge_port: None: 9090, or any free port when 9090 is taken; 0: any free port;
+            otherwise exactly that port (taken: the start fails).
+        page: serve the web page (it needs the bridge); None: no page.
+        host: the address the bridge and the page listen on.
+    """
+
+    clock: ClockMode = ClockMode.WALL
+    speed: float = 1.0
+    spin_in_background: bool = True
+    sim_control: bool = False
+    bridge: bool = True
+    bridge_port: int | None = None
+    page: PageOptions | None = None
+    host: str = HOST
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.clock, ClockMode):
+            raise DronenavError(
+                f"stack: clock must be a ClockMode (sim or wall), got {self.clock!r}"
+            )
+        if not (
+            isinstance(self.speed, int | float) and math.isfinite(self.speed) and self.speed > 0
+        ):
+            raise DronenavError(
+                f"stack: speed must be a positive finite factor, got {self.speed!r}"
+            )
+        _check_port("bridge_port", self.bridge_port)
+        if self.page is not None and not self.bridge:
+            raise DronenavError(
+                "stack: the page talks to the stack through the bridge: give bridge=True"
+            )
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """What ``dronenav launch`` and ``dronenav run`` ask for: ``speed`` times wall time, and
+    the rosbridge endpoint on ``host:port`` unless ``bridge`` is false (``port=0``: any free
+    port; a taken port is an error, not a silent move)."""
+
+    speed: float = 1.0
+    bridge: bool = True
+    host: str = HOST
+    port: int = DEFAULT_BRIDGE_PORT
+
+    def __post_init__(self) -> None:
+        if not (self.speed > 0 and self.speed < float("inf")):
+            raise DronenavError(f"--speed must be a positive factor, got {self.speed!r}")
+        if not 0 <= self.port <= 65535:
+            raise DronenavError(f"--port must be 0..65535, got {self.port}")
+
+    def stack_options(self) -> StackOptions:
+        """The wall-clock stack these options describe (no sim_control, no page)."""
+        return StackOptions(
+            clock=ClockMode.WALL,
+            speed=self.speed,
+            bridge=self.bridge,
+            bridge_port=self.port,
+            host=self.host,
+        )
