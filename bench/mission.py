@@ -15,7 +15,7 @@ import logging
 import statistics
 from pathlib import Path
 
-from dronenav.sim.mission import MissionConfig, run_mission
+from dronenav.stack import MissionConfig, run_mission
 
 Goals = list[tuple[float, float, float]]
 

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import sync_playwright
 
-from dronenav.cli.fly import FlyOptions, FlySession
 from dronenav.maps import make_grid, save_map
+from dronenav.stack import FlyOptions, fly_stack
 from dronenav.web.headless import launch_chromium
 
 
@@ -80,7 +80,7 @@ def main() -> None:
             speed=args.speed,
             open_browser=False,
         )
-        with FlySession(options).start() as session, sync_playwright() as pw:
+        with fly_stack(options).start() as session, sync_playwright() as pw:
             browser = launch_chromium(pw)
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             started = time.perf_counter()

@@ -16,13 +16,13 @@ from typing import Any
 
 from playwright.sync_api import Page, sync_playwright
 
-from dronenav.cli.fly import FlyOptions, FlySession
+from dronenav.stack import FlyOptions, Stack, fly_stack
 from dronenav.web.headless import launch_chromium
 
 SPEED = 4.0
 
 
-def open_page(browser: Any, session: FlySession) -> Page:
+def open_page(browser: Any, session: Stack) -> Page:
     page: Page = browser.new_page(viewport={"width": 1280, "height": 800})
     page.goto(session.url)
     page.wait_for_function("() => window.dronenav && window.dronenav.ros.connected")
@@ -48,8 +48,8 @@ def arrive(page: Page, x: float, y: float, timeout_s: float = 90) -> None:
     page.wait_for_timeout(300)
 
 
-def session(map_file: str, maps_dir: Path, safe_distance: int = 1) -> FlySession:
-    return FlySession(
+def session(map_file: str, maps_dir: Path, safe_distance: int = 1) -> Stack:
+    return fly_stack(
         FlyOptions(
             map_file=map_file,
             safe_distance=safe_distance,

@@ -17,9 +17,13 @@ import pytest
 from websockets.sync.client import connect
 
 from dronenav.cli import main
-from dronenav.cli.fly import FlyOptions, FlySession, _map_argument, _pick_port, has_display
+from dronenav.cli.fly import has_display
 from dronenav.errors import DronenavError
 from dronenav.maps import data_dir
+from dronenav.stack import FlyOptions
+from dronenav.stack import fly_stack as FlySession
+from dronenav.stack import map_argument as _map_argument
+from dronenav.stack import pick_port as _pick_port
 from tests.support import ROOT
 
 

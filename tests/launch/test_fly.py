@@ -9,12 +9,18 @@ import pytest
 from dronenav.graph import LocalGraph
 from dronenav.launch import LaunchError, launch
 from dronenav.msgs import OccupancyGrid
+from dronenav.nodes import get_node_type
 from tests.launch.helpers import FLY_NODES, write
 
 
 def test_fly_launch_starts_the_lab_system() -> None:
     graph = LocalGraph()
-    with launch("fly.launch", {"map_file": "gap.yaml", "safe_distance": "2"}, graph) as launched:
+    with launch(
+        "fly.launch",
+        {"map_file": "gap.yaml", "safe_distance": "2"},
+        graph,
+        node_types=get_node_type,
+    ) as launched:
         assert [node.name for node in launched.nodes] == FLY_NODES
         assert sorted(graph.node_names()) == sorted(FLY_NODES)
         assert graph.get_param("/path_planner/safe_distance") == 2
@@ -45,7 +51,7 @@ def test_fly_launch_in_a_namespace_with_a_remap(tmp_path: Path) -> None:
         """,
     )
     graph = LocalGraph()
-    with launch(file, {}, graph) as launched:
+    with launch(file, {}, graph, node_types=get_node_type) as launched:
         assert launched.node("/uav1/path_planner").name == "/uav1/path_planner"
         assert graph.get_param("/uav1/path_planner/planner") == "dijkstra"
         assert graph.topic_info("/uav1/path").publishers == ("/uav1/path_planner",)
@@ -54,7 +60,7 @@ def test_fly_launch_in_a_namespace_with_a_remap(tmp_path: Path) -> None:
 def test_a_bad_map_file_names_the_node_and_starts_nothing(tmp_path: Path) -> None:
     graph = LocalGraph()
     with pytest.raises(LaunchError) as info:
-        launch("fly", {"map_file": str(tmp_path / "absent.yaml")}, graph)
+        launch("fly", {"map_file": str(tmp_path / "absent.yaml")}, graph, node_types=get_node_type)
     message = str(info.value)
     assert "fly.launch:14:" in message
     assert '<node name="map_server" type="map_server">: failed to start' in message
@@ -64,4 +70,4 @@ def test_a_bad_map_file_names_the_node_and_starts_nothing(tmp_path: Path) -> Non
 
 def test_a_bad_safe_distance_is_the_planners_error() -> None:
     with pytest.raises(LaunchError, match=r"path_planner.*safe_distance"):
-        launch("fly", {"safe_distance": "1.5"}, LocalGraph())
+        launch("fly", {"safe_distance": "1.5"}, LocalGraph(), node_types=get_node_type)

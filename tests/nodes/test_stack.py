@@ -15,12 +15,13 @@ from dronenav.msgs import (
     String,
     Vector3,
 )
+from dronenav.nodes import get_node_type
 from tests.nodes.helpers import Probe
 
 
 def test_change_map_in_flight_replans_without_restarting_anything() -> None:
     graph = LocalGraph()
-    launched = launch("fly.launch", {"map_file": "medium0"}, graph)
+    launched = launch("fly.launch", {"map_file": "medium0"}, graph, node_types=get_node_type)
     probe = Probe(graph)
     statuses = probe.record("/uav/planner/status", String)
     maps = probe.record("/map", OccupancyGrid)

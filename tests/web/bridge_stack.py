@@ -1,5 +1,5 @@
 """A small running stack for the bridge and CLI tests: a wall-clock graph, a 20 Hz GPS-like node
-and a rosbridge server on a free port."""
+and a rosbridge server on a free port, assembled by :class:`dronenav.stack.Stack`."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from typing import Any
 
 import websockets.sync.client
 
-from dronenav.graph import Clock, ClockMode, LocalGraph, Node, Transport
+from dronenav.graph import LocalGraph, Node, Transport
+from dronenav.launch import LaunchPlan
 from dronenav.msgs import (
     Point,
     Pose,
@@ -23,7 +24,12 @@ from dronenav.msgs import (
     SetBoolResponse,
     Vector3,
 )
+from dronenav.stack import Stack as RunningStack
+from dronenav.stack import StackOptions
 from dronenav.web.bridge import RosbridgeServer
+
+#: No launch file: the stack's only node is the one the tests add.
+EMPTY_PLAN = LaunchPlan(file=None, args={}, params={}, nodes=())
 
 
 class FakeGps(Node):
@@ -65,17 +71,15 @@ class Stack:
 
 @contextmanager
 def running_stack(rate_hz: float = 20.0) -> Iterator[Stack]:
-    graph = LocalGraph(Clock(ClockMode.WALL))
-    gps = FakeGps(graph, rate_hz)
-    graph.start()
-    server = RosbridgeServer(graph, port=0)
-    server.start()
-    try:
-        yield Stack(graph, server, gps)
-    finally:
-        server.stop()
-        graph.shutdown()
-        gps.close()
+    running = RunningStack(
+        EMPTY_PLAN,
+        StackOptions(bridge_port=0),
+        extra_nodes=[lambda transport: FakeGps(transport, rate_hz)],
+    )
+    with running.start():
+        gps = running.extra_nodes[0]
+        assert isinstance(gps, FakeGps) and running.bridge is not None
+        yield Stack(running.graph, running.bridge, gps)
 
 
 def wait_for(condition: Callable[[], Any], timeout: float = 5.0) -> Any:

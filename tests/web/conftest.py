@@ -1,4 +1,4 @@
-"""Fixtures for the browser tests: the whole `dronenav fly` session and a headless Chromium page.
+"""Fixtures for the browser tests: the whole `dronenav fly` stack and a headless Chromium page.
 
 The page is checked the way a person sees it: through screenshots (pixels), not only the DOM.
 """
@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from dronenav.stack import FlyOptions, Stack, fly_stack
 from dronenav.web.headless import CHROMIUM, launch_chromium
 from tests.support import require
 
@@ -41,7 +42,7 @@ class PageUnderTest:
     """A page of a running `dronenav fly`, and what its console said."""
 
     page: Any
-    session: Any
+    session: Stack
     problems: list[str] = field(default_factory=list)
 
     def js(self, expression: str, arg: Any = None) -> Any:
@@ -75,10 +76,8 @@ class PageUnderTest:
 
 @pytest.fixture
 def fly_page(chromium: Any, tmp_path: Path) -> Iterator[Callable[..., PageUnderTest]]:
-    """``fly_page(map_file=..., **options)``: start `dronenav fly` and open its page."""
-    from dronenav.cli.fly import FlyOptions, FlySession
-
-    opened: list[tuple[Any, Any, PageUnderTest]] = []
+    """``fly_page(map_file=..., **options)``: start `dronenav fly`'s stack and open its page."""
+    opened: list[tuple[Stack, Any, PageUnderTest]] = []
 
     def open_page(map_file: str = "medium0.yaml", **options: Any) -> PageUnderTest:
         settings = {
@@ -89,7 +88,7 @@ def fly_page(chromium: Any, tmp_path: Path) -> Iterator[Callable[..., PageUnderT
             "speed": TEST_SPEED,
             "open_browser": False,
         } | options
-        session = FlySession(FlyOptions(**settings)).start()
+        session = fly_stack(FlyOptions(**settings)).start()
         context = chromium.new_context(viewport=VIEWPORT, device_scale_factor=1)
         page = context.new_page()
         put = PageUnderTest(page, session)

@@ -333,7 +333,7 @@ def test_the_editor_saves_a_map_that_then_loads(fly_page: FlyPage) -> None:
     page.fill("#ed-name", "editor_test")
     page.click("#ed-save")
     put.wait_for("() => document.getElementById('ed-message').textContent.startsWith('saved')", 10)
-    maps_dir = put.session.options.maps_dir
+    maps_dir = put.session.options.page.maps_dir
     saved = load_map_array(maps_dir / "editor_test.yaml")
     expected = np.zeros((10, 12), dtype=np.int8)
     expected[3:5, 2:6] = 100

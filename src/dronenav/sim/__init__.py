@@ -1,9 +1,10 @@
-"""Simulation: the quadrotor's physics, the obstacle world, and headless missions.
+"""Simulation: the quadrotor's physics and the obstacle world, nothing above them.
 
 * :mod:`dronenav.sim.quadrotor`: rigid-body point-mass physics with a lagging attitude, clipped
-  thrust, drag, gravity and ground contact, integrated at a fixed step (no graph imports).
+  thrust, drag, gravity and ground contact, integrated at a fixed step.
 * :mod:`dronenav.sim.world`: obstacle columns over a map's occupied cells: contact and
-  clearance in metres (no graph imports).
-* :mod:`dronenav.sim.mission`: :func:`~dronenav.sim.mission.run_mission` flies ``fly.launch``
-  in simulated time and reports each goal (see ``docs/mission.md``).
+  clearance in metres.
+
+The package is a pure layer: it imports none of the graph, nodes, launch, stack, web or cli
+(the quadrotor_sim node wraps it; headless missions live in :mod:`dronenav.stack.mission`).
 """

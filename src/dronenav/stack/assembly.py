@@ -13,7 +13,7 @@ from dronenav.graph import Clock, LocalGraph, Transport
 from dronenav.launch import Launched, LaunchPlan, NodeTypes, RunningNode, start_plan
 from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
-from dronenav.stack.options import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, StackOptions
+from dronenav.stack.options import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, HOST, StackOptions
 from dronenav.web.bridge import RosbridgeServer
 from dronenav.web.server import WebConfig, WebServer, port_is_free
 
@@ -24,7 +24,7 @@ NodeFactory = Callable[[Transport], RunningNode]
 the plan's nodes and closes it with them."""
 
 
-def pick_port(host: str, requested: int | None, default: int) -> int:
+def pick_port(requested: int | None, default: int, host: str = HOST) -> int:
     """The port to listen on: the one asked for, else ``default`` when it is free on ``host``,
     else 0 (any free port)."""
     if requested is not None:
@@ -127,7 +127,7 @@ class Stack:
             if o.spin_in_background:
                 self._graph.start()
             if o.bridge:
-                port = pick_port(o.host, o.bridge_port, DEFAULT_BRIDGE_PORT)
+                port = pick_port(o.bridge_port, DEFAULT_BRIDGE_PORT, o.host)
                 self.bridge = RosbridgeServer(self._graph, o.host, port)
                 self.bridge.start()
             if o.page is not None:
@@ -145,7 +145,7 @@ class Stack:
             bridge_port=bridge.port,
             maps_dir=page.maps_dir.expanduser(),
             host=self.options.host,
-            port=pick_port(self.options.host, page.http_port, DEFAULT_HTTP_PORT),
+            port=pick_port(page.http_port, DEFAULT_HTTP_PORT, self.options.host),
             planners=page.planners,
             safe_distance=page.safe_distance,
             planner=page.planner,

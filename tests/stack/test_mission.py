@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from dronenav.errors import DronenavError
-from dronenav.sim.mission import GoalReport, MissionConfig, MissionError, MissionReport, run_mission
+from dronenav.stack import GoalReport, MissionConfig, MissionError, MissionReport, run_mission
 
 
 def fly(map_file: str, *goals: tuple[float, float, float], **kwargs: object) -> MissionReport:
