@@ -168,6 +168,8 @@ class Stack:
                 step()
             except Exception:  # the remaining steps must still run: nothing left half-closed
                 _log.exception("stack: stopping %s failed", what)
+            else:
+                _log.debug("stack: stopped %s", what)
 
     def _stop_web(self) -> None:
         web, self.web = self.web, None
