@@ -51,9 +51,13 @@ def _caught(request: _StopRequest) -> Iterator[Callable[[], None]]:
     if threading.current_thread() is not threading.main_thread():
         yield lambda: None
         return
+
+    def ignore_interrupts() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
     saved = {sig: signal.signal(sig, request) for sig in _STOP_SIGNALS}
     try:
-        yield lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)
+        yield ignore_interrupts
     finally:
         for sig, old in saved.items():
             signal.signal(sig, old)
