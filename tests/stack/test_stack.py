@@ -34,7 +34,7 @@ STOP_STEPS = [
     "stack: stopped the page",
     "stack: stopped the rosbridge endpoint",
     "stack: stopped the executor",
-    "stack: stopped the nodes",
+    "stack: stopped the plan's nodes",
 ]
 
 
@@ -63,8 +63,14 @@ def busy_port() -> Iterator[int]:
         yield sock.getsockname()[1]
 
 
-def stop_steps(caplog: pytest.LogCaptureFixture) -> list[str]:
-    return [r.getMessage() for r in caplog.records if r.getMessage().startswith("stack: stopped")]
+def stop_steps(caplog: pytest.LogCaptureFixture, *, nodes: bool = False) -> list[str]:
+    """What the stack said it stopped, in order (single nodes only when ``nodes``)."""
+    said = [r.getMessage() for r in caplog.records]
+    return [
+        m
+        for m in said
+        if m.startswith("stack: stopped") and (nodes or not m.startswith("stack: stopped node "))
+    ]
 
 
 def test_start_runs_everything_and_close_stops_page_bridge_executor_nodes(
@@ -99,7 +105,12 @@ def test_start_runs_everything_and_close_stops_page_bridge_executor_nodes(
             config = json.load(resp)
         assert config["bridge_port"] == ports["bridge"]
         assert (config["planner"], config["map_file"]) == ("jps", "gap.yaml")
-    assert stop_steps(caplog) == STOP_STEPS
+    assert stop_steps(caplog, nodes=True) == [
+        *STOP_STEPS[:3],
+        "stack: stopped node /sim_control",
+        "stack: stopped node /witness",
+        STOP_STEPS[3],
+    ]
     # the nodes close last: by then the executor, the bridge and the page are gone
     assert at_close == {"executor stopped": True, "bridge port free": True, "page port free": True}
     assert stack.graph.node_names() == []
@@ -166,11 +177,27 @@ def test_a_node_failing_to_close_is_logged_and_the_rest_still_closes(
     with caplog.at_level(logging.DEBUG, logger="dronenav.stack"), stack.start():
         pass
     failures = [r for r in caplog.records if r.levelno == logging.ERROR]
-    assert [r.getMessage() for r in failures] == ["stack: closing node /broken failed"]
+    assert [r.getMessage() for r in failures] == ["stack: stopping node /broken failed"]
     assert failures[0].exc_info is not None and "stuck" in str(failures[0].exc_info[1])
     assert "/map_server" not in stack.graph.node_names()
     assert stack.graph.stopped
     stack.close()  # closing again does nothing
+
+
+def test_ctrl_c_while_closing_still_closes_everything_then_propagates() -> None:
+    def interrupted() -> None:
+        raise KeyboardInterrupt
+
+    stack = Stack(
+        map_server_plan(),
+        StackOptions(bridge_port=0),
+        extra_nodes=[lambda t: Witness(t, "interrupted", interrupted)],
+    ).start()
+    with pytest.raises(KeyboardInterrupt):
+        stack.close()
+    # the node raising was the extra one; the plan's map_server closed after it all the same
+    assert "/map_server" not in stack.graph.node_names()
+    assert stack.graph.stopped and stack.bridge is None
 
 
 def test_nothing_is_there_before_the_start() -> None:

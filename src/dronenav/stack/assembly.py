@@ -153,23 +153,39 @@ class Stack:
         )
 
     def close(self) -> None:
-        """Stop the page, the bridge, the executor and the nodes, in that order (idempotent)."""
+        """Stop the page, the bridge, the executor and the nodes, in that order (idempotent).
+
+        The nodes close in the reverse of their start: sim_control, the extra nodes (last
+        first), the plan's nodes (last first). A step that fails is logged and the next ones
+        still run; a KeyboardInterrupt in a step is raised once every step has run.
+        """
         if self._closed:
             return
         self._closed = True
-        steps: tuple[tuple[str, Callable[[], None]], ...] = (
+        steps: list[tuple[str, Callable[[], None]]] = [
             ("the page", self._stop_web),
             ("the rosbridge endpoint", self._stop_bridge),
             ("the executor", self._graph.shutdown),
-            ("the nodes", self._close_nodes),
-        )
+        ]
+        nodes: list[RunningNode] = [self.sim_control] if self.sim_control is not None else []
+        nodes.extend(reversed(self.extra_nodes))
+        steps.extend((f"node {getattr(node, 'name', node)}", node.close) for node in nodes)
+        if self._launched is not None:
+            # Launched logs a node of its own that fails to close, and closes the others.
+            steps.append(("the plan's nodes", self._launched.close))
+        interrupted: BaseException | None = None
         for what, step in steps:
             try:
                 step()
             except Exception:  # the remaining steps must still run: nothing left half-closed
                 _log.exception("stack: stopping %s failed", what)
+            except BaseException as exc:  # Ctrl-C mid-shutdown: finish closing, then re-raise
+                interrupted = interrupted or exc
             else:
                 _log.debug("stack: stopped %s", what)
+        self.sim_control = None
+        if interrupted is not None:
+            raise interrupted
 
     def _stop_web(self) -> None:
         web, self.web = self.web, None
@@ -180,22 +196,6 @@ class Stack:
         bridge, self.bridge = self.bridge, None
         if bridge is not None:
             bridge.stop()
-
-    def _close_nodes(self) -> None:
-        # The reverse of the start: sim_control, the extra nodes (last first), the plan's nodes
-        # (Launched closes last first and logs a node that fails to close).
-        nodes: list[RunningNode] = []
-        if self.sim_control is not None:
-            nodes.append(self.sim_control)
-            self.sim_control = None
-        nodes.extend(reversed(self.extra_nodes))
-        for node in nodes:
-            try:
-                node.close()
-            except Exception:
-                _log.exception("stack: closing node %s failed", getattr(node, "name", node))
-        if self._launched is not None:
-            self._launched.close()
 
     def __enter__(self) -> Stack:
         return self
