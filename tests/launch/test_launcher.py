@@ -8,7 +8,16 @@ from typing import Any
 
 import pytest
 
-from dronenav.graph import Handle, LocalGraph, Node, PublisherHandle, Transport
+from dronenav.graph import (
+    Handle,
+    LocalGraph,
+    Node,
+    NodeInfo,
+    PublisherHandle,
+    ServiceInfo,
+    TopicInfo,
+    Transport,
+)
 from dronenav.launch import Launched, LaunchError, launch, load_launch, start_plan
 from dronenav.msgs import Message, ServiceType, Vector3
 from tests.launch.helpers import NODE_TYPES, Echo, write
@@ -203,6 +212,24 @@ class ForwardingTransport(Transport):
 
     def param_names(self) -> list[str]:
         return self.inner.param_names()
+
+    def delete_param(self, name: str) -> None:
+        self.inner.delete_param(name)
+
+    def node_names(self) -> list[str]:
+        return self.inner.node_names()
+
+    def node_info(self, name: str) -> NodeInfo:
+        return self.inner.node_info(name)
+
+    def topic_infos(self) -> list[TopicInfo]:
+        return self.inner.topic_infos()
+
+    def service_infos(self) -> list[ServiceInfo]:
+        return self.inner.service_infos()
+
+    def latched_message(self, topic: str) -> Message | None:
+        return self.inner.latched_message(topic)
 
 
 def test_runs_on_any_transport(graph: LocalGraph, tmp_path: Path) -> None:

@@ -119,7 +119,7 @@ def test_service_advertised_by_a_client(ros: roslibpy.Ros, stack: Stack) -> None
     service = roslibpy.Service(ros, "/client/toggle", "std_srvs/SetBool")
     service.advertise(handler)
     assert wait_for(lambda: "/client/toggle" in stack.graph.service_types())
-    assert stack.graph.service_node("/client/toggle") == "/rosbridge_websocket"
+    assert stack.graph.service_info("/client/toggle").provider == "/rosbridge_websocket"
     # a graph caller (any node) ...
     answer = stack.graph.call_service("/client/toggle", SetBool, SetBoolRequest(data=True))
     assert answer == SetBoolResponse(success=True, message="from the client")

@@ -10,7 +10,14 @@ from dronenav.graph.local import LocalGraph
 from dronenav.graph.names import resolve
 from dronenav.graph.node import Node, NodeLogger
 from dronenav.graph.params import ParameterServer, load_params
-from dronenav.graph.transport import Handle, NodeInfo, PublisherHandle, TopicInfo, Transport
+from dronenav.graph.transport import (
+    Handle,
+    NodeInfo,
+    PublisherHandle,
+    ServiceInfo,
+    TopicInfo,
+    Transport,
+)
 
 __all__ = [
     "Clock",
@@ -25,6 +32,7 @@ __all__ = [
     "ParameterServer",
     "PublisherHandle",
     "ServiceError",
+    "ServiceInfo",
     "TopicInfo",
     "TopicTypeError",
     "Transport",

@@ -24,7 +24,14 @@ from dronenav.graph.clock import Clock, ClockMode
 from dronenav.graph.errors import GraphError, ServiceError, TopicTypeError
 from dronenav.graph.names import check_name, normalize
 from dronenav.graph.params import ParameterServer
-from dronenav.graph.transport import Handle, NodeInfo, PublisherHandle, TopicInfo, Transport
+from dronenav.graph.transport import (
+    Handle,
+    NodeInfo,
+    PublisherHandle,
+    ServiceInfo,
+    TopicInfo,
+    Transport,
+)
 from dronenav.msgs import Message, ServiceType
 
 _log = logging.getLogger("dronenav.graph")
@@ -308,6 +315,9 @@ class LocalGraph(Transport):
     def has_param(self, name: str) -> bool:
         return self.params.has(name)
 
+    def delete_param(self, name: str) -> None:
+        self.params.delete(name)
+
     def param_names(self) -> list[str]:
         return self.params.names()
 
@@ -321,14 +331,6 @@ class LocalGraph(Transport):
         with self._lock:
             return [self._info(t) for _, t in sorted(self._topics.items())]
 
-    def topic_info(self, name: str) -> TopicInfo:
-        with self._lock:
-            topic = self._topics.get(normalize(name))
-            if topic is None:
-                known = ", ".join(sorted(self._topics)) or "none"
-                raise GraphError(f"unknown topic {name}; topics: {known}")
-            return self._info(topic)
-
     @staticmethod
     def _info(topic: _Topic) -> TopicInfo:
         return TopicInfo(
@@ -339,17 +341,12 @@ class LocalGraph(Transport):
             latched=any(p.latch for p in topic.publishers),
         )
 
-    def service_types(self) -> dict[str, str]:
-        """Service name -> service type name."""
+    def service_infos(self) -> list[ServiceInfo]:
         with self._lock:
-            return {name: srv.srv_type.name for name, srv in sorted(self._services.items())}
-
-    def service_node(self, name: str) -> str:
-        with self._lock:
-            srv = self._services.get(normalize(name))
-            if srv is None:
-                raise ServiceError(f"no service {name}")
-            return srv.node
+            return [
+                ServiceInfo(name=name, type=srv.srv_type.name, provider=srv.node)
+                for name, srv in sorted(self._services.items())
+            ]
 
     def node_info(self, name: str) -> NodeInfo:
         name = normalize(name)

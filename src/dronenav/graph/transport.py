@@ -1,8 +1,12 @@
-"""The one small interface between nodes and whatever carries their messages.
+"""The one interface between code and whatever carries its messages.
 
-A node only ever talks to a :class:`Transport`. The in-process graph
-(:class:`dronenav.graph.local.LocalGraph`) is one; a ROS 1 transport over ``rospy`` is another
-shape of the same interface, so the same node code runs in both.
+Nodes, the rosbridge server, rosapi and the command-line tools only ever talk to a
+:class:`Transport`. The in-process graph (:class:`dronenav.graph.local.LocalGraph`) is one; a
+ROS 1 transport over ``rospy`` is another shape of the same interface, so the same code runs on
+both. Besides what a node needs (topics, services, timers, parameters, time), a transport
+answers what ``rostopic``, ``rosnode``, ``rosservice``, ``rosparam`` and rqt_graph ask: the
+graph's nodes, topics with their types, publishers, subscribers and latching, services with
+their types and providers, and parameters.
 """
 
 from __future__ import annotations
@@ -12,6 +16,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from dronenav.graph.errors import GraphError, ServiceError
+from dronenav.graph.names import normalize
 from dronenav.msgs import Message, ServiceType
 
 
@@ -32,6 +38,8 @@ class PublisherHandle(Handle):
 
 @dataclass(frozen=True)
 class TopicInfo:
+    """A topic as ``rostopic info`` shows it; ``type`` is "" while nothing declared one."""
+
     name: str
     type: str
     publishers: tuple[str, ...]
@@ -41,10 +49,21 @@ class TopicInfo:
 
 @dataclass(frozen=True)
 class NodeInfo:
+    """A node as ``rosnode info`` shows it: the topics and services it uses, by global name."""
+
     name: str
     publications: tuple[str, ...]
     subscriptions: tuple[str, ...]
     services: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class ServiceInfo:
+    """A service as ``rosservice info`` shows it: its type name and the node providing it."""
+
+    name: str
+    type: str
+    provider: str
 
 
 class Transport(abc.ABC):
@@ -102,4 +121,56 @@ class Transport(abc.ABC):
     def has_param(self, name: str) -> bool: ...
 
     @abc.abstractmethod
+    def delete_param(self, name: str) -> None:
+        """Remove a parameter (and, for a namespace, everything under it); KeyError when unset."""
+
+    @abc.abstractmethod
     def param_names(self) -> list[str]: ...
+
+    # --- introspection: what rostopic, rosnode, rosservice and rqt_graph show ----------------
+
+    @abc.abstractmethod
+    def node_names(self) -> list[str]:
+        """Global names of the nodes on the graph, sorted."""
+
+    @abc.abstractmethod
+    def node_info(self, name: str) -> NodeInfo:
+        """One node's topics and services; :class:`GraphError` naming the known nodes when
+        there is no such node."""
+
+    @abc.abstractmethod
+    def topic_infos(self) -> list[TopicInfo]:
+        """Every topic that has a publisher or a subscriber, sorted by name."""
+
+    def topic_info(self, name: str) -> TopicInfo:
+        """One topic; :class:`GraphError` naming the known topics when there is no such topic."""
+        wanted = normalize(name)
+        infos = self.topic_infos()
+        for info in infos:
+            if info.name == wanted:
+                return info
+        known = ", ".join(t.name for t in infos) or "none"
+        raise GraphError(f"unknown topic {name}; topics: {known}")
+
+    @abc.abstractmethod
+    def service_infos(self) -> list[ServiceInfo]:
+        """Every service offered on the graph, sorted by name."""
+
+    def service_info(self, name: str) -> ServiceInfo:
+        """One service; :class:`ServiceError` naming the known services when there is none."""
+        wanted = normalize(name)
+        infos = self.service_infos()
+        for info in infos:
+            if info.name == wanted:
+                return info
+        known = ", ".join(s.name for s in infos) or "none"
+        raise ServiceError(f"no service {name}; services: {known}")
+
+    def service_types(self) -> dict[str, str]:
+        """Service name -> service type name."""
+        return {s.name: s.type for s in self.service_infos()}
+
+    @abc.abstractmethod
+    def latched_message(self, topic: str) -> Message | None:
+        """The last message a latched publisher sent on ``topic``, if any (what a new
+        subscriber receives at once)."""

@@ -36,7 +36,7 @@ from websockets.asyncio.server import Server, ServerConnection, serve
 from websockets.exceptions import ConnectionClosed
 
 from dronenav.errors import DronenavError
-from dronenav.graph import Handle, LocalGraph, Node, PublisherHandle, ServiceError, resolve
+from dronenav.graph import Handle, Node, PublisherHandle, ServiceError, Transport, resolve
 from dronenav.msgs import Message, MessageError, Time, get_message_class, get_service_type
 from dronenav.web.bridge_binary import publish_cbor, publish_cbor_raw
 from dronenav.web.bridge_codec import message_json, publish_json
@@ -126,7 +126,7 @@ def _fill_header(cls: type[Message], data: Any, now: float) -> Any:
     return data
 
 
-def _graph_type(graph: LocalGraph, topic: str, advice: str) -> type[Message]:
+def _graph_type(graph: Transport, topic: str, advice: str) -> type[Message]:
     """The message class the graph knows ``topic`` by; ``advice`` ends the error without one."""
     infos = {t.name: t for t in graph.topic_infos()}
     if topic not in infos or not infos[topic].type:
@@ -580,7 +580,7 @@ class RosbridgeServer:
 
     def __init__(
         self,
-        graph: LocalGraph,
+        graph: Transport,
         host: str = "127.0.0.1",
         port: int = DEFAULT_PORT,
         *,

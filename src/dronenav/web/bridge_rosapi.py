@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from dronenav.graph import LocalGraph, Node, resolve
+from dronenav.graph import Node, Transport, resolve
 from dronenav.msgs import Message, MessageError, Time, get_message_class, get_service_type
 from dronenav.msgs import rosapi_srvs as api
 
@@ -85,9 +85,10 @@ def _global(name: str) -> str:
 
 
 class RosapiNode:
-    """The ``/rosapi`` services over ``graph`` (the graph's own introspection, not a transport)."""
+    """The ``/rosapi`` services, answered from any :class:`~dronenav.graph.Transport`'s
+    introspection."""
 
-    def __init__(self, graph: LocalGraph, name: str = "rosapi") -> None:
+    def __init__(self, graph: Transport, name: str = "rosapi") -> None:
         self.graph = graph
         self.node = Node(name, graph)
         handlers: list[tuple[str, Any, Any]] = [
@@ -192,9 +193,8 @@ class RosapiNode:
 
     def _service_node(self, req: api.ServiceNodeRequest) -> api.ServiceNodeResponse:
         name = _global(req.service)
-        if name not in self.graph.service_types():
-            return api.ServiceNodeResponse()
-        return api.ServiceNodeResponse(node=self.graph.service_node(name))
+        found = [s.provider for s in self.graph.service_infos() if s.name == name]
+        return api.ServiceNodeResponse(node=found[0] if found else "")
 
     def _request_details(
         self, req: api.ServiceRequestDetailsRequest
@@ -239,7 +239,7 @@ class RosapiNode:
     def _delete_param(self, req: api.DeleteParamRequest) -> api.DeleteParamResponse:
         name = _global(req.name)
         if self.graph.has_param(name):  # as rosapi: deleting a missing parameter is no error
-            self.graph.params.delete(name)
+            self.graph.delete_param(name)
         return api.DeleteParamResponse()
 
     def _get_param_names(self, req: api.GetParamNamesRequest) -> api.GetParamNamesResponse:
