@@ -20,8 +20,8 @@ import websockets.sync.client
 from dronenav.graph import Clock, ClockMode, LocalGraph, Node
 from dronenav.msgs import MapMetaData, OccupancyGrid, PoseStamped
 from dronenav.web.bridge import RosbridgeServer
-from dronenav.web.bridge_binary import publish_cbor_raw
-from dronenav.web.bridge_codec import publish_json
+from dronenav.web.bridge.binary import publish_cbor_raw
+from dronenav.web.bridge.codec import publish_json
 
 
 def best_ms(fn: object, repeat: int) -> float:

@@ -8,8 +8,7 @@ import time
 
 import pytest
 
-from dronenav.web.bridge_errors import NoStackError
-from dronenav.web.client import BridgeClient
+from dronenav.web.bridge import BridgeClient, NoStackError
 from tests.cli.bridge_cli import Child, free_port, run_cli
 
 pytestmark = [pytest.mark.bridge, pytest.mark.slow]

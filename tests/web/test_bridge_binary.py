@@ -25,7 +25,7 @@ from dronenav.msgs import (
     Vector3,
     message,
 )
-from dronenav.web.bridge_binary import cbor_dumps, publish_cbor, ros1_serialize
+from dronenav.web.bridge.binary import cbor_dumps, publish_cbor, ros1_serialize
 from tests.support import require
 from tests.web.bridge_stack import RawClient, Stack, running_stack
 

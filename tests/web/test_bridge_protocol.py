@@ -27,10 +27,14 @@ from dronenav.msgs import (
     Vector3,
     message,
 )
-from dronenav.web.bridge import BridgeOptions, RosbridgeServer
-from dronenav.web.bridge_codec import message_json
-from dronenav.web.bridge_errors import BridgeError, NoStackError
-from dronenav.web.client import BridgeClient
+from dronenav.web.bridge import (
+    BridgeClient,
+    BridgeError,
+    BridgeOptions,
+    NoStackError,
+    RosbridgeServer,
+)
+from dronenav.web.bridge.codec import message_json
 from tests.web.bridge_stack import RawClient, Stack, running_stack, wait_for
 
 pytestmark = pytest.mark.bridge

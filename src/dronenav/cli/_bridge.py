@@ -14,7 +14,7 @@ import yaml
 from dronenav.errors import DronenavError
 from dronenav.msgs import Message, get_message_class
 from dronenav.msgs._base import FieldSpec
-from dronenav.web.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
+from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
 
 
 class InputError(DronenavError):

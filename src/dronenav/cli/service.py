@@ -16,7 +16,7 @@ from dronenav.cli._bridge import (
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.graph import resolve
 from dronenav.msgs import get_service_type
-from dronenav.web.client import BridgeClient
+from dronenav.web.bridge import BridgeClient
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

@@ -9,7 +9,7 @@ It speaks the same rosbridge v2 JSON as roslibpy but needs only ``websockets``::
         client.sync()                       # the server has applied both (or said why not)
 
 A status error from the server, a failed service or a lost connection raise a
-:class:`~dronenav.web.bridge_errors.BridgeError` subclass whose message is one clear line.
+:class:`~dronenav.web.bridge.errors.BridgeError` subclass whose message is one clear line.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from typing import Any, NamedTuple
 from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
 from websockets.sync.client import ClientConnection, connect
 
-from dronenav.web.bridge_errors import BridgeError, NoStackError, RemoteError
+from dronenav.web.bridge.errors import BridgeError, NoStackError, RemoteError
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 9090

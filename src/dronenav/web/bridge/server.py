@@ -7,7 +7,7 @@ thread (asyncio + websockets), with the ``/rosapi`` services beside it. Supporte
 ``advertise_service``, ``unadvertise_service`` and ``set_level``; the server sends ``publish``,
 ``service_response``, ``call_service`` (to clients that provide a service) and ``status``.
 Subscriptions may ask for ``compression`` ``"cbor"`` or ``"cbor-raw"`` (binary frames, see
-:mod:`dronenav.web.bridge_binary`). Fragmentation and PNG compression are not implemented (a
+:mod:`dronenav.web.bridge.binary`). Fragmentation and PNG compression are not implemented (a
 WebSocket frame carries any size); asking for PNG answers a status error.
 
 Threads: the event loop only moves bytes. Everything that touches the graph runs on a small
@@ -38,10 +38,10 @@ from websockets.exceptions import ConnectionClosed
 from dronenav.errors import DronenavError
 from dronenav.graph import Handle, Node, PublisherHandle, ServiceError, Transport, resolve
 from dronenav.msgs import Message, MessageError, Time, get_message_class, get_service_type
-from dronenav.web.bridge_binary import publish_cbor, publish_cbor_raw
-from dronenav.web.bridge_codec import message_json, publish_json
-from dronenav.web.bridge_errors import BridgeError
-from dronenav.web.bridge_rosapi import RosapiNode
+from dronenav.web.bridge.binary import publish_cbor, publish_cbor_raw
+from dronenav.web.bridge.codec import message_json, publish_json
+from dronenav.web.bridge.errors import BridgeError
+from dronenav.web.bridge.rosapi import RosapiNode
 
 _log = logging.getLogger("dronenav.web.bridge")
 T = TypeVar("T")
