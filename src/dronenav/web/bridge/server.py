@@ -7,7 +7,7 @@ thread (asyncio + websockets), with the ``/rosapi`` services beside it. Supporte
 ``advertise_service``, ``unadvertise_service`` and ``set_level``; the server sends ``publish``,
 ``service_response``, ``call_service`` (to clients that provide a service) and ``status``.
 Subscriptions may ask for ``compression`` ``"cbor"`` or ``"cbor-raw"`` (binary frames, see
-:mod:`dronenav.web.bridge_binary`). Fragmentation and PNG compression are not implemented (a
+:mod:`dronenav.web.bridge.binary`). Fragmentation and PNG compression are not implemented (a
 WebSocket frame carries any size); asking for PNG answers a status error.
 
 Threads: the event loop only moves bytes. Everything that touches the graph runs on a small
@@ -36,12 +36,12 @@ from websockets.asyncio.server import Server, ServerConnection, serve
 from websockets.exceptions import ConnectionClosed
 
 from dronenav.errors import DronenavError
-from dronenav.graph import Handle, LocalGraph, Node, PublisherHandle, ServiceError, resolve
+from dronenav.graph import Handle, Node, PublisherHandle, ServiceError, Transport, resolve
 from dronenav.msgs import Message, MessageError, Time, get_message_class, get_service_type
-from dronenav.web.bridge_binary import publish_cbor, publish_cbor_raw
-from dronenav.web.bridge_codec import message_json, publish_json
-from dronenav.web.bridge_errors import BridgeError
-from dronenav.web.bridge_rosapi import RosapiNode
+from dronenav.web.bridge.binary import publish_cbor, publish_cbor_raw
+from dronenav.web.bridge.codec import message_json, publish_json
+from dronenav.web.bridge.errors import BridgeError
+from dronenav.web.bridge.rosapi import RosapiNode
 
 _log = logging.getLogger("dronenav.web.bridge")
 T = TypeVar("T")
@@ -126,7 +126,7 @@ def _fill_header(cls: type[Message], data: Any, now: float) -> Any:
     return data
 
 
-def _graph_type(graph: LocalGraph, topic: str, advice: str) -> type[Message]:
+def _graph_type(graph: Transport, topic: str, advice: str) -> type[Message]:
     """The message class the graph knows ``topic`` by; ``advice`` ends the error without one."""
     infos = {t.name: t for t in graph.topic_infos()}
     if topic not in infos or not infos[topic].type:
@@ -580,7 +580,7 @@ class RosbridgeServer:
 
     def __init__(
         self,
-        graph: LocalGraph,
+        graph: Transport,
         host: str = "127.0.0.1",
         port: int = DEFAULT_PORT,
         *,
