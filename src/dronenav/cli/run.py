@@ -11,7 +11,7 @@ from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
 from dronenav.launch import LaunchPlan, packages
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
-from dronenav.web.client import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
+from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
     from dronenav.stack import RunOptions, Stack

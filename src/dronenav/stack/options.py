@@ -8,11 +8,10 @@ from pathlib import Path
 
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
+from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 #: The address the rosbridge endpoint and the page listen on: this machine only.
 HOST = "127.0.0.1"
-#: rosbridge's usual WebSocket port.
-DEFAULT_BRIDGE_PORT = 9090
 #: The page's usual HTTP port.
 DEFAULT_HTTP_PORT = 8080
 
