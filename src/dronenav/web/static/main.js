@@ -202,8 +202,13 @@ async function main() {
   $("altitude").value = config.altitude;
 
   async function loadSettings() {
-    $("safe-distance").value = await getParam(ros, "/path_planner/safe_distance", config.safe_distance);
-    $("planner").value = await getParam(ros, "/path_planner/planner", config.planner);
+    // The stack's values, except in a field the user changed while they were on their way:
+    // an answer that arrives after an edit must not undo it.
+    const shown = { sd: $("safe-distance").value, planner: $("planner").value };
+    const sd = await getParam(ros, "/path_planner/safe_distance", config.safe_distance);
+    const planner = await getParam(ros, "/path_planner/planner", config.planner);
+    if ($("safe-distance").value === shown.sd) $("safe-distance").value = sd;
+    if ($("planner").value === shown.planner) $("planner").value = planner;
   }
 
   async function loadCage() {
