@@ -1,7 +1,6 @@
 from __future__ import annotations
 
 import dataclasses
-import threading
 
 import pytest
 
@@ -12,10 +11,8 @@ from dronenav.graph import (
     LocalGraph,
     Node,
     ParameterError,
-    ServiceError,
-    TopicTypeError,
 )
-from dronenav.msgs import Bool, Log, SetBool, SetBoolRequest, SetBoolResponse, Vector3
+from dronenav.msgs import Log, Vector3
 
 
 @pytest.fixture
@@ -23,7 +20,7 @@ def graph() -> LocalGraph:
     return LocalGraph()
 
 
-def test_publish_reaches_subscriber_in_order(graph: LocalGraph) -> None:
+def test_sim_delivery_happens_in_spin_not_in_publish(graph: LocalGraph) -> None:
     talker, listener = Node("talker", graph), Node("listener", graph)
     got: list[float] = []
     listener.create_subscription("/chatter", Vector3, lambda m: got.append(m.x))
@@ -35,39 +32,7 @@ def test_publish_reaches_subscriber_in_order(graph: LocalGraph) -> None:
     assert got == [1.0, 2.0, 3.0]
 
 
-def test_type_mismatch_is_an_error(graph: LocalGraph) -> None:
-    node = Node("n", graph)
-    pub = node.create_publisher("/goal", Vector3)
-    with pytest.raises(
-        TopicTypeError, match=r"/goal carries geometry_msgs/Vector3, not std_msgs/Bool"
-    ):
-        node.create_subscription("/goal", Bool, lambda m: None)
-    with pytest.raises(TopicTypeError, match="/goal"):
-        pub.publish(Bool(data=True))  # type: ignore[arg-type]
-
-
-def test_latched_topic_reaches_late_subscriber(graph: LocalGraph) -> None:
-    node = Node("map_server", graph)
-    node.create_publisher("/flag", Bool, latch=True).publish(Bool(data=True))
-    graph.spin()
-    got: list[bool] = []
-    Node("late", graph).create_subscription("/flag", Bool, lambda m: got.append(m.data))
-    graph.spin()
-    assert got == [True]
-
-
-def test_full_queue_drops_the_oldest(graph: LocalGraph) -> None:
-    node = Node("n", graph)
-    got: list[float] = []
-    node.create_subscription("/v", Vector3, lambda m: got.append(m.x), queue_size=2)
-    pub = node.create_publisher("/v", Vector3)
-    for x in range(5):
-        pub.publish(Vector3(x=x))
-    graph.spin()
-    assert got == [3.0, 4.0]
-
-
-def test_raising_callback_is_logged_and_others_carry_on(graph: LocalGraph) -> None:
+def test_node_logs_its_failing_callback_to_rosout(graph: LocalGraph) -> None:
     bad, good, watcher = Node("bad", graph), Node("good", graph), Node("watcher", graph)
     logs: list[Log] = []
     watcher.create_subscription("/rosout", Log, logs.append, queue_size=0)
@@ -128,37 +93,6 @@ def test_spin_until(graph: LocalGraph) -> None:
     assert graph.now() == pytest.approx(2.0)
 
 
-def test_oneshot_timer(graph: LocalGraph) -> None:
-    node = Node("n", graph)
-    hits: list[float] = []
-    node.create_timer(1.5, lambda: hits.append(node.now()), oneshot=True)
-    graph.spin(10)
-    assert hits == [pytest.approx(1.5)]
-
-
-def test_services(graph: LocalGraph) -> None:
-    server, client = Node("server", graph), Node("client", graph)
-    server.create_service(
-        "~toggle", SetBool, lambda req: SetBoolResponse(success=True, message=f"now {req.data}")
-    )
-    reply = client.call_service("/server/toggle", SetBoolRequest(data=True), SetBool)
-    assert isinstance(reply, SetBoolResponse)
-    assert reply.message == "now True"
-    with pytest.raises(ServiceError, match=r"no service /nope; services: /server/toggle"):
-        client.call_service("/nope", SetBoolRequest())
-
-
-def test_failing_service_is_an_error_for_the_caller(graph: LocalGraph) -> None:
-    server = Node("server", graph)
-
-    def fail(req: SetBoolRequest) -> SetBoolResponse:
-        raise ValueError("cannot")
-
-    server.create_service("/s", SetBool, fail)
-    with pytest.raises(ServiceError, match="service /s failed: cannot"):
-        graph.call_service("/s", SetBool, SetBoolRequest())
-
-
 def test_names_namespaces_and_remaps(graph: LocalGraph) -> None:
     node = Node("planner", graph, namespace="/uav", remaps={"goal": "/other/goal"})
     assert node.name == "/uav/planner"
@@ -168,12 +102,6 @@ def test_names_namespaces_and_remaps(graph: LocalGraph) -> None:
     assert node.resolve("/abs") == "/abs"
     with pytest.raises(GraphError, match="invalid graph name"):
         node.resolve("bad name")
-
-
-def test_duplicate_node_name_is_refused(graph: LocalGraph) -> None:
-    Node("twin", graph)
-    with pytest.raises(GraphError, match="already running"):
-        Node("twin", graph)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -214,26 +142,6 @@ def test_unknown_private_parameter_is_warned(graph: LocalGraph) -> None:
     assert any("safe_distnce" in entry.msg and entry.level == Log.WARN for entry in logs)
 
 
-def test_introspection(graph: LocalGraph) -> None:
-    a, b = Node("a", graph), Node("b", graph)
-    a.create_publisher("/x", Vector3, latch=True)
-    b.create_subscription("/x", Vector3, lambda m: None)
-    info = graph.topic_info("/x")
-    assert (info.type, info.publishers, info.subscribers, info.latched) == (
-        "geometry_msgs/Vector3",
-        ("/a",),
-        ("/b",),
-        True,
-    )
-    assert graph.node_info("/a").publications == ("/rosout", "/x")
-    assert graph.node_names() == ["/a", "/b"]
-    b.close()
-    assert graph.node_names() == ["/a"]
-    assert graph.topic_info("/x").subscribers == ()
-    with pytest.raises(GraphError, match="unknown topic /y"):
-        graph.topic_info("/y")
-
-
 def test_wall_clock_pause_and_speed() -> None:
     clock = Clock(ClockMode.WALL, start=100.0, speed=1000.0)
     clock.pause()
@@ -244,19 +152,3 @@ def test_wall_clock_pause_and_speed() -> None:
     assert clock.speed == 2.0
     with pytest.raises(GraphError, match="positive"):
         clock.set_speed(0)
-
-
-def test_wall_graph_runs_in_a_thread_and_takes_foreign_publishes() -> None:
-    graph = LocalGraph(Clock(ClockMode.WALL, speed=50.0))
-    node = Node("n", graph)
-    arrived = threading.Event()
-    node.create_subscription("/ping", Bool, lambda m: arrived.set())
-    ticks = [0]
-    node.create_rate(100, lambda: ticks.__setitem__(0, ticks[0] + 1))
-    graph.start()
-    try:
-        Node("outside", graph).create_publisher("/ping", Bool).publish(Bool(data=True))
-        assert arrived.wait(timeout=5)
-    finally:
-        graph.shutdown()
-    assert ticks[0] >= 1

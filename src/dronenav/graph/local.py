@@ -24,6 +24,7 @@ from dronenav.graph.clock import Clock, ClockMode
 from dronenav.graph.errors import GraphError, ServiceError, TopicTypeError
 from dronenav.graph.names import check_name, normalize
 from dronenav.graph.params import ParameterServer
+from dronenav.graph.registry import TransportFactory
 from dronenav.graph.transport import (
     Handle,
     NodeInfo,
@@ -115,7 +116,9 @@ class _Timer(Handle):
     cancelled: bool = False
 
     def close(self) -> None:
-        self.cancelled = True
+        # Under the lock: a callback the executor is running finishes first, and none follows.
+        with self.graph._lock:
+            self.cancelled = True
 
 
 class LocalGraph(Transport):
@@ -149,8 +152,9 @@ class LocalGraph(Transport):
             self._nodes[name] = report_error
 
     def unregister_node(self, name: str) -> None:
+        name = normalize(name)
         with self._lock:
-            self._nodes.pop(normalize(name), None)
+            self._nodes.pop(name, None)
             for topic in list(self._topics.values()):
                 for pub in [p for p in topic.publishers if p.node == name]:
                     self._close_publisher(pub)
@@ -184,7 +188,7 @@ class LocalGraph(Transport):
         with self._lock:
             t = self._topic(topic)
             t.check_type(msg_type)
-            pub = _Publisher(self, node, t, latch)
+            pub = _Publisher(self, normalize(node), t, latch)
             t.publishers.append(pub)
             return pub
 
@@ -200,7 +204,7 @@ class LocalGraph(Transport):
         with self._lock:
             t = self._topic(topic)
             t.check_type(msg_type)
-            sub = _Subscription(self, node, t, callback, queue_size)
+            sub = _Subscription(self, normalize(node), t, callback, queue_size)
             t.subscriptions.append(sub)
             for pub in t.publishers:
                 if pub.latch and pub.last is not None:
@@ -258,7 +262,7 @@ class LocalGraph(Transport):
                 raise GraphError(
                     f"service {name} is already provided by {self._services[name].node}"
                 )
-            srv = self._services[name] = _Service(self, node, name, srv_type, handler)
+            srv = self._services[name] = _Service(self, normalize(node), name, srv_type, handler)
             return srv
 
     def call_service(
@@ -299,7 +303,7 @@ class LocalGraph(Transport):
         if not (period > 0 and period < float("inf")):
             raise GraphError(f"timer period must be positive seconds, got {period!r}")
         with self._lock:
-            timer = _Timer(self, node, period, callback, oneshot)
+            timer = _Timer(self, normalize(node), period, callback, oneshot)
             heapq.heappush(self._timers, (self.now() + period, next(self._seq), timer))
             self._wake.notify_all()
             return timer
@@ -481,6 +485,38 @@ class LocalGraph(Transport):
             self._thread.join(timeout=5)
         self._thread = None
 
+    def close(self) -> None:
+        """Stop the executor, as :meth:`shutdown`."""
+        self.shutdown()
+
     @property
     def stopped(self) -> bool:
         return self._stop
+
+
+@dataclass(frozen=True)
+class LocalOptions:
+    """Options of the ``local`` transport: which clock the graph runs on."""
+
+    clock: ClockMode = ClockMode.SIM
+    """``sim``: time jumps from timer to timer; ``wall``: it follows the wall clock (then call
+    :meth:`LocalGraph.start` to spin in a background thread)."""
+    speed: float = 1.0
+    """How many times faster than the wall clock a ``wall`` clock runs (a factor)."""
+    start_time: float | None = None
+    """The clock's first reading in seconds (default: 0 for ``sim``, epoch seconds for ``wall``)."""
+
+    def __post_init__(self) -> None:
+        if not (self.speed > 0 and self.speed < float("inf")):
+            raise ValueError(f"speed must be a positive finite factor, got {self.speed!r}")
+
+
+def _open_local(options: LocalOptions) -> LocalGraph:
+    return LocalGraph(Clock(options.clock, speed=options.speed, start=options.start_time))
+
+
+LOCAL_TRANSPORT = TransportFactory(
+    options=LocalOptions,
+    open=_open_local,
+    summary="every node in this process, one executor, a simulated or wall clock",
+)

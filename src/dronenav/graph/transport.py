@@ -14,7 +14,7 @@ from __future__ import annotations
 import abc
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Self
 
 from dronenav.graph.errors import GraphError, ServiceError
 from dronenav.graph.names import normalize
@@ -67,7 +67,20 @@ class ServiceInfo:
 
 
 class Transport(abc.ABC):
-    """Topics, services, timers, parameters and time, for nodes. All names are global."""
+    """Topics, services, timers, parameters and time, for nodes. All names are global.
+
+    A transport is a context manager: leaving the ``with`` block calls :meth:`close`.
+    """
+
+    def close(self) -> None:  # noqa: B027 - optional: not every transport holds something
+        """Release what carries the messages (an executor thread, a connection). Closing twice
+        is harmless; the base transport holds nothing."""
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
     @abc.abstractmethod
     def now(self) -> float:

@@ -1,0 +1,177 @@
+"""Transports by name: the ones dronenav ships and the ones other distributions declare.
+
+A transport is opened by name with typed options (``open_transport("local", clock="wall")``).
+Each name maps to a :class:`TransportFactory`: a frozen dataclass of options, validated once, and
+a function from those options to an open :class:`~dronenav.graph.transport.Transport`.
+
+Another distribution adds a transport by declaring a factory in the entry-point group
+``dronenav.transports``, for instance in its ``pyproject.toml``::
+
+    [project.entry-points."dronenav.transports"]
+    shm = "dronenav_shm:SHM_TRANSPORT"
+
+Entry points are read anew whenever a registry is built (nothing is cached at module level).
+One that cannot be loaded is logged as one line naming it and its distribution; every other
+transport keeps working, and opening the broken name raises that same line.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import logging
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Final, Generic, TypeVar
+
+from dronenav.graph.errors import (
+    ParameterError,
+    TransportError,
+    TransportOptionError,
+    UnknownTransportError,
+)
+from dronenav.graph.params import load_params, param_name
+from dronenav.graph.transport import Transport
+
+_log = logging.getLogger("dronenav.graph")
+
+OptionsT = TypeVar("OptionsT")
+
+ENTRY_POINT_GROUP: Final = "dronenav.transports"
+"""The entry-point group other distributions declare their transports in."""
+
+#: The transports dronenav ships, as entry-point values: loaded only when a registry is built,
+#: so that the graph does not import the floors above it (the rosbridge client lives in web).
+_BUILTIN: Final[Mapping[str, str]] = MappingProxyType(
+    {
+        "local": "dronenav.graph.local:LOCAL_TRANSPORT",
+    }
+)
+
+_NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
+
+
+@dataclass(frozen=True)
+class TransportFactory(Generic[OptionsT]):
+    """How to open one kind of transport.
+
+    ``options`` is a frozen dataclass whose fields are the options ``open_transport`` takes
+    (typed, with defaults; ``__post_init__`` may refuse values out of range with ValueError);
+    ``open`` turns validated options into an open transport.
+    """
+
+    options: type[OptionsT]
+    open: Callable[[OptionsT], Transport]
+    summary: str
+
+    def __post_init__(self) -> None:
+        if not dataclasses.is_dataclass(self.options):
+            raise TypeError(f"transport options must be a dataclass, got {self.options!r}")
+
+    def option_names(self) -> list[str]:
+        return sorted(param_name(f) for f in dataclasses.fields(self.options))  # type: ignore[arg-type]
+
+    def parse(self, name: str, values: Mapping[str, Any]) -> OptionsT:
+        """The options for transport ``name`` from ``values``; :class:`TransportOptionError`
+        naming the transport, the option and the value when one is unknown or wrong."""
+        known = self.option_names()
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise TransportOptionError(
+                f"transport {name} has no option {', '.join(unknown)}; "
+                f"options: {', '.join(known) or 'none'}"
+            )
+        try:
+            return load_params(self.options, values, f"transport {name}")
+        except ParameterError as exc:
+            raise TransportOptionError(str(exc)) from None
+
+
+class TransportRegistry:
+    """Transport names to factories. :meth:`discover` builds the one dronenav uses."""
+
+    def __init__(self) -> None:
+        self._factories: dict[str, TransportFactory[Any]] = {}
+        self._broken: dict[str, str] = {}
+
+    @classmethod
+    def discover(cls) -> TransportRegistry:
+        """The built-in transports plus every one declared in ``dronenav.transports``."""
+        registry = cls()
+        for name, value in _BUILTIN.items():
+            registry.load(importlib.metadata.EntryPoint(name, value, ENTRY_POINT_GROUP))
+        for entry in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
+            registry.load(entry)
+        return registry
+
+    def register(self, name: str, factory: TransportFactory[Any]) -> None:
+        """Make ``factory`` available as ``name`` (lower-case letters, digits, '-' and '_')."""
+        if not _NAME.match(name):
+            raise TransportError(
+                f"invalid transport name {name!r}: lower-case letters, digits, '-' and '_', "
+                "starting with a letter"
+            )
+        if not isinstance(factory, TransportFactory):
+            raise TransportError(
+                f"transport {name} must be a TransportFactory, got {type(factory).__name__}"
+            )
+        if name in self._factories:
+            raise TransportError(f"transport {name} is already registered")
+        self._factories[name] = factory
+        self._broken.pop(name, None)
+
+    def load(self, entry: importlib.metadata.EntryPoint) -> None:
+        """Register an entry point's factory; a broken one is logged and remembered instead."""
+        where = f"transport entry point {entry.name} = {entry.value}"
+        if entry.dist is not None:
+            where += f" (from {entry.dist.name} {entry.dist.version})"
+        if entry.name in self._factories:
+            _log.warning("%s ignored: transport %s is already registered", where, entry.name)
+            return
+        try:
+            factory = entry.load()
+            self.register(entry.name, factory)
+        except Exception as exc:  # a plug-in may fail in any way; the others must keep working
+            line = f"{where} is broken: {type(exc).__name__}: {exc}"
+            _log.warning("%s", line)
+            self._broken[entry.name] = line
+
+    def names(self) -> list[str]:
+        """The names of the transports that can be opened, sorted."""
+        return sorted(self._factories)
+
+    def problems(self) -> list[str]:
+        """One line for each entry point that could not be loaded."""
+        return [self._broken[n] for n in sorted(self._broken)]
+
+    def factory(self, name: str) -> TransportFactory[Any]:
+        factory = self._factories.get(name)
+        if factory is not None:
+            return factory
+        if name in self._broken:
+            raise TransportError(self._broken[name])
+        raise UnknownTransportError(
+            f"unknown transport {name!r}; transports: {', '.join(self.names()) or 'none'}"
+        )
+
+    def open(self, name: str, **options: Any) -> Transport:
+        """Open transport ``name`` with ``options`` validated against its option dataclass."""
+        factory = self.factory(name)
+        return factory.open(factory.parse(name, options))
+
+
+def transport_names() -> list[str]:
+    """The names of every transport that can be opened (built-in and discovered), sorted."""
+    return TransportRegistry.discover().names()
+
+
+def get_transport_factory(name: str) -> TransportFactory[Any]:
+    """The factory registered as ``name``; :class:`UnknownTransportError` listing the names."""
+    return TransportRegistry.discover().factory(name)
+
+
+def open_transport(name: str, **options: Any) -> Transport:
+    """Open the transport registered as ``name`` with typed, validated ``options``."""
+    return TransportRegistry.discover().open(name, **options)

@@ -1,0 +1,125 @@
+"""How the transport conformance suite drives each registered transport.
+
+For every name in :func:`dronenav.graph.transport_names` there are one or more harnesses: how
+to open one (and close it), how to let it deliver pending work (``settle``) and how to let its
+clock run (``let_time_pass``). ``limits`` names the checks that cannot hold over a transport,
+each with the reason; the suite skips exactly those, saying why.
+"""
+
+from __future__ import annotations
+
+import abc
+import time
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
+from types import MappingProxyType
+from typing import ClassVar
+
+from dronenav.graph import LocalGraph, Transport, open_transport
+
+
+class Harness(abc.ABC):
+    """One way of running a transport under the conformance suite."""
+
+    #: The registered transport name this harness opens.
+    transport: ClassVar[str]
+    #: The test id of this harness.
+    id: ClassVar[str]
+    #: Check name -> why it cannot hold over this transport.
+    limits: ClassVar[Mapping[str, str]] = MappingProxyType({})
+    #: How many periodic ticks a timer may miss over a span (a wall clock on a loaded machine
+    #: stalls; a stalled timer skips missed ticks rather than bursting, as rospy's does).
+    missed_ticks: ClassVar[float] = 0.0
+
+    @abc.abstractmethod
+    @contextmanager
+    def open(self) -> Iterator[Transport]:
+        """A fresh, running transport, closed again on leaving."""
+
+    @abc.abstractmethod
+    def settle(self, until: Callable[[], bool], timeout: float = 5.0) -> bool:
+        """Deliver pending messages and fire due timers until ``until()`` holds (True) or
+        ``timeout`` seconds of the transport's clock have passed (False)."""
+
+    @abc.abstractmethod
+    def let_time_pass(self, seconds: float) -> None:
+        """Let ``seconds`` pass on the transport's clock, firing timers and delivering."""
+
+
+class LocalSim(Harness):
+    """LocalGraph on a simulated clock: nothing happens until the test spins it."""
+
+    transport = "local"
+    id = "local-sim"
+
+    def __init__(self) -> None:
+        self.graph: LocalGraph | None = None
+
+    @contextmanager
+    def open(self) -> Iterator[Transport]:
+        graph = open_transport("local", clock="sim")
+        assert isinstance(graph, LocalGraph)
+        self.graph = graph
+        try:
+            yield graph
+        finally:
+            graph.close()
+
+    def settle(self, until: Callable[[], bool], timeout: float = 5.0) -> bool:
+        assert self.graph is not None
+        self.graph.spin(timeout, until=until)
+        return until()
+
+    def let_time_pass(self, seconds: float) -> None:
+        assert self.graph is not None
+        self.graph.spin(seconds)
+
+
+class LocalWall(Harness):
+    """LocalGraph on a wall clock, spinning in its own thread while the test thread talks to
+    it, as a bridge or a command-line tool does."""
+
+    transport = "local"
+    id = "local-wall"
+    missed_ticks = 0.5  # of the expected count
+
+    def __init__(self) -> None:
+        self.graph: LocalGraph | None = None
+
+    @contextmanager
+    def open(self) -> Iterator[Transport]:
+        graph = open_transport("local", clock="wall")
+        assert isinstance(graph, LocalGraph)
+        self.graph = graph
+        graph.start()
+        try:
+            yield graph
+        finally:
+            graph.close()
+
+    def settle(self, until: Callable[[], bool], timeout: float = 5.0) -> bool:
+        return wait_for(until, timeout)
+
+    def let_time_pass(self, seconds: float) -> None:
+        assert self.graph is not None
+        graph = self.graph
+        end = graph.now() + seconds
+        assert wait_for(lambda: graph.now() >= end, seconds + 5.0), "the wall clock stood still"
+
+
+def wait_for(until: Callable[[], bool], timeout: float) -> bool:
+    """Poll ``until`` on the monotonic clock for at most ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    while not until():
+        if time.monotonic() >= deadline:
+            return until()
+        time.sleep(0.002)
+    return True
+
+
+#: Transport name -> the harnesses that run it.
+HARNESSES: Mapping[str, tuple[type[Harness], ...]] = MappingProxyType(
+    {
+        "local": (LocalSim, LocalWall),
+    }
+)
