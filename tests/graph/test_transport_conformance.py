@@ -303,6 +303,13 @@ def test_service_of_the_wrong_type_is_an_error(t: Transport) -> None:
     assert t.call_service("/toggle", SetBool, SetBoolRequest(data=True)).success is True
 
 
+def test_service_answering_the_wrong_type_is_an_error(t: Transport) -> None:
+    join(t, "/server")
+    t.advertise_service("/server", "/odd", SetBool, lambda req: TriggerRequest())
+    with pytest.raises(ServiceError, match=r"/odd.*std_srvs/SetBoolResponse"):
+        t.call_service("/odd", SetBool, SetBoolRequest())
+
+
 def test_a_second_provider_is_refused(t: Transport) -> None:
     join(t, "/one")
     join(t, "/two")
