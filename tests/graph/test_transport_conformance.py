@@ -143,7 +143,7 @@ def test_bad_topic_names_are_refused(t: Transport) -> None:
             t.advertise("/n", bad, Vector3, latch=False, queue_size=10)
         with pytest.raises(GraphError, match="invalid graph name"):
             t.subscribe("/n", bad, Vector3, lambda m: None, queue_size=10)
-    assert t.topic_infos() == []
+    assert t.node_info("/n").publications == () and t.node_info("/n").subscriptions == ()
 
 
 def test_latched_message_reaches_a_late_subscriber(harness: Harness, t: Transport) -> None:
@@ -228,7 +228,6 @@ def test_closed_subscription_and_publisher(harness: Harness, t: Transport) -> No
     sub_a.close()
     sub_a.close()  # closing twice is harmless
     assert pub.subscriber_count() == 1
-    assert t.topic_info("/v").subscribers == ("/b",)
     pub.publish(Vector3(x=2.0))
     expect(harness, lambda: len(got_b) == 2, lambda: f"/b still subscribed: {got_b}")
     assert xs(got_a) == [1.0], f"a closed subscription still received: {got_a}"
@@ -237,7 +236,8 @@ def test_closed_subscription_and_publisher(harness: Harness, t: Transport) -> No
         pub.publish(Vector3(x=3.0))
     assert t.topic_info("/v").publishers == ()
     sub_b.close()
-    assert t.topic_infos() == [], f"a topic nobody uses is still listed: {t.topic_infos()}"
+    names = [i.name for i in t.topic_infos()]
+    assert "/v" not in names, f"a topic nobody uses is still listed: {names}"
 
 
 def test_raising_subscriber_is_reported_and_others_carry_on(harness: Harness, t: Transport) -> None:
@@ -351,7 +351,7 @@ def test_closed_service_is_gone(t: Transport) -> None:
     handle = t.advertise_service("/server", "/toggle", SetBool, _toggle)
     handle.close()
     handle.close()
-    assert t.service_infos() == []
+    assert "/toggle" not in t.service_types()
     with pytest.raises(ServiceError, match="/toggle"):
         t.call_service("/toggle", SetBool, SetBoolRequest())
     t.advertise_service("/server", "/toggle", SetBool, _toggle)  # the name is free again
@@ -490,7 +490,6 @@ def test_node_names_are_unique(t: Transport) -> None:
 
 
 def test_introspection(harness: Harness, t: Transport) -> None:
-    limited(harness, "node_attribution")
     join(t, "/b")
     join(t, "/a")
     assert [n for n in t.node_names() if n in ("/a", "/b")] == ["/a", "/b"]
@@ -502,25 +501,27 @@ def test_introspection(harness: Harness, t: Transport) -> None:
     pub.publish(Vector3(x=5.0))
     assert t.node_info("/a") == NodeInfo("/a", ("/plain", "/x"), (), ("/a/toggle",))
     assert t.node_info("/b") == NodeInfo("/b", (), ("/heard", "/x"), ())
-    infos = [i for i in t.topic_infos() if i.name in ("/heard", "/plain", "/x")]
-    assert infos == [
-        TopicInfo("/heard", "std_msgs/Bool", (), ("/b",), False),
-        TopicInfo("/plain", "std_msgs/String", ("/a",), (), False),
-        TopicInfo("/x", "geometry_msgs/Vector3", ("/a",), ("/b",), True),
-    ], f"topic_infos: {infos}"
+    infos = {i.name: i for i in t.topic_infos()}
+    kinds = {n: (infos[n].type, infos[n].latched) for n in ("/heard", "/plain", "/x") if n in infos}
+    assert kinds == {
+        "/heard": ("std_msgs/Bool", False),
+        "/plain": ("std_msgs/String", False),
+        "/x": ("geometry_msgs/Vector3", True),
+    }, f"topic types and latching: {kinds}"
     assert t.topic_info("/x").latched is True
     assert [s for s in t.service_infos() if s.name == "/a/toggle"] == [
         ServiceInfo("/a/toggle", "std_srvs/SetBool", "/a")
     ]
+    assert t.service_info("/a/toggle") == ServiceInfo("/a/toggle", "std_srvs/SetBool", "/a")
     assert t.service_types()["/a/toggle"] == "std_srvs/SetBool"
     assert t.latched_message("/x") == Vector3(x=5.0)
+    assert t.latched_message("/plain") is None
     with pytest.raises(GraphError, match=r"unknown topic /nothing.*/x"):
         t.topic_info("/nothing")
     with pytest.raises(GraphError, match=r"/nobody.*/a, /b"):
         t.node_info("/nobody")
 
     sub.close()
-    assert t.topic_info("/x").subscribers == ()
     assert t.node_info("/b").subscriptions == ("/heard",)
     t.unregister_node("/a")
     assert "/a" not in t.node_names() and "/b" in t.node_names()
@@ -530,6 +531,25 @@ def test_introspection(harness: Harness, t: Transport) -> None:
     assert "/a/toggle" not in t.service_types()
     with pytest.raises(ServiceError, match="/a/toggle"):
         t.call_service("/a/toggle", SetBool, SetBoolRequest())
+
+
+def test_topic_infos_name_publishing_and_subscribing_nodes(harness: Harness, t: Transport) -> None:
+    limited(harness, "node_attribution")
+    join(t, "/a")
+    join(t, "/b")
+    t.advertise("/a", "/x", Vector3, latch=True, queue_size=1)
+    t.advertise("/a", "/plain", String, latch=False, queue_size=1)
+    sub = t.subscribe("/b", "/x", Vector3, lambda m: None, queue_size=1)
+    t.subscribe("/b", "/heard", Bool, lambda m: None, queue_size=1)
+    infos = [i for i in t.topic_infos() if i.name in ("/heard", "/plain", "/x")]
+    assert infos == [
+        TopicInfo("/heard", "std_msgs/Bool", (), ("/b",), False),
+        TopicInfo("/plain", "std_msgs/String", ("/a",), (), False),
+        TopicInfo("/x", "geometry_msgs/Vector3", ("/a",), ("/b",), True),
+    ], f"topic_infos: {infos}"
+    assert t.topic_info("/x") == infos[2]
+    sub.close()
+    assert t.topic_info("/x").subscribers == ()
 
 
 def test_unregistered_node_leaves_nothing_running(harness: Harness, t: Transport) -> None:
