@@ -198,6 +198,25 @@ def test_full_queue_drops_the_oldest(harness: Harness, t: Transport) -> None:
     )
 
 
+def test_a_burst_arrives_in_order_ending_with_the_newest(harness: Harness, t: Transport) -> None:
+    # What holds wherever a full queue drops its oldest, however the burst is spread in time.
+    join(t, "/talker")
+    join(t, "/slow")
+    got: list[Vector3] = []
+    t.subscribe("/slow", "/v", Vector3, got.append, queue_size=3)
+    pub = t.advertise("/talker", "/v", Vector3, latch=False, queue_size=20)
+
+    def burst() -> None:
+        for i in range(10):
+            pub.publish(Vector3(x=float(i)))
+
+    t.create_timer("/talker", 0.01, burst, oneshot=True)
+    expect(harness, lambda: 9.0 in xs(got), lambda: f"the burst's last message: {xs(got)}")
+    received = xs(got)
+    assert received == sorted(set(received)), f"out of order or repeated: {received}"
+    assert len(received) >= 3, f"a queue of 3 kept fewer than 3 of a burst: {received}"
+
+
 def test_queue_size_zero_keeps_every_message(harness: Harness, t: Transport) -> None:
     join(t, "/talker")
     join(t, "/all")

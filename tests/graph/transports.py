@@ -16,6 +16,7 @@ from types import MappingProxyType
 from typing import ClassVar
 
 from dronenav.graph import LocalGraph, Transport, open_transport
+from dronenav.web.bridge import RosbridgeServer
 
 
 class Harness(abc.ABC):
@@ -107,6 +108,55 @@ class LocalWall(Harness):
         assert wait_for(lambda: graph.now() >= end, seconds + 5.0), "the wall clock stood still"
 
 
+class Rosbridge(Harness):
+    """The rosbridge client transport, against a LocalGraph on a wall clock (spinning in its
+    thread) served by a RosbridgeServer on a free loopback port."""
+
+    transport = "rosbridge"
+    id = "rosbridge"
+    missed_ticks = 0.5  # timers run on this process's wall clock, as LocalWall's
+    limits = MappingProxyType(
+        {
+            "exact_queue_drop": (
+                "a burst published in one callback reaches the subscriber as the messages "
+                "come back over the WebSocket, so which ones a full queue drops depends on "
+                "timing, not on the burst"
+            ),
+            "node_attribution": (
+                "the server joins the graph as one node for all its clients, so a topic's "
+                "publishers and subscribers name /rosbridge_websocket beside the client's nodes"
+            ),
+        }
+    )
+
+    def __init__(self) -> None:
+        self.bridge: Transport | None = None
+
+    @contextmanager
+    def open(self) -> Iterator[Transport]:
+        graph = open_transport("local", clock="wall")
+        assert isinstance(graph, LocalGraph)
+        graph.start()
+        server = RosbridgeServer(graph, "127.0.0.1", 0)
+        try:
+            server.start()
+            with open_transport("rosbridge", port=server.port, timeout=5.0) as bridge:
+                self.bridge = bridge
+                yield bridge
+        finally:
+            server.stop()
+            graph.close()
+
+    def settle(self, until: Callable[[], bool], timeout: float = 5.0) -> bool:
+        return wait_for(until, timeout)
+
+    def let_time_pass(self, seconds: float) -> None:
+        assert self.bridge is not None
+        bridge = self.bridge
+        end = bridge.now() + seconds
+        assert wait_for(lambda: bridge.now() >= end, seconds + 5.0), "the clock stood still"
+
+
 def wait_for(until: Callable[[], bool], timeout: float) -> bool:
     """Poll ``until`` on the monotonic clock for at most ``timeout`` seconds."""
     deadline = time.monotonic() + timeout
@@ -121,5 +171,6 @@ def wait_for(until: Callable[[], bool], timeout: float) -> bool:
 HARNESSES: Mapping[str, tuple[type[Harness], ...]] = MappingProxyType(
     {
         "local": (LocalSim, LocalWall),
+        "rosbridge": (Rosbridge,),
     }
 )

@@ -47,6 +47,7 @@ ENTRY_POINT_GROUP: Final = "dronenav.transports"
 _BUILTIN: Final[Mapping[str, str]] = MappingProxyType(
     {
         "local": "dronenav.graph.local:LOCAL_TRANSPORT",
+        "rosbridge": "dronenav.web.bridge.transport:ROSBRIDGE_TRANSPORT",
     }
 )
 

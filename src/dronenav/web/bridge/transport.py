@@ -1,0 +1,847 @@
+"""A :class:`~dronenav.graph.Transport` whose operations travel to a remote stack's rosbridge.
+
+Code written for the graph (nodes, the command-line tools) runs unchanged against a stack
+served by :class:`~dronenav.web.bridge.server.RosbridgeServer`::
+
+    with open_transport("rosbridge", port=9090) as transport:
+        node = Node("teleop", transport)
+        node.create_publisher("/uav/input/goal", Vector3).publish(Vector3(x=-2, y=-1, z=5))
+
+Topics, services and parameters go over one WebSocket (rosbridge v2 JSON, through
+:class:`~dronenav.web.bridge.client.BridgeClient`); introspection and parameters through the
+``/rosapi`` services the server provides. Three threads serve it:
+
+* a reader receives every frame: messages of subscribed topics, answers to service calls, and
+  calls of the services this transport provides;
+* an executor runs subscription callbacks and timers one at a time, messages in the order they
+  arrived and timers in time order, on this process's monotonic clock (:meth:`now` is epoch
+  seconds advancing with it);
+* a service thread runs the handlers of the services this transport provides, so a handler may
+  itself call services while callbacks go on.
+
+What the remote graph cannot say, this transport cannot either: the server joins the graph as
+one node (``bridge_node``) that stands for all its clients, so topic publishers and subscribers
+name that node beside this transport's own nodes; rosapi reports no latching, so
+``TopicInfo.latched`` and :meth:`latched_message` know only this transport's own latched
+publishers. Every topic is one wire subscription, shared by this transport's subscriptions to
+it; a second local subscription to a topic that is already subscribed gets no copy of a remote
+latched message.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import heapq
+import itertools
+import json
+import logging
+import queue
+import threading
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable
+from contextlib import suppress
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+from dronenav.graph import (
+    GraphError,
+    Handle,
+    NodeInfo,
+    PublisherHandle,
+    ServiceError,
+    ServiceInfo,
+    TopicInfo,
+    TopicTypeError,
+    Transport,
+    TransportFactory,
+)
+from dronenav.graph.names import check_name, normalize
+from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
+from dronenav.web.bridge.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
+from dronenav.web.bridge.codec import message_json
+from dronenav.web.bridge.errors import BridgeError
+
+__all__ = ["ROSBRIDGE_TRANSPORT", "BridgeTransport", "BridgeTransportOptions"]
+
+_log = logging.getLogger("dronenav.web.bridge")
+
+ErrorReporter = Callable[[str], None]
+_POLL = 0.1  # seconds a thread waits before looking whether the transport closed
+
+
+class _Wire(BridgeClient):
+    """The client's connection, read frame by frame by one reader thread."""
+
+    def __init__(self, host: str, port: int, timeout: float) -> None:
+        super().__init__(host, port, timeout=timeout)
+        self._send_lock = threading.Lock()
+
+    def send_text(self, text: str) -> None:
+        """Send one operation already written as JSON text (several threads send)."""
+        try:
+            with self._send_lock:
+                self._ws.send(text)
+        except Exception as exc:
+            raise BridgeError(
+                f"the stack on {self.host}:{self.port} closed the connection ({exc})"
+            ) from None
+
+    def send(self, op: dict[str, Any]) -> None:
+        self.send_text(json.dumps(op))
+
+    def receive(self, timeout: float) -> dict[str, Any] | None:
+        """The next operation from the server as it came (``None`` when ``timeout`` passes)."""
+        try:
+            raw = self._ws.recv(timeout=timeout)
+        except TimeoutError:
+            return None
+        except Exception as exc:
+            raise BridgeError(
+                f"the stack on {self.host}:{self.port} closed the connection ({exc})"
+            ) from None
+        op = json.loads(raw)
+        return op if isinstance(op, dict) else None
+
+
+@dataclass(eq=False)
+class _LocalNode:
+    name: str
+    report_error: ErrorReporter | None
+    handles: list[Handle] = field(default_factory=list)
+
+
+@dataclass(eq=False)
+class _Topic:
+    name: str
+    msg_type: type[Message]
+    publishers: list[_Publisher] = field(default_factory=list)
+    subscriptions: list[_Subscription] = field(default_factory=list)
+    sid: str | None = None  # the wire subscription, while any local one exists
+    latched: Message | None = None  # the last message a local latched publisher sent
+
+    def in_use(self) -> bool:
+        return bool(self.publishers or self.subscriptions)
+
+
+class _Publisher(PublisherHandle):
+    def __init__(self, bridge: BridgeTransport, node: str, topic: _Topic, latch: bool) -> None:
+        self._bridge, self.node, self.topic, self.latch = bridge, node, topic, latch
+        self.closed = False
+
+    def publish(self, msg: Message) -> None:
+        if self.closed:
+            raise GraphError(f"publisher of {self.node} on {self.topic.name} is closed")
+        expected = self.topic.msg_type
+        if not isinstance(msg, expected):
+            raise TopicTypeError(
+                f"{self.node} published a {type(msg).__name__} on {self.topic.name}, "
+                f"which carries {expected._type}"
+            )
+        if self.latch:
+            self.topic.latched = msg
+        self._bridge._send_text(
+            f'{{"op": "publish", "topic": {json.dumps(self.topic.name)}, '
+            f'"msg": {message_json(msg)}}}'
+        )
+
+    def subscriber_count(self) -> int:
+        return self._bridge._subscriber_count(self.topic)
+
+    def close(self) -> None:
+        self._bridge._close_publisher(self)
+
+
+class _Subscription(Handle):
+    def __init__(
+        self,
+        bridge: BridgeTransport,
+        node: str,
+        topic: _Topic,
+        callback: Callable[[Any], None],
+        queue_size: int,
+    ) -> None:
+        self._bridge, self.node, self.topic, self.callback = bridge, node, topic, callback
+        self.queue: deque[Message] = deque(maxlen=queue_size if queue_size > 0 else None)
+        self.closed = False
+
+    def close(self) -> None:
+        self._bridge._close_subscription(self)
+
+
+@dataclass(eq=False)
+class _Service(Handle):
+    bridge: BridgeTransport
+    node: str
+    name: str
+    srv_type: ServiceType
+    handler: Callable[[Any], Message]
+    closed: bool = False
+
+    def close(self) -> None:
+        self.bridge._close_service(self)
+
+
+@dataclass(eq=False)
+class _Timer(Handle):
+    bridge: BridgeTransport
+    node: str
+    period: float
+    callback: Callable[[], None]
+    oneshot: bool
+    cancelled: bool = False
+
+    def close(self) -> None:
+        with self.bridge._running:  # a callback under way finishes first, and none follows
+            self.cancelled = True
+
+
+@dataclass(frozen=True)
+class BridgeTransportOptions:
+    """Options of the ``rosbridge`` transport: where the stack's rosbridge server listens."""
+
+    host: str = DEFAULT_HOST
+    port: int = DEFAULT_PORT
+    timeout: float = 5.0
+    """Seconds to wait for connecting and for each answer of the server."""
+    bridge_node: str = "/rosbridge_websocket"
+    """The node the server joins the graph as (it stands for every client's topics)."""
+
+    def __post_init__(self) -> None:
+        if not 0 < self.port <= 65535:
+            raise ValueError(f"port must be 1..65535, got {self.port}")
+        if not (self.timeout > 0 and self.timeout < float("inf")):
+            raise ValueError(f"timeout must be positive seconds, got {self.timeout!r}")
+        if not self.host:
+            raise ValueError("host must not be empty")
+
+
+class BridgeTransport(Transport):
+    """The graph of a stack reached through its rosbridge server at ``host:port``."""
+
+    def __init__(
+        self,
+        host: str = DEFAULT_HOST,
+        port: int = DEFAULT_PORT,
+        *,
+        timeout: float = 5.0,
+        bridge_node: str = "/rosbridge_websocket",
+    ) -> None:
+        self.timeout = timeout
+        self.bridge_node = normalize(bridge_node)
+        self._wire = _Wire(host, port, timeout)
+        self.where = f"{host}:{port}"
+        self._epoch = time.time() - time.monotonic()
+        self._lock = threading.RLock()  # the tables below; never held while waiting
+        self._wake = threading.Condition(self._lock)
+        self._running = threading.RLock()  # held by the executor while a callback runs
+        self._nodes: dict[str, _LocalNode] = {}
+        self._topics: dict[str, _Topic] = {}
+        self._services: dict[str, _Service] = {}
+        self._pending: dict[str, concurrent.futures.Future[Any]] = {}
+        self._ready: deque[_Subscription] = deque()
+        self._timers: list[tuple[float, int, _Timer]] = []
+        self._jobs: queue.Queue[dict[str, Any] | None] = queue.Queue()
+        self._ids = itertools.count(1)
+        self._closing = False
+        self._lost: str | None = None
+        self._threads = [
+            threading.Thread(target=self._read, name="rosbridge-reader", daemon=True),
+            threading.Thread(target=self._execute, name="rosbridge-executor", daemon=True),
+            threading.Thread(target=self._serve, name="rosbridge-services", daemon=True),
+        ]
+        for thread in self._threads:
+            thread.start()
+
+    # --- the wire ---------------------------------------------------------------------------
+
+    def _next_id(self, op: str) -> str:
+        return f"{op}:{next(self._ids)}"
+
+    def _send_text(self, text: str) -> None:
+        if self._lost is not None:
+            raise BridgeError(self._lost)
+        self._wire.send_text(text)
+
+    def _withdraw(self, op: dict[str, Any]) -> None:
+        """Send an unadvertise or unsubscribe; on a lost connection the server did it already."""
+        with suppress(BridgeError):
+            self._send_text(json.dumps(op))
+
+    def _call(self, service: str, args_json: str = "{}") -> Any:
+        """Call a remote service with its request as JSON text; its response's fields."""
+        cid = self._next_id(f"call_service:{service}")
+        future: concurrent.futures.Future[Any] = concurrent.futures.Future()
+        with self._lock:
+            self._pending[cid] = future
+        try:
+            self._send_text(
+                f'{{"op": "call_service", "id": {json.dumps(cid)}, '
+                f'"service": {json.dumps(service)}, "args": {args_json}}}'
+            )
+            return future.result(timeout=self.timeout)
+        except concurrent.futures.TimeoutError:
+            raise ServiceError(
+                f"service {service} did not answer within {self.timeout:g} s "
+                f"(rosbridge on {self.where})"
+            ) from None
+        finally:
+            with self._lock:
+                self._pending.pop(cid, None)
+
+    def _rosapi(self, api: str, /, **args: Any) -> dict[str, Any]:
+        """Call ``/rosapi/<api>`` with ``args``; its response's fields."""
+        values = self._call(f"/rosapi/{api}", json.dumps(args))
+        if not isinstance(values, dict):
+            raise BridgeError(f"/rosapi/{api} answered {values!r}, not its response")
+        return values
+
+    def _read(self) -> None:
+        while not self._closing:
+            try:
+                op = self._wire.receive(_POLL)
+            except BridgeError as exc:
+                self._lose(str(exc))
+                return
+            except ValueError as exc:
+                _log.warning("rosbridge on %s sent a frame that is not JSON: %s", self.where, exc)
+                continue
+            if op is None:
+                continue
+            try:
+                self._dispatch(op)
+            except Exception:  # one odd frame must not end the reader
+                _log.exception("rosbridge on %s: cannot handle %.200s", self.where, op)
+
+    def _dispatch(self, op: dict[str, Any]) -> None:
+        kind = op.get("op")
+        if kind == "publish":
+            self._on_publish(op)
+        elif kind == "service_response":
+            with self._lock:
+                future = self._pending.get(str(op.get("id")))
+            if future is None or future.done():
+                return
+            values = op.get("values")
+            if op.get("result", True) is False:
+                service = str(op.get("service"))
+                text = str(values)
+                future.set_exception(
+                    ServiceError(text if service in text else f"service {service} failed: {text}")
+                )
+            else:
+                future.set_result(values if values is not None else {})
+        elif kind == "call_service":
+            self._jobs.put(op)
+        elif kind == "status":
+            with self._lock:
+                answered = str(op.get("id")) in self._pending  # the response says it again
+            if not answered:
+                level = logging.WARNING if op.get("level") in ("error", "warning") else logging.INFO
+                _log.log(level, "rosbridge on %s: %s", self.where, op.get("msg"))
+
+    def _lose(self, why: str) -> None:
+        with self._lock:
+            self._lost = why
+            pending = list(self._pending.values())
+        for future in pending:
+            if not future.done():
+                future.set_exception(ServiceError(why))
+        if not self._closing:
+            _log.warning("%s", why)
+
+    # --- the executor: subscription callbacks and timers ------------------------------------
+
+    def _on_publish(self, op: dict[str, Any]) -> None:
+        with self._lock:
+            topic = self._topics.get(str(op.get("topic")))
+            if topic is None or not topic.subscriptions:
+                return
+            try:
+                msg = topic.msg_type.from_dict(op.get("msg", {}))
+            except (MessageError, ValueError, TypeError) as exc:
+                _log.warning(
+                    "rosbridge on %s: a message on %s is not a %s: %s",
+                    self.where,
+                    topic.name,
+                    topic.msg_type._type,
+                    exc,
+                )
+                return
+            for sub in topic.subscriptions:
+                self._enqueue(sub, msg)
+
+    def _enqueue(self, sub: _Subscription, msg: Message) -> None:
+        sub.queue.append(msg)  # a full deque drops its oldest message, as ROS queues do
+        self._ready.append(sub)
+        self._wake.notify_all()
+
+    def _execute(self) -> None:
+        while not self._closing:
+            with self._lock:
+                due = self._next_due()
+                if not self._ready and (due is None or due > self.now()):
+                    wait = _POLL if due is None else min(_POLL, due - self.now())
+                    self._wake.wait(timeout=max(wait, 0.0))
+                    continue
+            with self._running:
+                self._run_one()
+
+    def _next_due(self) -> float | None:
+        while self._timers and self._timers[0][2].cancelled:
+            heapq.heappop(self._timers)
+        return self._timers[0][0] if self._timers else None
+
+    def _run_one(self) -> None:
+        """Deliver one message, or else fire the timer that is due (holding ``_running``)."""
+        with self._lock:
+            if self._ready:
+                sub = self._ready.popleft()
+                if sub.closed or not sub.queue:
+                    return
+                work: Callable[[], None] = partial(sub.callback, sub.queue.popleft())
+                node, where = sub.node, f"callback on {sub.topic.name} raised"
+            else:
+                due = self._next_due()
+                if due is None or due > self.now():
+                    return
+                _, _, timer = heapq.heappop(self._timers)
+                if not timer.oneshot:  # after a stall, skip the missed ticks
+                    following = max(due + timer.period, self.now())
+                    heapq.heappush(self._timers, (following, next(self._ids), timer))
+                work, node, where = timer.callback, timer.node, "timer callback raised"
+        try:
+            work()
+        except Exception as exc:
+            self._report(node, where, exc)
+
+    def _report(self, node: str, where: str, exc: BaseException) -> None:
+        text = f"{where}: {type(exc).__name__}: {exc}"
+        _log.error("[%s] %s\n%s", node, text, "".join(traceback.format_exception(exc)))
+        with self._lock:
+            local = self._nodes.get(node)
+        if local is not None and local.report_error is not None:
+            try:
+                local.report_error(text)
+            except Exception:  # a failing reporter must not take the executor down
+                _log.exception("[%s] could not report an error", node)
+
+    # --- the service thread: the services this transport provides ---------------------------
+
+    def _serve(self) -> None:
+        while not self._closing:
+            try:
+                op = self._jobs.get(timeout=_POLL)
+            except queue.Empty:
+                continue
+            if op is None:
+                return
+            try:
+                self._answer(op)
+            except BridgeError:
+                pass  # the connection is gone; the reader says so
+            except Exception:
+                _log.exception("rosbridge on %s: cannot answer %.200s", self.where, op)
+
+    def _answer(self, op: dict[str, Any]) -> None:
+        name = str(op.get("service"))
+        out = f'{{"op": "service_response", "service": {json.dumps(name)}'
+        if op.get("id") is not None:
+            out += f', "id": {json.dumps(op["id"])}'
+        with self._lock:
+            srv = self._services.get(name)
+        try:
+            if srv is None or srv.closed:
+                raise ServiceError(f"this client no longer provides {name}")
+            request = srv.srv_type.request.from_dict(op.get("args") or {})
+            try:
+                response = srv.handler(request)
+            except Exception as exc:
+                self._report(srv.node, f"service {name} failed", exc)
+                raise ServiceError(f"{type(exc).__name__}: {exc}") from exc
+            if not isinstance(response, srv.srv_type.response):
+                raise ServiceError(
+                    f"service {name} answered a {type(response).__name__}, "
+                    f"not a {srv.srv_type.response._type}"
+                )
+        except Exception as exc:
+            self._send_text(out + f', "values": {json.dumps(str(exc))}, "result": false}}')
+            return
+        self._send_text(out + f', "values": {message_json(response)}, "result": true}}')
+
+    # --- nodes ------------------------------------------------------------------------------
+
+    def now(self) -> float:
+        return self._epoch + time.monotonic()
+
+    def register_node(self, name: str, report_error: ErrorReporter | None = None) -> None:
+        check_name(name)
+        name = normalize(name)
+        with self._lock:
+            taken = name in self._nodes
+        if taken or name in self._remote_nodes():
+            raise GraphError(f"a node named {name} is already running")
+        with self._lock:
+            self._nodes[name] = _LocalNode(name, report_error)
+
+    def unregister_node(self, name: str) -> None:
+        with self._lock:
+            node = self._nodes.pop(normalize(name), None)
+        for handle in node.handles if node else []:
+            handle.close()
+
+    def _keep(self, node: str, handle: Handle) -> None:
+        local = self._nodes.get(node)
+        if local is not None:
+            local.handles.append(handle)
+
+    def _forget(self, node: str, handle: Handle) -> None:
+        local = self._nodes.get(node)
+        if local is not None and handle in local.handles:
+            local.handles.remove(handle)
+
+    # --- topics -----------------------------------------------------------------------------
+
+    def _check_type(self, topic: str, msg_type: type[Message]) -> None:
+        with self._lock:
+            known = self._topics.get(topic)
+        if known is not None:
+            carried = known.msg_type._type
+        else:
+            carried = str(self._rosapi("topic_type", topic=topic).get("type") or "")
+        if carried and carried != msg_type._type:
+            raise TopicTypeError(f"topic {topic} carries {carried}, not {msg_type._type}")
+
+    def _topic(self, name: str, msg_type: type[Message]) -> _Topic:
+        topic = self._topics.get(name)
+        if topic is None:
+            topic = self._topics[name] = _Topic(name, msg_type)
+        elif topic.msg_type is not msg_type:  # another thread declared it meanwhile
+            raise TopicTypeError(
+                f"topic {name} carries {topic.msg_type._type}, not {msg_type._type}"
+            )
+        return topic
+
+    def advertise(
+        self,
+        node: str,
+        topic: str,
+        msg_type: type[Message],
+        *,
+        latch: bool = False,
+        queue_size: int = 10,
+    ) -> PublisherHandle:
+        check_name(topic)
+        name, node = normalize(topic), normalize(node)
+        self._check_type(name, msg_type)
+        with self._lock:
+            t = self._topic(name, msg_type)
+            first = not t.publishers
+            pub = _Publisher(self, node, t, latch)
+            t.publishers.append(pub)
+            self._keep(node, pub)
+        if first:
+            op: dict[str, Any] = {"op": "advertise", "id": self._next_id(f"advertise:{name}")}
+            op |= {"topic": name, "type": msg_type._type, "latch": latch}
+            self._send_text(json.dumps(op | {"queue_size": max(queue_size, 1)}))
+        return pub
+
+    def _close_publisher(self, pub: _Publisher) -> None:
+        with self._lock:
+            if pub.closed:
+                return
+            pub.closed = True
+            topic = pub.topic
+            topic.publishers.remove(pub)
+            self._forget(pub.node, pub)
+            last = not topic.publishers
+            if last:
+                topic.latched = None
+            self._drop_unused(topic)
+        if last:
+            self._withdraw({"op": "unadvertise", "topic": topic.name})
+
+    def subscribe(
+        self,
+        node: str,
+        topic: str,
+        msg_type: type[Message],
+        callback: Callable[[Any], None],
+        *,
+        queue_size: int = 10,
+    ) -> Handle:
+        check_name(topic)
+        name, node = normalize(topic), normalize(node)
+        self._check_type(name, msg_type)
+        with self._lock:
+            t = self._topic(name, msg_type)
+            sub = _Subscription(self, node, t, callback, queue_size)
+            t.subscriptions.append(sub)
+            self._keep(node, sub)
+            sid = None
+            if t.sid is None:
+                sid = t.sid = self._next_id(f"subscribe:{name}")
+            elif t.latched is not None:  # the wire subscription got it long ago
+                self._enqueue(sub, t.latched)
+        if sid is not None:
+            op = {"op": "subscribe", "id": sid, "topic": name, "type": msg_type._type}
+            self._send_text(json.dumps(op | {"queue_length": 0, "throttle_rate": 0}))
+        return sub
+
+    def _close_subscription(self, sub: _Subscription) -> None:
+        with self._running, self._lock:
+            if sub.closed:
+                return
+            sub.closed = True
+            sub.queue.clear()
+            topic = sub.topic
+            topic.subscriptions.remove(sub)
+            self._forget(sub.node, sub)
+            sid = None
+            if not topic.subscriptions:
+                sid, topic.sid = topic.sid, None
+            self._drop_unused(topic)
+        if sid is not None:
+            self._withdraw({"op": "unsubscribe", "topic": topic.name, "id": sid})
+
+    def _drop_unused(self, topic: _Topic) -> None:
+        if not topic.in_use() and self._topics.get(topic.name) is topic:
+            del self._topics[topic.name]
+
+    def _subscriber_count(self, topic: _Topic) -> int:
+        remote = self._rosapi("subscribers", topic=topic.name).get("subscribers") or []
+        with self._lock:
+            local = len(topic.subscriptions)
+        # The bridge node subscribes for this transport's subscriptions (and maybe others').
+        others = [n for n in remote if n != self.bridge_node]
+        return local + len(others) if local else len(remote)
+
+    # --- services ---------------------------------------------------------------------------
+
+    def advertise_service(
+        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+    ) -> Handle:
+        check_name(name)
+        name, node = normalize(name), normalize(node)
+        with self._lock:
+            mine = self._services.get(name)
+        provider = mine.node if mine else str(self._rosapi("service_node", service=name)["node"])
+        if provider:
+            raise GraphError(f"service {name} is already provided by {provider}")
+        with self._lock:
+            srv = self._services[name] = _Service(self, node, name, srv_type, handler)
+            self._keep(node, srv)
+        op = {"op": "advertise_service", "service": name, "type": srv_type.name}
+        self._send_text(json.dumps(op))
+        return srv
+
+    def _close_service(self, srv: _Service) -> None:
+        with self._lock:
+            if srv.closed:
+                return
+            srv.closed = True
+            if self._services.get(srv.name) is srv:
+                del self._services[srv.name]
+            self._forget(srv.node, srv)
+        self._withdraw({"op": "unadvertise_service", "service": srv.name})
+
+    def call_service(
+        self, name: str, srv_type: ServiceType | None, request: Message | None = None
+    ) -> Message:
+        name = normalize(name)
+        offered = str(self._rosapi("service_type", service=name).get("type") or "")
+        if not offered:
+            known = ", ".join(sorted(self._remote_services())) or "none"
+            raise ServiceError(f"no service {name}; services: {known}")
+        if srv_type is not None and srv_type.name != offered:
+            raise ServiceError(f"service {name} is a {offered}, not {srv_type.name}")
+        try:
+            srv = srv_type or get_service_type(offered)
+        except MessageError as exc:
+            raise ServiceError(f"service {name}: {exc}") from None
+        if request is None:
+            request = srv.request()
+        if not isinstance(request, srv.request):
+            raise ServiceError(
+                f"service {name} takes a {srv.request._type}, not a {type(request).__name__}"
+            )
+        values = self._call(name, message_json(request))
+        try:
+            response: Message = srv.response.from_dict(values)
+        except (MessageError, ValueError, TypeError) as exc:
+            raise ServiceError(
+                f"service {name} answered what is not a {srv.name} response: {exc}"
+            ) from None
+        return response
+
+    # --- timers -----------------------------------------------------------------------------
+
+    def create_timer(
+        self, node: str, period: float, callback: Callable[[], None], *, oneshot: bool = False
+    ) -> Handle:
+        if not (period > 0 and period < float("inf")):
+            raise GraphError(f"timer period must be positive seconds, got {period!r}")
+        node = normalize(node)
+        with self._lock:
+            timer = _Timer(self, node, period, callback, oneshot)
+            heapq.heappush(self._timers, (self.now() + period, next(self._ids), timer))
+            self._keep(node, timer)
+            self._wake.notify_all()
+        return timer
+
+    # --- parameters (through rosapi, whose values are JSON text) ----------------------------
+
+    def get_param(self, name: str) -> Any:
+        name = normalize(name)
+        if not self.has_param(name):
+            raise KeyError(name)
+        return json.loads(self._rosapi("get_param", name=name)["value"])
+
+    def set_param(self, name: str, value: Any) -> None:
+        self._rosapi("set_param", name=normalize(name), value=json.dumps(value))
+
+    def has_param(self, name: str) -> bool:
+        return bool(self._rosapi("has_param", name=normalize(name))["exists"])
+
+    def delete_param(self, name: str) -> None:
+        name = normalize(name)
+        if not self.has_param(name):
+            raise KeyError(name)
+        self._rosapi("delete_param", name=name)
+
+    def param_names(self) -> list[str]:
+        return sorted(self._rosapi("get_param_names")["names"])
+
+    # --- introspection (through rosapi, with what this transport knows of its own nodes) ----
+
+    def _remote_nodes(self) -> list[str]:
+        return list(self._rosapi("nodes")["nodes"])
+
+    def _remote_services(self) -> list[str]:
+        return list(self._rosapi("services")["services"])
+
+    def node_names(self) -> list[str]:
+        remote = self._remote_nodes()
+        with self._lock:
+            return sorted(set(remote) | set(self._nodes))
+
+    def node_info(self, name: str) -> NodeInfo:
+        name = normalize(name)
+        with self._lock:
+            if name in self._nodes:
+                topics = list(self._topics.values())
+                return NodeInfo(
+                    name=name,
+                    publications=tuple(
+                        sorted(t.name for t in topics if any(p.node == name for p in t.publishers))
+                    ),
+                    subscriptions=tuple(
+                        sorted(
+                            t.name for t in topics if any(s.node == name for s in t.subscriptions)
+                        )
+                    ),
+                    services=tuple(sorted(n for n, s in self._services.items() if s.node == name)),
+                )
+        names = self.node_names()
+        if name not in names:
+            raise GraphError(f"unknown node {name}; nodes: {', '.join(names) or 'none'}")
+        details = self._rosapi("node_details", node=name)
+        return NodeInfo(
+            name=name,
+            publications=tuple(sorted(details.get("publishing") or [])),
+            subscriptions=tuple(sorted(details.get("subscribing") or [])),
+            services=tuple(sorted(details.get("services") or [])),
+        )
+
+    def _info(self, name: str, type_name: str) -> TopicInfo:
+        publishers = set(self._rosapi("publishers", topic=name).get("publishers") or [])
+        subscribers = set(self._rosapi("subscribers", topic=name).get("subscribers") or [])
+        latched = False
+        with self._lock:
+            topic = self._topics.get(name)
+            if topic is not None:
+                publishers |= {p.node for p in topic.publishers}
+                subscribers |= {s.node for s in topic.subscriptions}
+                latched = any(p.latch for p in topic.publishers)
+        return TopicInfo(
+            name, type_name, tuple(sorted(publishers)), tuple(sorted(subscribers)), latched
+        )
+
+    def topic_infos(self) -> list[TopicInfo]:
+        listed = self._rosapi("topics")
+        pairs = sorted(zip(listed["topics"], listed["types"], strict=True))
+        return [self._info(name, type_name) for name, type_name in pairs]
+
+    def topic_info(self, name: str) -> TopicInfo:
+        wanted = normalize(name)
+        type_name = str(self._rosapi("topic_type", topic=wanted).get("type") or "")
+        if not type_name:
+            known = ", ".join(sorted(self._rosapi("topics")["topics"])) or "none"
+            raise GraphError(f"unknown topic {name}; topics: {known}")
+        return self._info(wanted, type_name)
+
+    def _service_info(self, name: str) -> ServiceInfo:
+        type_name = str(self._rosapi("service_type", service=name).get("type") or "")
+        with self._lock:
+            mine = self._services.get(name)
+        provider = mine.node if mine else str(self._rosapi("service_node", service=name)["node"])
+        return ServiceInfo(name, type_name, provider)
+
+    def service_infos(self) -> list[ServiceInfo]:
+        return [self._service_info(name) for name in sorted(self._remote_services())]
+
+    def service_info(self, name: str) -> ServiceInfo:
+        wanted = normalize(name)
+        info = self._service_info(wanted)
+        if not info.type:
+            known = ", ".join(sorted(self._remote_services())) or "none"
+            raise ServiceError(f"no service {name}; services: {known}")
+        return info
+
+    def service_types(self) -> dict[str, str]:
+        return {
+            name: str(self._rosapi("service_type", service=name).get("type") or "")
+            for name in sorted(self._remote_services())
+        }
+
+    def latched_message(self, topic: str) -> Message | None:
+        """The last message one of this transport's latched publishers sent on ``topic``
+        (rosapi cannot tell what a remote publisher latched)."""
+        with self._lock:
+            known = self._topics.get(normalize(topic))
+            return known.latched if known is not None else None
+
+    # --- life cycle -------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Leave the stack: the server withdraws everything this transport registered."""
+        with self._lock:
+            if self._closing:
+                return
+            self._closing = True
+            self._wake.notify_all()
+        self._jobs.put(None)
+        self._wire.close()
+        for thread in self._threads:
+            if thread is not threading.current_thread():
+                thread.join(timeout=5)
+        self._lose(f"the transport to rosbridge on {self.where} is closed")
+
+    @property
+    def closed(self) -> bool:
+        return self._closing
+
+
+def _open_bridge(options: BridgeTransportOptions) -> BridgeTransport:
+    return BridgeTransport(
+        options.host, options.port, timeout=options.timeout, bridge_node=options.bridge_node
+    )
+
+
+ROSBRIDGE_TRANSPORT = TransportFactory(
+    options=BridgeTransportOptions,
+    open=_open_bridge,
+    summary="a remote stack's graph through its rosbridge server (host, port)",
+)
