@@ -41,7 +41,11 @@ from tests.graph.transports import HARNESSES, Harness
 #: Every check a harness may declare it cannot run (``Harness.limits``).
 LIMITABLE = frozenset({"exact_queue_drop", "node_attribution"})
 
-CASES = [pytest.param(cls, id=cls.id) for name in sorted(HARNESSES) for cls in HARNESSES[name]]
+CASES = [
+    pytest.param(cls, id=cls.id, marks=cls.marks)
+    for name in sorted(HARNESSES)
+    for cls in HARNESSES[name]
+]
 
 
 @pytest.fixture(params=CASES)

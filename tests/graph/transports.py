@@ -15,6 +15,8 @@ from contextlib import contextmanager
 from types import MappingProxyType
 from typing import ClassVar
 
+import pytest
+
 from dronenav.graph import LocalGraph, Transport, open_transport
 from dronenav.web.bridge import RosbridgeServer
 
@@ -31,6 +33,8 @@ class Harness(abc.ABC):
     #: How many periodic ticks a timer may miss over a span (a wall clock on a loaded machine
     #: stalls; a stalled timer skips missed ticks rather than bursting, as rospy's does).
     missed_ticks: ClassVar[float] = 0.0
+    #: pytest marks for every test run over this harness.
+    marks: ClassVar[tuple[pytest.MarkDecorator, ...]] = ()
 
     @abc.abstractmethod
     @contextmanager
@@ -114,6 +118,7 @@ class Rosbridge(Harness):
 
     transport = "rosbridge"
     id = "rosbridge"
+    marks = (pytest.mark.bridge,)
     missed_ticks = 0.5  # timers run on this process's wall clock, as LocalWall's
     limits = MappingProxyType(
         {

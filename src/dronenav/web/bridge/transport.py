@@ -84,9 +84,9 @@ class _Wire(BridgeClient):
         try:
             with self._send_lock:
                 self._ws.send(text)
-        except Exception as exc:
+        except Exception:
             raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection ({exc})"
+                f"the stack on {self.host}:{self.port} closed the connection"
             ) from None
 
     def send(self, op: dict[str, Any]) -> None:
@@ -98,9 +98,9 @@ class _Wire(BridgeClient):
             raw = self._ws.recv(timeout=timeout)
         except TimeoutError:
             return None
-        except Exception as exc:
+        except Exception:
             raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection ({exc})"
+                f"the stack on {self.host}:{self.port} closed the connection"
             ) from None
         op = json.loads(raw)
         return op if isinstance(op, dict) else None
@@ -282,6 +282,8 @@ class BridgeTransport(Transport):
                 f'"service": {json.dumps(service)}, "args": {args_json}}}'
             )
             return future.result(timeout=self.timeout)
+        except BridgeError as exc:
+            raise ServiceError(f"service {service}: {exc}") from None
         except concurrent.futures.TimeoutError:
             raise ServiceError(
                 f"service {service} did not answer within {self.timeout:g} s "
@@ -635,6 +637,11 @@ class BridgeTransport(Transport):
             self._keep(node, srv)
         op = {"op": "advertise_service", "service": name, "type": srv_type.name}
         self._send_text(json.dumps(op))
+        # Applied in order, so this answers once the service is offered: from here on the
+        # stack's own nodes can call it (and a refusal does not pass unnoticed).
+        if not self._rosapi("service_node", service=name)["node"]:
+            self._close_service(srv)
+            raise GraphError(f"the stack on {self.where} did not take service {name}")
         return srv
 
     def _close_service(self, srv: _Service) -> None:
