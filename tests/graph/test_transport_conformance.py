@@ -94,7 +94,10 @@ def test_every_registered_transport_has_a_harness() -> None:
         f"registered transports without a harness in tests/graph/transports.py: {missing}"
     )
     stale = sorted(set(HARNESSES) - set(names))
-    assert not stale, f"harnesses for transports nobody registered: {stale}"
+    assert not stale, (
+        f"harnesses for transports nobody registered: {stale} (dronenav's own entry points "
+        "come from its installed metadata: reinstall with pip install -e .)"
+    )
     for cls in (c for group in HARNESSES.values() for c in group):
         assert set(cls.limits) <= LIMITABLE, f"{cls.id} limits unknown checks"
 

@@ -22,7 +22,6 @@ from dronenav.graph.node import Node, NodeLogger
 from dronenav.graph.params import ParameterServer, load_params
 from dronenav.graph.registry import (
     ENTRY_POINT_GROUP,
-    TransportFactory,
     TransportRegistry,
     get_transport_factory,
     open_transport,
@@ -35,6 +34,7 @@ from dronenav.graph.transport import (
     ServiceInfo,
     TopicInfo,
     Transport,
+    TransportFactory,
 )
 
 __all__ = [

@@ -24,7 +24,6 @@ from dronenav.graph.clock import Clock, ClockMode
 from dronenav.graph.errors import GraphError, ServiceError, TopicTypeError
 from dronenav.graph.names import check_name, normalize
 from dronenav.graph.params import ParameterServer
-from dronenav.graph.registry import TransportFactory
 from dronenav.graph.transport import (
     Handle,
     NodeInfo,
@@ -32,6 +31,7 @@ from dronenav.graph.transport import (
     ServiceInfo,
     TopicInfo,
     Transport,
+    TransportFactory,
 )
 from dronenav.msgs import Message, ServiceType
 

@@ -10,84 +10,30 @@ Another distribution adds a transport by declaring a factory in the entry-point 
     [project.entry-points."dronenav.transports"]
     shm = "dronenav_shm:SHM_TRANSPORT"
 
-Entry points are read anew whenever a registry is built (nothing is cached at module level).
+dronenav declares its own ``rosbridge`` transport that way (in its ``pyproject.toml``), since
+the rosbridge client lives on a floor above the graph. Entry points are read anew whenever a
+registry is built (nothing is cached at module level).
 One that cannot be loaded is logged as one line naming it and its distribution; every other
 transport keeps working, and opening the broken name raises that same line.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import importlib.metadata
 import logging
 import re
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
-from types import MappingProxyType
-from typing import Any, Final, Generic, TypeVar
+from typing import Any, Final
 
-from dronenav.graph.errors import (
-    ParameterError,
-    TransportError,
-    TransportOptionError,
-    UnknownTransportError,
-)
-from dronenav.graph.params import load_params, param_name
-from dronenav.graph.transport import Transport
+from dronenav.graph.errors import TransportError, UnknownTransportError
+from dronenav.graph.local import LOCAL_TRANSPORT
+from dronenav.graph.transport import Transport, TransportFactory
 
 _log = logging.getLogger("dronenav.graph")
-
-OptionsT = TypeVar("OptionsT")
 
 ENTRY_POINT_GROUP: Final = "dronenav.transports"
 """The entry-point group other distributions declare their transports in."""
 
-#: The transports dronenav ships, as entry-point values: loaded only when a registry is built,
-#: so that the graph does not import the floors above it (the rosbridge client lives in web).
-_BUILTIN: Final[Mapping[str, str]] = MappingProxyType(
-    {
-        "local": "dronenav.graph.local:LOCAL_TRANSPORT",
-        "rosbridge": "dronenav.web.bridge.transport:ROSBRIDGE_TRANSPORT",
-    }
-)
-
 _NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
-
-
-@dataclass(frozen=True)
-class TransportFactory(Generic[OptionsT]):
-    """How to open one kind of transport.
-
-    ``options`` is a frozen dataclass whose fields are the options ``open_transport`` takes
-    (typed, with defaults; ``__post_init__`` may refuse values out of range with ValueError);
-    ``open`` turns validated options into an open transport.
-    """
-
-    options: type[OptionsT]
-    open: Callable[[OptionsT], Transport]
-    summary: str
-
-    def __post_init__(self) -> None:
-        if not dataclasses.is_dataclass(self.options):
-            raise TypeError(f"transport options must be a dataclass, got {self.options!r}")
-
-    def option_names(self) -> list[str]:
-        return sorted(param_name(f) for f in dataclasses.fields(self.options))  # type: ignore[arg-type]
-
-    def parse(self, name: str, values: Mapping[str, Any]) -> OptionsT:
-        """The options for transport ``name`` from ``values``; :class:`TransportOptionError`
-        naming the transport, the option and the value when one is unknown or wrong."""
-        known = self.option_names()
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise TransportOptionError(
-                f"transport {name} has no option {', '.join(unknown)}; "
-                f"options: {', '.join(known) or 'none'}"
-            )
-        try:
-            return load_params(self.options, values, f"transport {name}")
-        except ParameterError as exc:
-            raise TransportOptionError(str(exc)) from None
 
 
 class TransportRegistry:
@@ -99,10 +45,10 @@ class TransportRegistry:
 
     @classmethod
     def discover(cls) -> TransportRegistry:
-        """The built-in transports plus every one declared in ``dronenav.transports``."""
+        """``local`` plus every transport declared in ``dronenav.transports`` (dronenav's own
+        ``rosbridge`` among them: it lives on a floor above the graph)."""
         registry = cls()
-        for name, value in _BUILTIN.items():
-            registry.load(importlib.metadata.EntryPoint(name, value, ENTRY_POINT_GROUP))
+        registry.register("local", LOCAL_TRANSPORT)
         for entry in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
             registry.load(entry)
         return registry

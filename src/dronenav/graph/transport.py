@@ -12,12 +12,14 @@ their types and providers, and parameters.
 from __future__ import annotations
 
 import abc
-from collections.abc import Callable
+import dataclasses
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Self
+from typing import Any, Generic, Self, TypeVar
 
-from dronenav.graph.errors import GraphError, ServiceError
+from dronenav.graph.errors import GraphError, ParameterError, ServiceError, TransportOptionError
 from dronenav.graph.names import normalize
+from dronenav.graph.params import load_params, param_name
 from dronenav.msgs import Message, ServiceType
 
 
@@ -187,3 +189,42 @@ class Transport(abc.ABC):
     def latched_message(self, topic: str) -> Message | None:
         """The last message a latched publisher sent on ``topic``, if any (what a new
         subscriber receives at once)."""
+
+
+OptionsT = TypeVar("OptionsT")
+
+
+@dataclass(frozen=True)
+class TransportFactory(Generic[OptionsT]):
+    """How to open one kind of transport.
+
+    ``options`` is a frozen dataclass whose fields are the options ``open_transport`` takes
+    (typed, with defaults; ``__post_init__`` may refuse values out of range with ValueError);
+    ``open`` turns validated options into an open transport.
+    """
+
+    options: type[OptionsT]
+    open: Callable[[OptionsT], Transport]
+    summary: str
+
+    def __post_init__(self) -> None:
+        if not dataclasses.is_dataclass(self.options):
+            raise TypeError(f"transport options must be a dataclass, got {self.options!r}")
+
+    def option_names(self) -> list[str]:
+        return sorted(param_name(f) for f in dataclasses.fields(self.options))  # type: ignore[arg-type]
+
+    def parse(self, name: str, values: Mapping[str, Any]) -> OptionsT:
+        """The options for transport ``name`` from ``values``; :class:`TransportOptionError`
+        naming the transport, the option and the value when one is unknown or wrong."""
+        known = self.option_names()
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise TransportOptionError(
+                f"transport {name} has no option {', '.join(unknown)}; "
+                f"options: {', '.join(known) or 'none'}"
+            )
+        try:
+            return load_params(self.options, values, f"transport {name}")
+        except ParameterError as exc:
+            raise TransportOptionError(str(exc)) from None
