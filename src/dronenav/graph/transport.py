@@ -98,7 +98,10 @@ class Transport(abc.ABC):
     @abc.abstractmethod
     def advertise(
         self, node: str, topic: str, msg_type: type[Message], *, latch: bool, queue_size: int
-    ) -> PublisherHandle: ...
+    ) -> PublisherHandle:
+        """Publish ``msg_type`` on ``topic`` for ``node``; a latched publisher's last message
+        reaches every later subscriber. :class:`TopicTypeError` when the topic carries another
+        type."""
 
     @abc.abstractmethod
     def subscribe(
@@ -109,7 +112,11 @@ class Transport(abc.ABC):
         callback: Callable[[Any], None],
         *,
         queue_size: int,
-    ) -> Handle: ...
+    ) -> Handle:
+        """Call ``callback`` with each message on ``topic``, in publishing order, never inside
+        ``publish``. Up to ``queue_size`` messages wait for a busy callback (0: any number); a
+        full queue drops its oldest. A raising callback is reported to the node's
+        ``report_error`` and the others still get the message."""
 
     @abc.abstractmethod
     def advertise_service(
