@@ -12,12 +12,14 @@ their types and providers, and parameters.
 from __future__ import annotations
 
 import abc
-from collections.abc import Callable
+import dataclasses
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Generic, Self, TypeVar
 
-from dronenav.graph.errors import GraphError, ServiceError
+from dronenav.graph.errors import GraphError, ParameterError, ServiceError, TransportOptionError
 from dronenav.graph.names import normalize
+from dronenav.graph.params import load_params, param_name
 from dronenav.msgs import Message, ServiceType
 
 
@@ -67,7 +69,20 @@ class ServiceInfo:
 
 
 class Transport(abc.ABC):
-    """Topics, services, timers, parameters and time, for nodes. All names are global."""
+    """Topics, services, timers, parameters and time, for nodes. All names are global.
+
+    A transport is a context manager: leaving the ``with`` block calls :meth:`close`.
+    """
+
+    def close(self) -> None:  # noqa: B027 - optional: not every transport holds something
+        """Release what carries the messages (an executor thread, a connection). Closing twice
+        is harmless; the base transport holds nothing."""
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
     @abc.abstractmethod
     def now(self) -> float:
@@ -83,7 +98,10 @@ class Transport(abc.ABC):
     @abc.abstractmethod
     def advertise(
         self, node: str, topic: str, msg_type: type[Message], *, latch: bool, queue_size: int
-    ) -> PublisherHandle: ...
+    ) -> PublisherHandle:
+        """Publish ``msg_type`` on ``topic`` for ``node``; a latched publisher's last message
+        reaches every later subscriber. :class:`TopicTypeError` when the topic carries another
+        type."""
 
     @abc.abstractmethod
     def subscribe(
@@ -94,7 +112,11 @@ class Transport(abc.ABC):
         callback: Callable[[Any], None],
         *,
         queue_size: int,
-    ) -> Handle: ...
+    ) -> Handle:
+        """Call ``callback`` with each message on ``topic``, in publishing order, never inside
+        ``publish``. Up to ``queue_size`` messages wait for a busy callback (0: any number); a
+        full queue drops its oldest. A raising callback is reported to the node's
+        ``report_error`` and the others still get the message."""
 
     @abc.abstractmethod
     def advertise_service(
@@ -174,3 +196,42 @@ class Transport(abc.ABC):
     def latched_message(self, topic: str) -> Message | None:
         """The last message a latched publisher sent on ``topic``, if any (what a new
         subscriber receives at once)."""
+
+
+OptionsT = TypeVar("OptionsT")
+
+
+@dataclass(frozen=True)
+class TransportFactory(Generic[OptionsT]):
+    """How to open one kind of transport.
+
+    ``options`` is a frozen dataclass whose fields are the options ``open_transport`` takes
+    (typed, with defaults; ``__post_init__`` may refuse values out of range with ValueError);
+    ``open`` turns validated options into an open transport.
+    """
+
+    options: type[OptionsT]
+    open: Callable[[OptionsT], Transport]
+    summary: str
+
+    def __post_init__(self) -> None:
+        if not dataclasses.is_dataclass(self.options):
+            raise TypeError(f"transport options must be a dataclass, got {self.options!r}")
+
+    def option_names(self) -> list[str]:
+        return sorted(param_name(f) for f in dataclasses.fields(self.options))  # type: ignore[arg-type]
+
+    def parse(self, name: str, values: Mapping[str, Any]) -> OptionsT:
+        """The options for transport ``name`` from ``values``; :class:`TransportOptionError`
+        naming the transport, the option and the value when one is unknown or wrong."""
+        known = self.option_names()
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise TransportOptionError(
+                f"transport {name} has no option {', '.join(unknown)}; "
+                f"options: {', '.join(known) or 'none'}"
+            )
+        try:
+            return load_params(self.options, values, f"transport {name}")
+        except ParameterError as exc:
+            raise TransportOptionError(str(exc)) from None
