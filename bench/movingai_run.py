@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from dronenav.maps import Scenario, read_movingai_map, read_movingai_scenarios
-from dronenav.planning.grid_path import grid_path
+from dronenav.planning.grid_path import grid_path, grid_search
 
 DEFAULT_ROOT = Path(__file__).resolve().parents[1].parent / "shared" / "benchmarks" / "movingai"
 SQRT2 = math.sqrt(2.0)
@@ -63,9 +63,10 @@ def run_map(blocked: np.ndarray, scens: list[Scenario]) -> dict[str, float]:
     times, expanded, worst, failures = [], 0, 0.0, []
     for s in scens:
         t0 = time.perf_counter()
-        path = grid_path(blocked, s.start, s.goal)
+        found = grid_search(blocked, s.start, s.goal)
         times.append(time.perf_counter() - t0)
-        expanded += grid_path.last_stats["expanded"]
+        expanded += found.expanded
+        path = found.path
         if path is None:
             failures.append(f"{s}: no path")
             continue

@@ -20,11 +20,13 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PEERBENCH = HERE.parents[0].parent / "shared" / "tools" / "peerbench" / "peerbench.py"
+# grid_path, through the adapter that hands the harness each call's search counts.
+PEER = HERE / "grid_path_peer.py"
 PEERS = [
     "--peer",
-    "ours=dronenav.planning:grid_path",
+    f"ours={PEER}:grid_path",
     "--peer",
-    "ours-cut=dronenav.planning:grid_path+cut",
+    f"ours-cut={PEER}:grid_path+cut",
 ]
 
 

@@ -22,7 +22,7 @@ from dronenav.planning.errors import (
     PlanningError,
     StartOccupiedError,
 )
-from dronenav.planning.grid_path import grid_path
+from dronenav.planning.grid_path import GridSearch, grid_path, grid_search
 
 SQRT2 = math.sqrt(2.0)
 
@@ -159,7 +159,9 @@ def test_corner_rule_changes_the_path() -> None:
 def test_start_equals_goal() -> None:
     blocked = np.zeros((3, 3), bool)
     assert grid_path(blocked, (1, 2), (1, 2)) == [(1, 2)]
-    assert grid_path.last_stats == {"expanded": 0, "heap_expanded": 0, "diagonal_expanded": 0}
+    found = grid_search(blocked, (1, 2), (1, 2))
+    assert found == GridSearch(path=[(1, 2)], heap_expanded=0, diagonal_expanded=0)
+    assert found.stats == {"expanded": 0, "heap_expanded": 0, "diagonal_expanded": 0}
 
 
 @pytest.mark.parametrize("cut", [False, True])
@@ -183,8 +185,10 @@ def test_unreachable_goal_returns_none_and_counts_the_search(cut: bool) -> None:
     blocked = np.zeros((40, 40), bool)
     blocked[10, :] = True
     assert grid_path(blocked, (0, 0), (39, 39), corner_cutting=cut) is None
+    found = grid_search(blocked, (0, 0), (39, 39), corner_cutting=cut)
+    assert found.path is None
     # Everything reachable (the 10 rows above the wall) was searched, but no more than that.
-    assert 0 < grid_path.last_stats["expanded"] <= 400
+    assert 0 < found.expanded <= 400
 
 
 def test_non_bool_grids() -> None:
@@ -205,14 +209,20 @@ def test_non_bool_grids() -> None:
     assert grid_path(wide[:, ::2], (2, 0), (2, 5)) == expected
 
 
-def test_stats_are_set_after_each_call() -> None:
+def test_each_search_carries_its_own_counts() -> None:
     blocked = np.zeros((30, 30), bool)
     blocked[5:25, 15] = True
-    grid_path(blocked, (15, 0), (15, 29))
-    first = grid_path.last_stats["expanded"]
-    assert first > 0
-    grid_path(blocked, (0, 0), (0, 1))
-    assert grid_path.last_stats["expanded"] < first
+    around = grid_search(blocked, (15, 0), (15, 29))
+    assert around.expanded > 0
+    assert around.expanded == around.heap_expanded + around.diagonal_expanded
+    assert around.path == grid_path(blocked, (15, 0), (15, 29))
+    beside = grid_search(blocked, (0, 0), (0, 1))
+    assert beside.expanded < around.expanded
+    # A result is a value: a later search does not change an earlier one's counts.
+    assert around == grid_search(blocked, (15, 0), (15, 29))
+    with pytest.raises(AttributeError):
+        around.heap_expanded = 0  # type: ignore[misc]
+    assert not hasattr(grid_path, "last_stats")
 
 
 @pytest.mark.parametrize(
@@ -321,6 +331,49 @@ def test_threads_search_at_once_each_with_its_own_workspace() -> None:
     assert got == expected * 3
 
 
+@pytest.mark.parametrize("cut", [False, True])
+def test_threads_searching_at_once_each_get_their_own_counts(cut: bool) -> None:
+    # Two threads search different grids at the same moment (a barrier lines up every round);
+    # each must see its own search's counts, equal to those of the same search run alone.
+    import threading
+
+    rng = np.random.default_rng(5)
+    grids = []
+    for shape, density in (((300, 260), 0.22), ((180, 420), 0.3)):
+        blocked = rng.random(shape) < density
+        blocked[0, 0] = blocked[-1, -1] = False
+        grids.append(blocked)
+
+    def search(b: np.ndarray) -> GridSearch:
+        return grid_search(b, (0, 0), (b.shape[0] - 1, b.shape[1] - 1), corner_cutting=cut)
+
+    alone = [search(b) for b in grids]
+    assert alone[0].expanded != alone[1].expanded  # so that a mix-up would show
+    rounds = 30
+    barrier = threading.Barrier(len(grids), timeout=30)
+    got: list[list[GridSearch]] = [[] for _ in grids]
+    errors: list[BaseException] = []
+
+    def worker(k: int) -> None:
+        try:
+            for _ in range(rounds):
+                barrier.wait()
+                got[k].append(search(grids[k]))
+        except BaseException as e:  # reported below: a thread's failure must fail the test
+            errors.append(e)
+            barrier.abort()
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(len(grids))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert not errors and not any(t.is_alive() for t in threads)
+    for k, results in enumerate(got):
+        assert len(results) == rounds
+        assert all(r == alone[k] for r in results), f"grid {k}: counts from another search"
+
+
 @pytest.mark.parametrize(
     ("cut", "straight", "diagonal", "expanded"),
     [(False, 188, 155, 10178), (True, 100, 199, 556)],
@@ -333,7 +386,8 @@ def test_golden_path_and_expansions_on_a_seeded_grid(
     rng = np.random.default_rng(2026)
     blocked = rng.random((200, 300)) < 0.2
     blocked[0, 0] = blocked[-1, -1] = False
-    path = grid_path(blocked, (0, 0), (199, 299), corner_cutting=cut)
+    found = grid_search(blocked, (0, 0), (199, 299), corner_cutting=cut)
+    path = found.path
     assert path is not None
     steps = list(itertools.pairwise(path))
     diagonals = sum(1 for (r0, c0), (r1, c1) in steps if r0 != r1 and c0 != c1)
@@ -341,7 +395,8 @@ def test_golden_path_and_expansions_on_a_seeded_grid(
     assert check_path(path, blocked, (0, 0), (199, 299), cut) == pytest.approx(
         straight + diagonal * SQRT2
     )
-    assert grid_path.last_stats["expanded"] == expanded
+    assert found.expanded == expanded
+    assert path == grid_path(blocked, (0, 0), (199, 299), corner_cutting=cut)
 
 
 def test_the_core_refuses_a_grid_too_large_for_its_keys() -> None:

@@ -3,7 +3,9 @@
 * :func:`plan` plans on an occupancy grid indexed ``grid[i, j]`` with any registered planner
   (:func:`planner_names`), keeping a safe distance from obstacles, and returns a
   :class:`PlanResult`.
-* :func:`grid_path` is the fast exact core on a boolean grid (no inflation, no zones).
+* :func:`grid_search` is the fast exact core on a boolean grid (no inflation, no zones); its
+  :class:`GridSearch` carries the path and the search counts. :func:`grid_path` is the path
+  alone.
 * :class:`AStarPlanner` is the lab's interface (``map_data[x][y]``, ``[x, y]`` lists).
 * :mod:`~dronenav.planning.costmap` turns occupancy into obstacles, inflation and distances;
   :mod:`~dronenav.planning.simplify` thins paths for flight.
@@ -34,7 +36,7 @@ from dronenav.planning.errors import (
     StartOccupiedError,
     UnknownPlannerError,
 )
-from dronenav.planning.grid_path import grid_path
+from dronenav.planning.grid_path import GridSearch, grid_path, grid_search
 from dronenav.planning.lab import AStarPlanner
 from dronenav.planning.options import (
     DEFAULT_OCCUPIED_THRESHOLD,
@@ -62,6 +64,7 @@ __all__ = [
     "CellLike",
     "CostGrid",
     "GoalOccupiedError",
+    "GridSearch",
     "Inflation",
     "InvalidMapError",
     "InvalidOptionError",
@@ -84,6 +87,7 @@ __all__ = [
     "drop_collinear",
     "get_planner",
     "grid_path",
+    "grid_search",
     "inflate_obstacles",
     "line_of_sight",
     "obstacle_distance",

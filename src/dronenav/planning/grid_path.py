@@ -1,19 +1,23 @@
 """Fast, exactly optimal shortest paths on 8-connected occupancy grids.
 
-:func:`grid_path` is the planning core: a compiled (C) search over a boolean grid, with
+:func:`grid_search` is the planning core: a compiled (C) search over a boolean grid, with
 octile move costs (1 cell for a straight step, sqrt(2) cells for a diagonal one) and no
 inflation. It knows both diagonal rules used in the literature:
 
 * ``corner_cutting=False`` (the default, the MovingAI benchmark rule): a diagonal step needs the
   target cell and both orthogonal neighbours it passes between to be free;
 * ``corner_cutting=True``: a diagonal step only needs its target cell free.
+
+It returns a :class:`GridSearch`: the path and the counts of that search. :data:`grid_path`
+is the same search returning the path alone.
 """
 
 from __future__ import annotations
 
 import numbers
 import threading
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -79,70 +83,95 @@ class _Workspace(threading.local):
 _WORKSPACE = _Workspace()
 
 
-class GridPathPlanner:
-    """The callable behind :data:`grid_path` (a class only so that its attributes are typed).
+@dataclass(frozen=True, slots=True)
+class GridSearch:
+    """What one :func:`grid_search` call found, and the work it took.
 
-    ``corner_cutting`` is the rule used when the caller does not pass one (False), and
-    ``last_stats`` describes the most recent call: ``expanded``, the search nodes whose
-    successors were generated, split into ``heap_expanded`` (taken off the open list) and
-    ``diagonal_expanded`` (diagonal jump points expanded during a diagonal walk).
-
-    The search memory (about 16 bytes per cell of the largest grid seen) is kept per thread
-    between calls, so that a call does not pay to page it in again.
+    Attributes:
+        path: the cells ``(row, col)`` of one optimal path, start and goal included, or None
+            when the goal cannot be reached.
+        heap_expanded: search nodes taken off the open list and expanded.
+        diagonal_expanded: diagonal jump points expanded during a diagonal walk (never queued).
     """
 
-    corner_cutting: bool = False
+    path: list[Cell] | None
+    heap_expanded: int
+    diagonal_expanded: int
 
-    def __init__(self) -> None:
-        self.last_stats: dict[str, int] = {"expanded": 0}
+    @property
+    def expanded(self) -> int:
+        """All search nodes whose successors were generated: heap plus diagonal expansions."""
+        return self.heap_expanded + self.diagonal_expanded
+
+    @property
+    def stats(self) -> dict[str, int]:
+        """The counts as ``{"expanded", "heap_expanded", "diagonal_expanded"}`` (a new dict)."""
+        return {
+            "expanded": self.expanded,
+            "heap_expanded": self.heap_expanded,
+            "diagonal_expanded": self.diagonal_expanded,
+        }
+
+
+def grid_search(grid: Any, start: Any, goal: Any, *, corner_cutting: bool = False) -> GridSearch:
+    """Shortest 8-connected path from ``start`` to ``goal`` on ``grid``, with its search counts.
+
+    ``grid`` is a 2-D array whose non-zero cells are blocked; ``start`` and ``goal`` are
+    (row, col) cell indices. The path (:attr:`GridSearch.path`) holds the cells of one optimal
+    path, ``start`` and ``goal`` included, or is None when the goal cannot be reached. Its
+    length is in cells: 1 per straight step and sqrt(2) per diagonal step.
+
+    The counts belong to this call alone, so that calls on several threads at once (the search
+    runs without the GIL) each get their own.
+
+    Raises :class:`~dronenav.planning.errors.PlanningError` subclasses (all ValueErrors)
+    for a grid that is not 2-D numeric, for a start or goal that is not an integer pair,
+    lies outside the grid, or sits on a blocked cell.
+    """
+    blocked = _blocked_grid(grid)
+    rows, cols = blocked.shape
+    s = _cell(start, "start")
+    t = _cell(goal, "goal")
+    for name, (r, c) in (("start", s), ("goal", t)):
+        if not (0 <= r < rows and 0 <= c < cols):
+            raise OutOfMapError(f"{name} {(r, c)} is outside the {rows}x{cols} grid (rows x cols)")
+    if blocked[s]:
+        raise StartOccupiedError(f"start {s} is a blocked cell")
+    if blocked[t]:
+        raise GoalOccupiedError(f"goal {t} is a blocked cell")
+    if s == t:
+        return GridSearch(path=[s], heap_expanded=0, diagonal_expanded=0)
+    # Node indices are row << shift | col, so that the kernel splits them without a division.
+    shift = max(cols - 1, 1).bit_length()
+    # Heap keys hold a node index and a fixed-point f (< 1.5 cells per cell of the grid)
+    # in 62 bits; keep at least 8 bits for the fraction.
+    if (rows << shift).bit_length() + int(1.5 * (rows * cols + rows + cols) + 2).bit_length() > 54:
+        raise InvalidMapError(f"a {rows}x{cols} grid is too large to search")
+    path, popped, inter = _WORKSPACE.core.search(
+        blocked, s[0], s[1], t[0], t[1], bool(corner_cutting)
+    )
+    return GridSearch(path=path, heap_expanded=popped, diagonal_expanded=inter)
+
+
+class GridPathPlanner:
+    """The callable behind :data:`grid_path`: :func:`grid_search`'s path alone.
+
+    ``corner_cutting`` declares the rule used when the caller does not pass one (False, the
+    MovingAI rule), for benchmark harnesses that read it. The object holds no state: the
+    search counts of a call come with :func:`grid_search`'s result.
+    """
+
+    __slots__ = ()
+
+    corner_cutting: ClassVar[bool] = False
 
     def __call__(
         self, grid: Any, start: Any, goal: Any, *, corner_cutting: bool = False
     ) -> list[Cell] | None:
-        """Shortest 8-connected path from ``start`` to ``goal`` on ``grid``.
-
-        ``grid`` is a 2-D array whose non-zero cells are blocked; ``start`` and ``goal`` are
-        (row, col) cell indices. Returns the cells of one optimal path, ``start`` and ``goal``
-        included, or None when the goal cannot be reached. The path length is in cells:
-        1 per straight step and sqrt(2) per diagonal step.
-
-        Raises :class:`~dronenav.planning.errors.PlanningError` subclasses (all ValueErrors)
-        for a grid that is not 2-D numeric, for a start or goal that is not an integer pair,
-        lies outside the grid, or sits on a blocked cell.
-        """
-        blocked = _blocked_grid(grid)
-        rows, cols = blocked.shape
-        s = _cell(start, "start")
-        t = _cell(goal, "goal")
-        for name, (r, c) in (("start", s), ("goal", t)):
-            if not (0 <= r < rows and 0 <= c < cols):
-                raise OutOfMapError(
-                    f"{name} {(r, c)} is outside the {rows}x{cols} grid (rows x cols)"
-                )
-        if blocked[s]:
-            raise StartOccupiedError(f"start {s} is a blocked cell")
-        if blocked[t]:
-            raise GoalOccupiedError(f"goal {t} is a blocked cell")
-        if s == t:
-            self.last_stats = {"expanded": 0, "heap_expanded": 0, "diagonal_expanded": 0}
-            return [s]
-        # Node indices are row << shift | col, so that the kernel splits them without a division.
-        shift = max(cols - 1, 1).bit_length()
-        # Heap keys hold a node index and a fixed-point f (< 1.5 cells per cell of the grid)
-        # in 62 bits; keep at least 8 bits for the fraction.
-        if (rows << shift).bit_length() + int(
-            1.5 * (rows * cols + rows + cols) + 2
-        ).bit_length() > 54:
-            raise InvalidMapError(f"a {rows}x{cols} grid is too large to search")
-        path, popped, inter = _WORKSPACE.core.search(
-            blocked, s[0], s[1], t[0], t[1], bool(corner_cutting)
-        )
-        self.last_stats = {
-            "expanded": popped + inter,
-            "heap_expanded": popped,
-            "diagonal_expanded": inter,
-        }
-        return path
+        """Shortest 8-connected path from ``start`` to ``goal`` on ``grid`` (see
+        :func:`grid_search`): its cells ``(row, col)``, or None when the goal cannot be
+        reached."""
+        return grid_search(grid, start, goal, corner_cutting=corner_cutting).path
 
 
 #: The planner; see :meth:`GridPathPlanner.__call__`.

@@ -27,7 +27,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from dronenav.planning.grid_path import grid_path
+from dronenav.planning.grid_path import grid_search
 from dronenav.planning.planners._common import (
     FREE,
     SQRT2,
@@ -279,19 +279,21 @@ class JumpPointSearch(Planner):
     def create_plan(self, problem: SearchProblem) -> SearchOutcome:
         """Jump on free cells; fall back to A*'s layered search when an end is in the zone.
 
-        Without zones and without recording, the search is :func:`dronenav.planning.grid_path`
+        Without zones and without recording, the search is
+        :func:`~dronenav.planning.grid_path.grid_search`
         (jump point search over bit-packed rows, the fastest core); recording the search needs
         the kernel below, which keeps its expansion order.
         """
         if not problem.needs_zones and not problem.record:
-            cells = grid_path(
+            found = grid_search(
                 problem.classes != FREE,
                 problem.start,
                 problem.goal,
                 corner_cutting=problem.corner_cutting,
             )
-            path = np.asarray(cells if cells is not None else [], dtype=np.int64).reshape(-1, 2)
-            return SearchOutcome(cells=path, expanded=int(grid_path.last_stats["expanded"]))
+            cells = found.path if found.path is not None else []
+            path = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+            return SearchOutcome(cells=path, expanded=found.expanded)
         if problem.needs_zones:
             return AStar.settings.outcome(problem)
         path, _, expanded, order, open_cells = jump_point_search(
