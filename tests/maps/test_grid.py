@@ -16,9 +16,12 @@ from dronenav.maps import (
     cells_to_world,
     grid_to_array,
     in_bounds,
+    make_grid,
+    map_to_world,
     world_bounds,
     world_to_cell,
     world_to_cells,
+    world_to_map,
 )
 from dronenav.msgs import OccupancyGrid
 
@@ -118,3 +121,48 @@ def test_grid_to_array_orientation() -> None:
 def test_array_to_grid_errors(array: np.ndarray, res: float, origin: tuple, pattern: str) -> None:
     with pytest.raises(MapError, match=pattern):
         array_to_grid(array, res, origin)
+
+
+# A rotated, shifted map: 9 x 7 cells of 0.25 m, origin (1.5, -2.0) m, yaw 0.3 rad.
+ROTATED = (1.5, -2.0, 0.3)
+
+
+def test_every_cell_of_a_rotated_map_round_trips() -> None:
+    width, height, res = 9, 7, 0.25
+    i, j = (a.ravel().astype(np.float64) for a in np.meshgrid(range(width), range(height)))
+    x, y = map_to_world(i, j, res, ROTATED)
+    u, v = world_to_map(x, y, res, ROTATED)
+    np.testing.assert_allclose(u, i, atol=1e-12)
+    np.testing.assert_allclose(v, j, atol=1e-12)
+    # The rule itself: origin + R(yaw) @ ((cell + 0.5) * resolution).
+    c, s = math.cos(0.3), math.sin(0.3)
+    np.testing.assert_allclose(x, 1.5 + c * (i + 0.5) * res - s * (j + 0.5) * res, atol=1e-12)
+    np.testing.assert_allclose(y, -2.0 + s * (i + 0.5) * res + c * (j + 0.5) * res, atol=1e-12)
+    # Numbers give numbers, and the same ones as the arrays.
+    assert map_to_world(3.0, 2.0, res, ROTATED) == (x[2 * width + 3], y[2 * width + 3])
+    # Every conversion of the map goes through the pair: cell -> world -> cell for every cell.
+    grid = make_grid(np.zeros((height, width), np.int8), res, ROTATED)
+    cells = np.stack([i, j], axis=1).astype(np.int64)
+    np.testing.assert_array_equal(world_to_cells(grid, cells_to_world(grid, cells)), cells)
+    for a, b in cells.tolist():
+        assert world_to_cell(grid, *cell_to_world(grid, a, b)) == (a, b)
+
+
+def test_rotated_map_golden_values() -> None:
+    # Computed by the conversions as they were before they shared map_to_world / world_to_map.
+    grid = make_grid(np.zeros((7, 9), np.int8), 0.25, ROTATED)
+    assert cell_to_world(grid, 0, 0) == pytest.approx((1.5824770353080333, -1.8436429130266316))
+    assert cell_to_world(grid, 3, 2) == pytest.approx((2.151219298821568, -1.1443345134678242))
+    assert cell_to_world(grid, 8, 6) == pytest.approx((3.049869703567236, 0.1804022339844562))
+    np.testing.assert_allclose(
+        cells_to_world(grid, [[8, 6], [1.25, -0.5]]),
+        [[3.049869703567236, 0.1804022339844562], [1.9179597139924527, -1.8707099095856639]],
+        rtol=1e-12,
+    )
+    points = [(1.5, -2.0), (2.0, -1.0), (3.1, -0.4), (0.0, 0.0)]
+    expected = [(0, 0), (3, 3), (8, 4), (-4, 9)]
+    assert [world_to_cell(grid, x, y, check=False) for x, y in points] == expected
+    assert world_to_cells(grid, points).tolist() == [list(c) for c in expected]
+    assert world_bounds(grid) == pytest.approx(
+        (0.9828396383426558, -2.0, 3.6495071005326136, 0.33675932095782435)
+    )

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from dronenav.graph import LocalGraph
+from dronenav.maps import make_grid
 from dronenav.msgs import (
     Bool,
     Int32MultiArray,
@@ -272,6 +273,18 @@ def test_world_to_cell_coordinates() -> None:
     grid = grid_from_rows(["...."] * 3, resolution=0.5, origin=(-1.0, 2.0))
     assert world_to_cell_coordinates(grid, -0.75, 2.25).tolist() == [0.0, 0.0]  # (row, col)
     assert world_to_cell_coordinates(grid, 0.0, 3.0).tolist() == [1.5, 1.5]
+
+
+def test_world_to_cell_coordinates_on_a_rotated_map_golden_values() -> None:
+    # Computed by the planner's own conversion before it used the map's world_to_map.
+    grid = make_grid(np.zeros((7, 9), np.int8), 0.25, (1.5, -2.0, 0.3))
+    assert world_to_cell_coordinates(grid, 1.5, -2.0).tolist() == [-0.5, -0.5]  # (row, col)
+    np.testing.assert_allclose(
+        world_to_cell_coordinates(grid, 2.0, -1.0), [2.7303055431797447, 2.59275380489657]
+    )
+    np.testing.assert_allclose(
+        world_to_cell_coordinates(grid, 3.1, -0.4), [3.722824207771306, 7.505482853036453]
+    )
 
 
 def test_a_drone_off_its_cell_centre_goes_via_the_centre_when_the_direct_line_grazes() -> None:

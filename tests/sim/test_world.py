@@ -63,3 +63,32 @@ def test_a_rotated_grid_turns_about_its_origin_corner() -> None:
     assert f.collides(0.5, 3.5)  # local (2.5, 0.5)
     assert not f.collides(3.5, 1.5)  # where it would be unturned
     assert f.clearance(0.5, 5.0) == pytest.approx(1.0)
+
+
+def test_rotated_field_golden_values() -> None:
+    # Computed by the field's own rotation before it used the map's world_to_map: 9 x 7 cells
+    # of 0.25 m, origin (1.5, -2.0) m, obstacles at (row 2, col 3) and (row 5, col 6).
+    data = np.zeros((7, 9), np.int8)
+    data[2, 3] = data[5, 6] = 100
+    points = [(1.5, -2.0), (2.0, -1.0), (2.05, -1.3), (3.1, -0.4), (0.0, 0.0)]
+    f = ObstacleField.from_occupancy(data.ravel(), 9, 7, 0.25, 1.5, -2.0, 0.3)
+    assert [f.cell_of(x, y) for x, y in points] == [(0, 0), (3, 3), (2, 2), (4, 8), (9, -4)]
+    assert [f.clearance(x, y) for x, y in points] == pytest.approx(
+        [
+            0.9013878188659973,
+            0.05757638579493618,
+            0.017700786317979222,
+            0.31770642696684454,
+            2.259870914053226,
+        ],
+        rel=1e-12,
+    )
+    assert [f.collides(x, y, 0.3) for x, y in points] == [False, True, True, False, False]
+    assert [f.collides(x, y, 0.05) for x, y in points] == [False, False, True, False, False]
+    f0 = ObstacleField.from_occupancy(data.ravel(), 9, 7, 0.25, 1.5, -2.0, 0.0)
+    points = [(1.5, -2.0), (2.3, -1.3), (2.05, -1.3), (3.1, -0.4)]
+    assert [f0.cell_of(x, y) for x, y in points] == [(0, 0), (2, 3), (2, 2), (6, 6)]
+    assert [f0.clearance(x, y) for x, y in points] == pytest.approx(
+        [0.9013878188659973, 0.0, 0.20000000000000018, 0.10000000000000009], rel=1e-12
+    )
+    assert [f0.collides(x, y, 0.2) for x, y in points] == [False, True, False, True]

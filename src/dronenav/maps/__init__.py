@@ -14,10 +14,12 @@ from dronenav.maps.grid import (
     grid_to_array,
     in_bounds,
     make_grid,
+    map_to_world,
     origin_pose,
     world_bounds,
     world_to_cell,
     world_to_cells,
+    world_to_map,
 )
 from dronenav.maps.image import DEFAULT_MAX_PIXELS, DecodedImage, decode_image
 from dronenav.maps.loader import LoadedMap, load_map, load_map_array
@@ -57,6 +59,7 @@ __all__ = [
     "load_map",
     "load_map_array",
     "make_grid",
+    "map_to_world",
     "origin_pose",
     "packaged_maps",
     "read_metadata",
@@ -67,4 +70,5 @@ __all__ = [
     "world_bounds",
     "world_to_cell",
     "world_to_cells",
+    "world_to_map",
 ]

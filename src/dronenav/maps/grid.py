@@ -9,12 +9,16 @@ Conventions (those of ROS ``nav_msgs/OccupancyGrid`` and map_server):
 - The origin pose ``(x, y, yaw)`` (metres, radians) is where cell (0, 0)'s outer corner lies in
   the world; the grid is rotated by ``yaw`` about it. The centre of cell ``(i, j)`` is
   ``origin + R(yaw) @ ((i + 0.5) * resolution, (j + 0.5) * resolution)``.
+
+:func:`map_to_world` and :func:`world_to_map` are that rule and its inverse; every other
+conversion here (and the planner's and the simulator's) goes through them.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -24,6 +28,40 @@ from dronenav.maps.metadata import check_resolution
 from dronenav.msgs import Header, MapMetaData, OccupancyGrid, Point, Pose, Quaternion, Time
 
 GridLike = OccupancyGrid | MapMetaData
+#: A coordinate: one number, or an array of them (converted element by element).
+Coordinate = TypeVar("Coordinate", float, npt.NDArray[np.float64])
+
+
+def map_to_world(
+    i: Coordinate, j: Coordinate, resolution: float, origin: Sequence[float]
+) -> tuple[Coordinate, Coordinate]:
+    """World position ``(x, y)`` in metres of map coordinates ``(i, j)`` (REP 103).
+
+    ``i`` counts cells along the map's x axis (image columns), ``j`` along its y axis (image
+    rows from the bottom); whole numbers are cell centres, so cell ``(i, j)`` spans
+    ``i - 0.5 .. i + 0.5``. ``origin`` is ``(x, y, yaw)`` of cell (0, 0)'s outer corner (metres,
+    radians): ``world = origin + R(yaw) @ ((i + 0.5, j + 0.5) * resolution)``. Numbers give
+    numbers, arrays give arrays.
+    """
+    ox, oy, yaw = origin
+    c, s = math.cos(yaw), math.sin(yaw)
+    lx = (i + 0.5) * resolution
+    ly = (j + 0.5) * resolution
+    return ox + c * lx - s * ly, oy + s * lx + c * ly
+
+
+def world_to_map(
+    x: Coordinate, y: Coordinate, resolution: float, origin: Sequence[float]
+) -> tuple[Coordinate, Coordinate]:
+    """The inverse of :func:`map_to_world`: map coordinates ``(i, j)`` of world ``(x, y)``.
+
+    The cell holding the point is ``(floor(i + 0.5), floor(j + 0.5))``; a point on a cell
+    border belongs to the cell above / to the right.
+    """
+    ox, oy, yaw = origin
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dy = x - ox, y - oy
+    return (c * dx + s * dy) / resolution - 0.5, (-s * dx + c * dy) / resolution - 0.5
 
 
 def _info(grid: GridLike) -> MapMetaData:
@@ -123,11 +161,7 @@ def cell_to_world(grid: GridLike, i: float, j: float) -> tuple[float, float]:
     outside the map are converted too (no check).
     """
     info = _info(grid)
-    ox, oy, yaw = origin_pose(info)
-    lx = (i + 0.5) * info.resolution
-    ly = (j + 0.5) * info.resolution
-    c, s = math.cos(yaw), math.sin(yaw)
-    return ox + c * lx - s * ly, oy + s * lx + c * ly
+    return map_to_world(float(i), float(j), info.resolution, origin_pose(info))
 
 
 def world_to_cell(grid: GridLike, x: float, y: float, *, check: bool = True) -> tuple[int, int]:
@@ -147,13 +181,8 @@ def world_to_cell(grid: GridLike, x: float, y: float, *, check: bool = True) -> 
     if not (math.isfinite(x) and math.isfinite(y)):
         raise MapError(f"world point ({x:g}, {y:g}) m is not a finite position")
     info = _info(grid)
-    ox, oy, yaw = origin_pose(info)
-    dx, dy = x - ox, y - oy
-    c, s = math.cos(yaw), math.sin(yaw)
-    lx = c * dx + s * dy
-    ly = -s * dx + c * dy
-    i = math.floor(lx / info.resolution)
-    j = math.floor(ly / info.resolution)
+    u, v = world_to_map(float(x), float(y), info.resolution, origin_pose(info))
+    i, j = math.floor(u + 0.5), math.floor(v + 0.5)
     if check and not (0 <= i < info.width and 0 <= j < info.height):
         x0, y0, x1, y1 = world_bounds(info)
         raise MapError(
@@ -167,11 +196,7 @@ def cells_to_world(grid: GridLike, cells: npt.ArrayLike) -> npt.NDArray[np.float
     """Vectorised :func:`cell_to_world`: ``(N, 2)`` cells ``(i, j)`` -> ``(N, 2)`` metres."""
     info = _info(grid)
     ij = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
-    ox, oy, yaw = origin_pose(info)
-    local = (ij + 0.5) * info.resolution
-    c, s = math.cos(yaw), math.sin(yaw)
-    x = ox + c * local[:, 0] - s * local[:, 1]
-    y = oy + s * local[:, 0] + c * local[:, 1]
+    x, y = map_to_world(ij[:, 0], ij[:, 1], info.resolution, origin_pose(info))
     return np.stack([x, y], axis=1)
 
 
@@ -179,11 +204,8 @@ def world_to_cells(grid: GridLike, points: npt.ArrayLike) -> npt.NDArray[np.int6
     """Vectorised :func:`world_to_cell` without the bounds check: ``(N, 2)`` -> ``(N, 2)``."""
     info = _info(grid)
     xy = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    ox, oy, yaw = origin_pose(info)
-    dx, dy = xy[:, 0] - ox, xy[:, 1] - oy
-    c, s = math.cos(yaw), math.sin(yaw)
-    local = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
-    return np.floor(local / info.resolution).astype(np.int64)
+    u, v = world_to_map(xy[:, 0], xy[:, 1], info.resolution, origin_pose(info))
+    return np.floor(np.stack([u, v], axis=1) + 0.5).astype(np.int64)
 
 
 def in_bounds(grid: GridLike, i: int, j: int) -> bool:
@@ -195,12 +217,11 @@ def in_bounds(grid: GridLike, i: int, j: int) -> bool:
 def world_bounds(grid: GridLike) -> tuple[float, float, float, float]:
     """``(x_min, y_min, x_max, y_max)`` in metres: the world box around the map's four corners."""
     info = _info(grid)
-    ox, oy, yaw = origin_pose(info)
-    w, h = info.width * info.resolution, info.height * info.resolution
-    c, s = math.cos(yaw), math.sin(yaw)
-    xs = [ox + c * lx - s * ly for lx, ly in ((0, 0), (w, 0), (0, h), (w, h))]
-    ys = [oy + s * lx + c * ly for lx, ly in ((0, 0), (w, 0), (0, h), (w, h))]
-    return min(xs), min(ys), max(xs), max(ys)
+    # The outer corners of the corner cells, in map coordinates (cell centres are whole).
+    i = np.array([0, info.width, 0, info.width], dtype=np.float64) - 0.5
+    j = np.array([0, 0, info.height, info.height], dtype=np.float64) - 0.5
+    xs, ys = map_to_world(i, j, info.resolution, origin_pose(info))
+    return float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())
 
 
 def cell_counts(grid: OccupancyGrid) -> dict[str, int]:

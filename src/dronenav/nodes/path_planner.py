@@ -33,7 +33,14 @@ import numpy as np
 import numpy.typing as npt
 
 from dronenav.graph import ParameterError
-from dronenav.maps import MapError, cells_to_world, grid_to_array, origin_pose, world_to_cell
+from dronenav.maps import (
+    MapError,
+    cells_to_world,
+    grid_to_array,
+    origin_pose,
+    world_to_cell,
+    world_to_map,
+)
 from dronenav.msgs import (
     Bool,
     Int32MultiArray,
@@ -141,12 +148,7 @@ def inflated_grid(cost: CostGrid, occupancy: npt.NDArray[np.int8]) -> npt.NDArra
 def world_to_cell_coordinates(grid: OccupancyGrid, x: float, y: float) -> npt.NDArray[np.float64]:
     """World point (metres) as continuous (row, col) cell coordinates: cell centres are whole
     numbers, so cell ``(i, j)`` spans ``i - 0.5 .. i + 0.5`` and ``j - 0.5 .. j + 0.5``."""
-    ox, oy, yaw = origin_pose(grid)
-    c, s = math.cos(yaw), math.sin(yaw)
-    dx, dy = x - ox, y - oy
-    res = grid.info.resolution
-    col = (c * dx + s * dy) / res - 0.5
-    row = (-s * dx + c * dy) / res - 0.5
+    col, row = world_to_map(float(x), float(y), grid.info.resolution, origin_pose(grid))
     return np.array([row, col], dtype=np.float64)
 
 

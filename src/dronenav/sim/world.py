@@ -3,7 +3,8 @@
 Every occupied cell of the map is a column from the ground up to the sky, so whether the drone
 touches an obstacle depends only on its x, y. Cells are squares of side ``resolution`` whose
 lower-left corner (cell 0, 0) sits at the map origin, as in a ROS ``nav_msgs/OccupancyGrid``
-(an origin with a yaw rotates the whole grid about that corner).
+(an origin with a yaw rotates the whole grid about that corner); world and cells convert with
+:func:`dronenav.maps.world_to_map`, the map's own rule.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
+from dronenav.maps import world_to_map
+
 #: Occupancy (0..100) from which a cell is an obstacle: map_server's occupied_thresh 0.65.
 OCCUPIED_THRESHOLD = 65
 
@@ -25,6 +28,11 @@ def box_distance(px: float, py: float, x0: float, y0: float, size: float) -> flo
     dx = max(x0 - px, 0.0, px - (x0 + size))
     dy = max(y0 - py, 0.0, py - (y0 + size))
     return math.hypot(dx, dy)
+
+
+def _cell_distance(u: float, v: float, row: int, col: int) -> float:
+    """Distance, in cells, from map coordinates (u, v) to the square of cell (row, col)."""
+    return box_distance(u, v, col - 0.5, row - 0.5, 1.0)
 
 
 @dataclass(frozen=True)
@@ -83,38 +91,29 @@ class ObstacleField:
     def shape(self) -> tuple[int, int]:
         return (int(self.blocked.shape[0]), int(self.blocked.shape[1]))
 
-    def _local(self, x: float, y: float) -> tuple[float, float]:
-        """World point (metres) in the grid's own frame: origin at cell (0, 0)'s corner."""
-        dx, dy = x - self.origin_x, y - self.origin_y
-        if self.yaw == 0.0:
-            return dx, dy
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return c * dx + s * dy, -s * dx + c * dy
+    def _map_xy(self, x: float, y: float) -> tuple[float, float]:
+        """World point (metres) in map coordinates, in cells: cell (row, col)'s centre is
+        (col, row), its square spans col - 0.5 .. col + 0.5 and row - 0.5 .. row + 0.5."""
+        return world_to_map(x, y, self.resolution, (self.origin_x, self.origin_y, self.yaw))
 
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
         """(row, col) of the cell holding world point (x, y); may lie outside the grid."""
-        lx, ly = self._local(x, y)
-        return math.floor(ly / self.resolution), math.floor(lx / self.resolution)
-
-    def _cell_corner(self, row: int, col: int) -> tuple[float, float]:
-        """Lower-left corner of a cell in the grid's own frame, metres."""
-        return col * self.resolution, row * self.resolution
+        u, v = self._map_xy(x, y)
+        return math.floor(v + 0.5), math.floor(u + 0.5)
 
     def collides(self, x: float, y: float, radius: float = 0.0) -> bool:
         """Whether a disc of ``radius`` metres at (x, y) overlaps an obstacle cell."""
         if not (math.isfinite(x) and math.isfinite(y)):
             return False
         rows, cols = self.shape
-        lx, ly = self._local(x, y)
-        res = self.resolution
-        r0, c0 = math.floor((ly - radius) / res), math.floor((lx - radius) / res)
-        r1, c1 = math.floor((ly + radius) / res), math.floor((lx + radius) / res)
+        u, v = self._map_xy(x, y)
+        reach = radius / self.resolution  # cells
+        r0, c0 = math.floor(v + 0.5 - reach), math.floor(u + 0.5 - reach)
+        r1, c1 = math.floor(v + 0.5 + reach), math.floor(u + 0.5 + reach)
         for row in range(max(r0, 0), min(r1, rows - 1) + 1):
             for col in range(max(c0, 0), min(c1, cols - 1) + 1):
-                if self.blocked[row, col]:
-                    cx, cy = self._cell_corner(row, col)
-                    if box_distance(lx, ly, cx, cy, res) <= radius:
-                        return True
+                if self.blocked[row, col] and _cell_distance(u, v, row, col) <= reach:
+                    return True
         return False
 
     def clearance(self, x: float, y: float) -> float:
@@ -128,15 +127,13 @@ class ObstacleField:
         if self._nearest.size == 0:
             return math.inf
         rows, cols = self.shape
-        lx, ly = self._local(x, y)
-        row, col = self.cell_of(x, y)
-        row = min(max(row, 0), rows - 1)
-        col = min(max(col, 0), cols - 1)
+        u, v = self._map_xy(x, y)
+        row = min(max(math.floor(v + 0.5), 0), rows - 1)
+        col = min(max(math.floor(u + 0.5), 0), cols - 1)
         best = math.inf
         for r in range(max(row - 1, 0), min(row + 1, rows - 1) + 1):
             for c in range(max(col - 1, 0), min(col + 1, cols - 1) + 1):
                 orow = int(self._nearest[0, r, c])
                 ocol = int(self._nearest[1, r, c])
-                cx, cy = self._cell_corner(orow, ocol)
-                best = min(best, box_distance(lx, ly, cx, cy, self.resolution))
-        return best
+                best = min(best, _cell_distance(u, v, orow, ocol))
+        return best * self.resolution
