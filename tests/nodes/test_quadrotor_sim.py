@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import math
+import re
+from dataclasses import MISSING, fields
+from pathlib import Path
 
 import pytest
 
 from dronenav.graph import LocalGraph
 from dronenav.msgs import Bool, OccupancyGrid, PoseStamped, Twist, Vector3
-from dronenav.nodes.quadrotor_sim import QuadrotorSim
+from dronenav.nodes.quadrotor_sim import QuadrotorSim, QuadrotorSimParams
+from dronenav.sim.quadrotor import QuadrotorParams
 from tests.nodes.helpers import Probe, grid_from_rows
 
 
@@ -120,3 +124,33 @@ def test_same_commands_same_flight() -> None:
         return [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in poses]
 
     assert fly() == fly()
+
+
+NODES_DOC = Path(__file__).resolve().parents[2] / "docs" / "nodes.md"
+
+
+def _defaults(cls: type) -> dict[str, object]:
+    out = {f.name: f.default for f in fields(cls)}
+    assert MISSING not in out.values(), f"{cls.__name__} has a field without a default"
+    return out
+
+
+def test_each_physics_parameter_defaults_to_the_simulators_constant() -> None:
+    node, physics = _defaults(QuadrotorSimParams), _defaults(QuadrotorParams)
+    for name, value in physics.items():
+        if name == "step":
+            assert node["physics_rate"] == 1.0 / value  # the step, as a rate
+        else:
+            assert node[name] == value, name
+    assert QuadrotorSimParams().physics == QuadrotorParams()
+
+
+def test_the_documented_defaults_are_the_nodes() -> None:
+    section = NODES_DOC.read_text().split("## quadrotor_sim", 1)[1].split("\n## ", 1)[0]
+    documented: dict[str, float] = {}
+    for names, values in re.findall(r"^\| (`~[^|]+) \| ([^|]+) \|", section, re.MULTILINE):
+        keys = re.findall(r"`~(\w+)`", names)
+        numbers = [float(v) for v in values.split(",")]
+        assert len(keys) == len(numbers), names
+        documented.update(zip(keys, numbers, strict=True))
+    assert documented == _defaults(QuadrotorSimParams)

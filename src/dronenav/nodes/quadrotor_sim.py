@@ -10,7 +10,7 @@ its own fixed step, so the flight is the same whatever the publishing rate.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from dronenav.msgs import Bool, OccupancyGrid, Point, Pose, PoseStamped, Quaternion, Twist
 from dronenav.nodes._common import StackNode
@@ -23,10 +23,18 @@ from dronenav.sim.quadrotor import (
 )
 from dronenav.sim.world import ObstacleField
 
+#: The physics defaults, whose single definition is :class:`QuadrotorParams`.
+_PHYSICS = QuadrotorParams()
+#: The node parameters that are physics constants under the same name (all but ``step``).
+PHYSICS_PARAMETERS = tuple(f.name for f in fields(QuadrotorParams) if f.name != "step")
+
 
 @dataclass(frozen=True)
 class QuadrotorSimParams:
     """Parameters of quadrotor_sim (private, ``~name``).
+
+    Each physics constant takes its default from :class:`~dronenav.sim.quadrotor.QuadrotorParams`
+    (its integration step as a rate, ``physics_rate``).
 
     Attributes:
         mass: kilograms.
@@ -35,7 +43,7 @@ class QuadrotorSimParams:
         attitude_tau: roll/pitch time constant, seconds.
         max_tilt: largest commanded tilt, radians.
         velocity_gain: inner velocity loop gain, 1/s.
-        physics_rate: fixed integration rate, Hz (200).
+        physics_rate: fixed integration rate, Hz (1 / the physics step: 200).
         rate: how often the pose is published, Hz (100; at least 50).
         start_x, start_y, start_z: where the drone starts, metres (z = 0: on the ground).
         radius: the drone's radius for obstacle contact, metres.
@@ -44,13 +52,13 @@ class QuadrotorSimParams:
             to hold still, as a flight controller does when its link drops.
     """
 
-    mass: float = 1.0
-    max_thrust: float = 25.0
-    drag: float = 0.3
-    attitude_tau: float = 0.12
-    max_tilt: float = 0.6
-    velocity_gain: float = 3.0
-    physics_rate: float = 200.0
+    mass: float = _PHYSICS.mass
+    max_thrust: float = _PHYSICS.max_thrust
+    drag: float = _PHYSICS.drag
+    attitude_tau: float = _PHYSICS.attitude_tau
+    max_tilt: float = _PHYSICS.max_tilt
+    velocity_gain: float = _PHYSICS.velocity_gain
+    physics_rate: float = 1.0 / _PHYSICS.step
     rate: float = 100.0
     start_x: float = 0.0
     start_y: float = 0.0
@@ -76,15 +84,8 @@ class QuadrotorSimParams:
     @property
     def physics(self) -> QuadrotorParams:
         """The physics constants these parameters describe."""
-        return QuadrotorParams(
-            mass=self.mass,
-            max_thrust=self.max_thrust,
-            drag=self.drag,
-            attitude_tau=self.attitude_tau,
-            max_tilt=self.max_tilt,
-            velocity_gain=self.velocity_gain,
-            step=1.0 / self.physics_rate,
-        )
+        constants = {name: getattr(self, name) for name in PHYSICS_PARAMETERS}
+        return QuadrotorParams(**constants, step=1.0 / self.physics_rate)
 
 
 def _command(twist: Twist) -> VelocityCommand | None:
