@@ -1,19 +1,21 @@
-"""Planner plugins. Each algorithm is one module; importing it registers it by name.
+"""Planner plugins. Each algorithm is one module; :data:`~.registry.PLANNERS` names them all.
 
-To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass
-decorated with :func:`~.registry.register_planner`, and import it below.
+To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass, and add
+the class to :data:`~.registry.PLANNERS`.
 """
 
 from dronenav.planning.planners import astar, dijkstra, greedy, jps, theta_star
 from dronenav.planning.planners.base import Planner, SearchProblem
 from dronenav.planning.planners.registry import (
+    PLANNERS,
     get_planner,
     planner_class,
     planner_names,
-    register_planner,
+    planner_table,
 )
 
 __all__ = [
+    "PLANNERS",
     "Planner",
     "SearchProblem",
     "astar",
@@ -23,6 +25,6 @@ __all__ = [
     "jps",
     "planner_class",
     "planner_names",
-    "register_planner",
+    "planner_table",
     "theta_star",
 ]

@@ -35,7 +35,6 @@ from dronenav.planning.planners._common import (
     step_target,
 )
 from dronenav.planning.planners.base import Planner, SearchProblem, outcome_from_kernel
-from dronenav.planning.planners.registry import register_planner
 from dronenav.planning.result import SearchOutcome
 
 
@@ -234,7 +233,6 @@ def theta_star_search(
     )
 
 
-@register_planner
 class ThetaStar(Planner):
     """Theta*: any-angle A* with line-of-sight shortcuts through free cells."""
 
