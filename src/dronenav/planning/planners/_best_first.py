@@ -23,6 +23,8 @@ from dronenav.planning.planners._common import (
     corner_class_limit,
     heap_pop,
     heap_push,
+    layered_states,
+    new_search,
     octile_distance,
     phase_of,
     record_cell,
@@ -81,30 +83,19 @@ def best_first_search(
     height, width = grid.shape
     n_cells = height * width
     classes = grid.ravel()
-    layers = 2 if (start_zone and goal_zone) else 1
-    n_states = n_cells * layers
-    zone_mode = start_zone or goal_zone
-
-    # Per-query search state; nothing is stored on the grid.
-    g = np.full(n_states, np.inf)
-    gz = np.full(n_states if zone_mode else 1, np.inf)
-    parent = np.full(n_states, -1, dtype=np.int32)
-    closed = np.zeros(n_states, dtype=np.bool_)
+    layers, n_states, zone_mode = layered_states(n_cells, start_zone, goal_zone)
+    g, gz, parent, closed, order, heap = new_search(n_states, zone_mode, record, start)
     # Step counts (straight, diagonal) of g and of the zone cost, for ``exact`` lengths.
     counted = n_states if exact else 1
     ga = np.zeros(counted, dtype=np.int32)
     gb = np.zeros(counted, dtype=np.int32)
     za = np.zeros(counted if zone_mode else 1, dtype=np.int32)
     zb = np.zeros(counted if zone_mode else 1, dtype=np.int32)
-    order = np.empty(1024 if record else 0, dtype=np.int64)
     n_order = 0
+    size = 0
 
     gi = goal // width
     gj = goal % width
-    heap = np.empty((1024, 4), dtype=np.float64)
-    size = 0
-    g[start] = 0.0
-    gz[start if zone_mode else 0] = 0.0
     si = start // width
     sj = start % width
     h0 = _heuristic(gi - si, gj - sj, octile)

@@ -215,6 +215,33 @@ def octile_distance(di: int, dj: int) -> float:
 
 
 @njit(cache=True)
+def layered_states(n_cells: int, start_zone: bool, goal_zone: bool) -> tuple[int, int, bool]:
+    """``(layers, n_states, zone_mode)`` of the layered state graph (see the module docstring):
+    a second layer only when both ends lie in the zone, a zone cost whenever one does."""
+    layers = 2 if (start_zone and goal_zone) else 1
+    return layers, n_cells * layers, start_zone or goal_zone
+
+
+@njit(cache=True)
+def new_search(
+    n_states: int, zone_mode: bool, record: bool, start: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Fresh per-query search memory with ``start`` at cost 0 (nothing is stored on the grid):
+    ``(g, gz, parent, closed, order, heap)``: lengths and zone costs (cells, ``inf`` unseen; ``gz``
+    has one unused entry without ``zone_mode``), parent states (-1 none), closed flags, room for
+    the expansion order when ``record``, and room for an empty open list."""
+    g = np.full(n_states, np.inf)
+    gz = np.full(n_states if zone_mode else 1, np.inf)
+    parent = np.full(n_states, -1, dtype=np.int32)
+    closed = np.zeros(n_states, dtype=np.bool_)
+    order = np.empty(1024 if record else 0, dtype=np.int64)
+    heap = np.empty((1024, 4), dtype=np.float64)
+    g[start] = 0.0
+    gz[start if zone_mode else 0] = 0.0
+    return g, gz, parent, closed, order, heap
+
+
+@njit(cache=True)
 def record_cell(order: np.ndarray, count: int, cell: int) -> tuple[np.ndarray, int]:
     """Append ``cell`` to the first ``count`` entries of ``order``; return the (possibly
     regrown) array and the new count."""

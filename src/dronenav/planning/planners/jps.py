@@ -33,6 +33,7 @@ from dronenav.planning.planners._common import (
     SQRT2,
     heap_pop,
     heap_push,
+    new_search,
     octile_distance,
     open_states,
     record_cell,
@@ -173,18 +174,14 @@ def jump_point_search(
     """
     height, width = grid.shape
     n_cells = height * width
-    g = np.full(n_cells, np.inf)
+    # One layer, no zone: jumps run on free cells only.
+    g, _, parent, closed, order, heap = new_search(n_cells, False, record, start)
     ga = np.zeros(n_cells, dtype=np.int32)  # straight steps of g
     gb = np.zeros(n_cells, dtype=np.int32)  # diagonal steps of g
-    parent = np.full(n_cells, -1, dtype=np.int32)
-    closed = np.zeros(n_cells, dtype=np.bool_)
-    order = np.empty(1024 if record else 0, dtype=np.int64)
     n_order = 0
+    size = 0
     gi = goal // width
     gj = goal % width
-    heap = np.empty((1024, 4), dtype=np.float64)
-    size = 0
-    g[start] = 0.0
     h0 = octile_distance(gi - start // width, gj - start % width)
     heap, size = heap_push(heap, size, 0.0, h0, 0.0, start)
     expanded = 0

@@ -28,7 +28,9 @@ from dronenav.planning.planners._common import (
     corner_class_limit,
     heap_pop,
     heap_push,
+    layered_states,
     line_clear,
+    new_search,
     phase_of,
     record_cell,
     search_result,
@@ -121,27 +123,17 @@ def theta_star_search(
     height, width = grid.shape
     n_cells = height * width
     classes = grid.ravel()
-    layers = 2 if (start_zone and goal_zone) else 1
-    n_states = n_cells * layers
-    zone_mode = start_zone or goal_zone
-
-    g = np.full(n_states, np.inf)
-    gz = np.full(n_states if zone_mode else 1, np.inf)
+    layers, n_states, zone_mode = layered_states(n_cells, start_zone, goal_zone)
+    g, gz, parent, closed, order, heap = new_search(n_states, zone_mode, record, start)
     # Zone cost as (straight, diagonal) step counts, so equal zone costs tie exactly.
     zab = np.zeros((n_states if zone_mode else 1, 2), dtype=np.int32)
-    parent = np.full(n_states, -1, dtype=np.int32)
-    closed = np.zeros(n_states, dtype=np.bool_)
     # Lazy Theta*: a shortcut to the grandparent is assumed and checked only on expansion.
     unverified = np.zeros(n_states, dtype=np.bool_)
-    order = np.empty(1024 if record else 0, dtype=np.int64)
     n_order = 0
+    size = 0
 
     gi = goal // width
     gj = goal % width
-    heap = np.empty((1024, 4), dtype=np.float64)
-    size = 0
-    g[start] = 0.0
-    gz[start if zone_mode else 0] = 0.0
     si = start // width
     sj = start % width
     heap, size = heap_push(heap, size, 0.0, np.hypot(gi - si, gj - sj), 0.0, start)
