@@ -122,16 +122,8 @@ def make_grid(
     return OccupancyGrid(header=Header(frame_id=frame_id, stamp=when), info=info, data=data)
 
 
-def array_to_grid(
-    array: npt.ArrayLike,
-    resolution: float,
-    origin: Sequence[float] = (0.0, 0.0, 0.0),
-    *,
-    frame_id: str = "map",
-    stamp: Time | None = None,
-) -> OccupancyGrid:
-    """The inverse of :func:`grid_to_array`: ``array[y, x]``, row 0 the bottom row."""
-    return make_grid(array, resolution, origin, frame_id=frame_id, stamp=stamp)
+#: The inverse of :func:`grid_to_array` (``array[y, x]``, row 0 the bottom row): :func:`make_grid`.
+array_to_grid = make_grid
 
 
 def grid_to_array(grid: OccupancyGrid) -> npt.NDArray[np.int8]:

@@ -164,18 +164,13 @@ def _from_pillow(path: Path, image: Image.Image, bmp32: bool) -> DecodedImage:
         la = np.asarray(image, dtype=np.uint8)
         rgba = _grey_rgba(la[..., 0], la[..., 1])
         return DecodedImage(rgba, True, rgba, 255, True)
-    if mode == "RGB":
-        rgb = np.asarray(image, dtype=np.uint8)
+    if mode in ("RGB", "RGBA"):
+        pixels = np.asarray(image, dtype=np.uint8)
+        has_alpha = mode == "RGBA"
         if bmp32:
             raw, alpha = _bmp32_bytes(path, image.width, image.height)
-            return DecodedImage(raw, alpha, rgb, 255, False)
-        return DecodedImage(rgb, False, rgb, 255, False)
-    if mode == "RGBA":
-        rgba = np.asarray(image, dtype=np.uint8)
-        if bmp32:
-            raw, alpha = _bmp32_bytes(path, image.width, image.height)
-            return DecodedImage(raw, alpha, rgba, 255, True)
-        return DecodedImage(rgba, True, rgba, 255, True)
+            return DecodedImage(raw, alpha, pixels, 255, has_alpha)
+        return DecodedImage(pixels, has_alpha, pixels, 255, has_alpha)
     if mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
         values = np.asarray(image)
         if values.size and (values.min() < 0 or values.max() > 65535):
