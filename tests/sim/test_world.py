@@ -92,3 +92,15 @@ def test_rotated_field_golden_values() -> None:
         [0.9013878188659973, 0.0, 0.20000000000000018, 0.10000000000000009], rel=1e-12
     )
     assert [f0.collides(x, y, 0.2) for x, y in points] == [False, True, False, True]
+
+
+def test_the_world_and_the_planner_share_one_obstacle_threshold() -> None:
+    from dronenav import maps, planning
+    from dronenav.sim import world
+
+    # map_server's occupied_thresh 0.65 on the 0..100 scale, defined once (in maps).
+    assert maps.DEFAULT_OCCUPIED_THRESHOLD == round(maps.DEFAULT_OCCUPIED_THRESH * 100) == 65
+    assert world.OCCUPIED_THRESHOLD == planning.DEFAULT_OCCUPIED_THRESHOLD == 65
+    data = np.array([[64, 65, -1]], dtype=np.int8)
+    field = ObstacleField.from_occupancy(data.ravel(), 3, 1, 1.0)
+    assert field.blocked.tolist() == [[False, True, False]]

@@ -26,6 +26,7 @@ from dronenav.maps.loader import LoadedMap, load_map, load_map_array
 from dronenav.maps.metadata import (
     DEFAULT_FREE_THRESH,
     DEFAULT_OCCUPIED_THRESH,
+    DEFAULT_OCCUPIED_THRESHOLD,
     MODES,
     MapMetadata,
     read_metadata,
@@ -39,6 +40,7 @@ __all__ = [
     "DEFAULT_FREE_THRESH",
     "DEFAULT_MAX_PIXELS",
     "DEFAULT_OCCUPIED_THRESH",
+    "DEFAULT_OCCUPIED_THRESHOLD",
     "FLAVORS",
     "MODES",
     "DecodedImage",

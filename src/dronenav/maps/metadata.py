@@ -32,6 +32,9 @@ MODES: tuple[Mode, ...] = ("trinary", "scale", "raw")
 #: The thresholds ROS ``map_saver`` writes and the lab's maps use.
 DEFAULT_OCCUPIED_THRESH = 0.65
 DEFAULT_FREE_THRESH = 0.196
+#: Occupancy (0..100) at or above which a map cell is an obstacle, for the planner and the
+#: simulated world alike: ``DEFAULT_OCCUPIED_THRESH`` on the OccupancyGrid scale.
+DEFAULT_OCCUPIED_THRESHOLD = round(DEFAULT_OCCUPIED_THRESH * 100)
 REQUIRED_KEYS = ("image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate")
 
 # What yaml-cpp's stream conversion accepts as a double, written out (no hex, no words).

@@ -11,6 +11,7 @@
   :mod:`~dronenav.planning.simplify` thins paths for flight.
 """
 
+from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning.api import CellLike, as_cell, plan, plan_on_cost_grid, warm_up
 from dronenav.planning.ascii import render_ascii
 from dronenav.planning.costmap import (
@@ -39,7 +40,6 @@ from dronenav.planning.errors import (
 from dronenav.planning.grid_path import GridSearch, grid_path, grid_search
 from dronenav.planning.lab import AStarPlanner
 from dronenav.planning.options import (
-    DEFAULT_OCCUPIED_THRESHOLD,
     Inflation,
     PlanOptions,
     Unknown,

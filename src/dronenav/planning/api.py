@@ -14,6 +14,7 @@ from numbers import Integral
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning.costmap import (
     BLOCKED,
     ZONE,
@@ -30,7 +31,6 @@ from dronenav.planning.errors import (
     StartOccupiedError,
 )
 from dronenav.planning.options import (
-    DEFAULT_OCCUPIED_THRESHOLD,
     Inflation,
     PlanOptions,
     Unknown,
@@ -232,5 +232,5 @@ def warm_up(planners: Sequence[str] | None = None) -> float:
             # (1, 1) lies in the obstacle's zone: this also compiles the layered search.
             plan(grid, (1, 1), (5, 5), planner=name, safe_distance=1, record_search=record)
             plan(grid, (0, 0), (5, 5), planner=name, safe_distance=1, record_search=record)
-    inflate_obstacles(grid >= 65, 1, Inflation.CIRCLE)
+    inflate_obstacles(grid >= DEFAULT_OCCUPIED_THRESHOLD, 1, Inflation.CIRCLE)
     return time.perf_counter() - began

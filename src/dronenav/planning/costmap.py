@@ -19,10 +19,10 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
+from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning._distance import inflate_cutoff
 from dronenav.planning.errors import InvalidMapError, InvalidOptionError
 from dronenav.planning.options import (
-    DEFAULT_OCCUPIED_THRESHOLD,
     Inflation,
     PlanOptions,
     Unknown,

@@ -6,12 +6,8 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import TypeVar
 
+from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning.errors import InvalidOptionError
-
-#: Occupancy (0..100) at or above which a cell is an obstacle: map_server's default
-#: ``occupied_thresh`` of 0.65, expressed on the OccupancyGrid scale.
-DEFAULT_OCCUPIED_THRESHOLD = 65
-
 
 E = TypeVar("E", bound=StrEnum)
 

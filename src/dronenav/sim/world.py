@@ -16,10 +16,10 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from dronenav.maps import world_to_map
+from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD, world_to_map
 
-#: Occupancy (0..100) from which a cell is an obstacle: map_server's occupied_thresh 0.65.
-OCCUPIED_THRESHOLD = 65
+#: Occupancy (0..100) from which a cell is an obstacle: the planner's, map_server's 0.65.
+OCCUPIED_THRESHOLD = DEFAULT_OCCUPIED_THRESHOLD
 
 
 def box_distance(px: float, py: float, x0: float, y0: float, size: float) -> float:
