@@ -45,7 +45,6 @@ from dronenav.planning.options import (
     Unknown,
 )
 from dronenav.planning.planners import (
-    PLANNERS,
     Planner,
     SearchProblem,
     get_planner,
@@ -60,7 +59,6 @@ __all__ = [
     "BLOCKED",
     "DEFAULT_OCCUPIED_THRESHOLD",
     "FREE",
-    "PLANNERS",
     "ZONE",
     "AStarPlanner",
     "CellLike",
