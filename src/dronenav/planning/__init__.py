@@ -3,12 +3,15 @@
 * :func:`plan` plans on an occupancy grid indexed ``grid[i, j]`` with any registered planner
   (:func:`planner_names`), keeping a safe distance from obstacles, and returns a
   :class:`PlanResult`.
-* :func:`grid_path` is the fast exact core on a boolean grid (no inflation, no zones).
+* :func:`grid_search` is the fast exact core on a boolean grid (no inflation, no zones); its
+  :class:`GridSearch` carries the path and the search counts. :func:`grid_path` is the path
+  alone.
 * :class:`AStarPlanner` is the lab's interface (``map_data[x][y]``, ``[x, y]`` lists).
 * :mod:`~dronenav.planning.costmap` turns occupancy into obstacles, inflation and distances;
   :mod:`~dronenav.planning.simplify` thins paths for flight.
 """
 
+from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning.api import CellLike, as_cell, plan, plan_on_cost_grid, warm_up
 from dronenav.planning.ascii import render_ascii
 from dronenav.planning.costmap import (
@@ -34,10 +37,9 @@ from dronenav.planning.errors import (
     StartOccupiedError,
     UnknownPlannerError,
 )
-from dronenav.planning.grid_path import grid_path
+from dronenav.planning.grid_path import GridSearch, grid_path, grid_search
 from dronenav.planning.lab import AStarPlanner
 from dronenav.planning.options import (
-    DEFAULT_OCCUPIED_THRESHOLD,
     Inflation,
     PlanOptions,
     Unknown,
@@ -48,7 +50,7 @@ from dronenav.planning.planners import (
     get_planner,
     planner_class,
     planner_names,
-    register_planner,
+    planner_table,
 )
 from dronenav.planning.result import PlanResult, SearchOutcome, path_length
 from dronenav.planning.simplify import drop_collinear, line_of_sight, shortcut_path, simplify_path
@@ -62,6 +64,7 @@ __all__ = [
     "CellLike",
     "CostGrid",
     "GoalOccupiedError",
+    "GridSearch",
     "Inflation",
     "InvalidMapError",
     "InvalidOptionError",
@@ -84,6 +87,7 @@ __all__ = [
     "drop_collinear",
     "get_planner",
     "grid_path",
+    "grid_search",
     "inflate_obstacles",
     "line_of_sight",
     "obstacle_distance",
@@ -93,7 +97,7 @@ __all__ = [
     "plan_on_cost_grid",
     "planner_class",
     "planner_names",
-    "register_planner",
+    "planner_table",
     "render_ascii",
     "shortcut_path",
     "simplify_path",

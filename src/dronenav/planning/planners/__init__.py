@@ -1,7 +1,8 @@
-"""Planner plugins. Each algorithm is one module; importing it registers it by name.
+"""Planner plugins. Each algorithm is one module; one read-only table in :mod:`.registry`
+names them all (:func:`~.registry.planner_names`).
 
-To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass
-decorated with :func:`~.registry.register_planner`, and import it below.
+To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass, and add
+the class to that table.
 """
 
 from dronenav.planning.planners import astar, dijkstra, greedy, jps, theta_star
@@ -10,7 +11,7 @@ from dronenav.planning.planners.registry import (
     get_planner,
     planner_class,
     planner_names,
-    register_planner,
+    planner_table,
 )
 
 __all__ = [
@@ -23,6 +24,6 @@ __all__ = [
     "jps",
     "planner_class",
     "planner_names",
-    "register_planner",
+    "planner_table",
     "theta_star",
 ]

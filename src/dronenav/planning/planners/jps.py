@@ -27,19 +27,19 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from dronenav.planning.grid_path import grid_path
+from dronenav.planning.grid_path import grid_search
 from dronenav.planning.planners._common import (
     FREE,
     SQRT2,
     heap_pop,
     heap_push,
+    new_search,
     octile_distance,
     open_states,
     record_cell,
 )
 from dronenav.planning.planners.astar import AStar
 from dronenav.planning.planners.base import Planner, SearchProblem, outcome_from_kernel
-from dronenav.planning.planners.registry import register_planner
 from dronenav.planning.result import SearchOutcome
 
 
@@ -174,18 +174,14 @@ def jump_point_search(
     """
     height, width = grid.shape
     n_cells = height * width
-    g = np.full(n_cells, np.inf)
+    # One layer, no zone: jumps run on free cells only.
+    g, _, parent, closed, order, heap = new_search(n_cells, False, record, start)
     ga = np.zeros(n_cells, dtype=np.int32)  # straight steps of g
     gb = np.zeros(n_cells, dtype=np.int32)  # diagonal steps of g
-    parent = np.full(n_cells, -1, dtype=np.int32)
-    closed = np.zeros(n_cells, dtype=np.bool_)
-    order = np.empty(1024 if record else 0, dtype=np.int64)
     n_order = 0
+    size = 0
     gi = goal // width
     gj = goal % width
-    heap = np.empty((1024, 4), dtype=np.float64)
-    size = 0
-    g[start] = 0.0
     h0 = octile_distance(gi - start // width, gj - start % width)
     heap, size = heap_push(heap, size, 0.0, h0, 0.0, start)
     expanded = 0
@@ -268,7 +264,6 @@ def jump_point_search(
     return path, length, expanded, empty, empty
 
 
-@register_planner
 class JumpPointSearch(Planner):
     """Jump point search: optimal like A*, expanding only jump points."""
 
@@ -279,19 +274,21 @@ class JumpPointSearch(Planner):
     def create_plan(self, problem: SearchProblem) -> SearchOutcome:
         """Jump on free cells; fall back to A*'s layered search when an end is in the zone.
 
-        Without zones and without recording, the search is :func:`dronenav.planning.grid_path`
+        Without zones and without recording, the search is
+        :func:`~dronenav.planning.grid_path.grid_search`
         (jump point search over bit-packed rows, the fastest core); recording the search needs
         the kernel below, which keeps its expansion order.
         """
         if not problem.needs_zones and not problem.record:
-            cells = grid_path(
+            found = grid_search(
                 problem.classes != FREE,
                 problem.start,
                 problem.goal,
                 corner_cutting=problem.corner_cutting,
             )
-            path = np.asarray(cells if cells is not None else [], dtype=np.int64).reshape(-1, 2)
-            return SearchOutcome(cells=path, expanded=int(grid_path.last_stats["expanded"]))
+            cells = found.path if found.path is not None else []
+            path = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+            return SearchOutcome(cells=path, expanded=found.expanded)
         if problem.needs_zones:
             return AStar.settings.outcome(problem)
         path, _, expanded, order, open_cells = jump_point_search(
