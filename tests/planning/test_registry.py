@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from dronenav.planning import (
+    PLANNERS,
     InvalidOptionError,
     Planner,
     SearchOutcome,
@@ -38,8 +39,7 @@ class StraightLine(Planner):
 
 
 def test_a_plugin_is_one_class_and_one_table_entry(monkeypatch: pytest.MonkeyPatch) -> None:
-    built_in = registry._REGISTRY.values()
-    monkeypatch.setattr(registry, "_REGISTRY", planner_table((*built_in, StraightLine)))
+    monkeypatch.setattr(registry, "PLANNERS", planner_table((*PLANNERS.values(), StraightLine)))
     assert "straight_line" in planner_names()
     result = plan(np.zeros((1, 5), dtype=np.int8), (0, 0), (0, 4), planner="straight_line")
     assert result.cells.tolist() == [[0, 0], [0, 1], [0, 2], [0, 3], [0, 4]]
@@ -54,7 +54,7 @@ def test_names_must_be_unique_and_lower_case() -> None:
         name: ClassVar[str] = "Upper"
 
     with pytest.raises(InvalidOptionError, match="'astar' is taken"):
-        planner_table((*registry._REGISTRY.values(), Clash))
+        planner_table((*PLANNERS.values(), Clash))
     with pytest.raises(InvalidOptionError, match="lower-case"):
         planner_table((Upper,))
     assert planner_class("astar").__name__ == "AStar"
@@ -62,7 +62,7 @@ def test_names_must_be_unique_and_lower_case() -> None:
 
 def test_the_table_is_read_only() -> None:
     with pytest.raises(TypeError):
-        registry._REGISTRY["straight_line"] = StraightLine  # type: ignore[index]
+        PLANNERS["straight_line"] = StraightLine  # type: ignore[index]
     assert "straight_line" not in planner_names()
     assert planner_names() == ("astar", "dijkstra", "greedy", "jps", "theta_star")
 

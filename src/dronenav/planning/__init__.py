@@ -45,6 +45,7 @@ from dronenav.planning.options import (
     Unknown,
 )
 from dronenav.planning.planners import (
+    PLANNERS,
     Planner,
     SearchProblem,
     get_planner,
@@ -59,6 +60,7 @@ __all__ = [
     "BLOCKED",
     "DEFAULT_OCCUPIED_THRESHOLD",
     "FREE",
+    "PLANNERS",
     "ZONE",
     "AStarPlanner",
     "CellLike",

@@ -1,13 +1,13 @@
-"""Planner plugins. Each algorithm is one module; one read-only table in :mod:`.registry`
-names them all (:func:`~.registry.planner_names`).
+"""Planner plugins. Each algorithm is one module; :data:`~.registry.PLANNERS` names them all.
 
 To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass, and add
-the class to that table.
+the class to :data:`~.registry.PLANNERS`.
 """
 
 from dronenav.planning.planners import astar, dijkstra, greedy, jps, theta_star
 from dronenav.planning.planners.base import Planner, SearchProblem
 from dronenav.planning.planners.registry import (
+    PLANNERS,
     get_planner,
     planner_class,
     planner_names,
@@ -15,6 +15,7 @@ from dronenav.planning.planners.registry import (
 )
 
 __all__ = [
+    "PLANNERS",
     "Planner",
     "SearchProblem",
     "astar",

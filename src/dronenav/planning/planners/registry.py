@@ -1,5 +1,5 @@
-"""Planners by name: one read-only table. Adding one: a module with a :class:`Planner`
-subclass, and its class in ``_REGISTRY`` below."""
+"""Planners by name: one constant table. Adding one: a module with a :class:`Planner`
+subclass, and its class in :data:`PLANNERS` below."""
 
 from __future__ import annotations
 
@@ -35,21 +35,21 @@ def planner_table(classes: Iterable[type[Planner]]) -> Mapping[str, type[Planner
     return MappingProxyType(table)
 
 
-#: Every planner by name (read-only; :func:`planner_names` and :func:`planner_class` read it).
-_REGISTRY: Mapping[str, type[Planner]] = planner_table(
+#: Every planner by name (read-only).
+PLANNERS: Mapping[str, type[Planner]] = planner_table(
     (AStar, Dijkstra, GreedyBestFirst, JumpPointSearch, ThetaStar)
 )
 
 
 def planner_names() -> tuple[str, ...]:
     """Names of the planners, sorted."""
-    return tuple(sorted(_REGISTRY))
+    return tuple(sorted(PLANNERS))
 
 
 def planner_class(name: str) -> type[Planner]:
     """The planner class named ``name``; raises :class:`UnknownPlannerError` listing the rest."""
     try:
-        return _REGISTRY[name]
+        return PLANNERS[name]
     except (KeyError, TypeError):
         known = ", ".join(planner_names())
         raise UnknownPlannerError(f"unknown planner {name!r}; registered: {known}") from None
