@@ -1,4 +1,4 @@
-"""The planner table: names, new plugins, errors."""
+"""The planner registry: names, new plugins, errors."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from dronenav.planning import (
-    PLANNERS,
     InvalidOptionError,
     Planner,
     SearchOutcome,
@@ -19,7 +18,7 @@ from dronenav.planning import (
     plan,
     planner_class,
     planner_names,
-    planner_table,
+    register_planner,
 )
 from dronenav.planning.planners import registry
 
@@ -38,15 +37,18 @@ class StraightLine(Planner):
         return SearchOutcome(cells=cells, expanded=len(cells))
 
 
-def test_a_plugin_is_one_class_and_one_table_entry(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(registry, "PLANNERS", planner_table((*PLANNERS.values(), StraightLine)))
+def test_a_plugin_is_one_class_and_one_registration(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+    register_planner(StraightLine)
     assert "straight_line" in planner_names()
     result = plan(np.zeros((1, 5), dtype=np.int8), (0, 0), (0, 4), planner="straight_line")
     assert result.cells.tolist() == [[0, 0], [0, 1], [0, 2], [0, 3], [0, 4]]
     assert result.planner == "straight_line" and result.cost == 4.0
 
 
-def test_names_must_be_unique_and_lower_case() -> None:
+def test_names_must_be_unique_and_lower_case(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+
     class Clash(StraightLine):
         name: ClassVar[str] = "astar"
 
@@ -54,17 +56,10 @@ def test_names_must_be_unique_and_lower_case() -> None:
         name: ClassVar[str] = "Upper"
 
     with pytest.raises(InvalidOptionError, match="'astar' is taken"):
-        planner_table((*PLANNERS.values(), Clash))
+        register_planner(Clash)
     with pytest.raises(InvalidOptionError, match="lower-case"):
-        planner_table((Upper,))
+        register_planner(Upper)
     assert planner_class("astar").__name__ == "AStar"
-
-
-def test_the_table_is_read_only() -> None:
-    with pytest.raises(TypeError):
-        PLANNERS["straight_line"] = StraightLine  # type: ignore[index]
-    assert "straight_line" not in planner_names()
-    assert planner_names() == ("astar", "dijkstra", "greedy", "jps", "theta_star")
 
 
 def test_built_in_planners_take_no_parameters() -> None:

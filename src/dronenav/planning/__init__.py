@@ -45,13 +45,12 @@ from dronenav.planning.options import (
     Unknown,
 )
 from dronenav.planning.planners import (
-    PLANNERS,
     Planner,
     SearchProblem,
     get_planner,
     planner_class,
     planner_names,
-    planner_table,
+    register_planner,
 )
 from dronenav.planning.result import PlanResult, SearchOutcome, path_length
 from dronenav.planning.simplify import drop_collinear, line_of_sight, shortcut_path, simplify_path
@@ -60,7 +59,6 @@ __all__ = [
     "BLOCKED",
     "DEFAULT_OCCUPIED_THRESHOLD",
     "FREE",
-    "PLANNERS",
     "ZONE",
     "AStarPlanner",
     "CellLike",
@@ -99,7 +97,7 @@ __all__ = [
     "plan_on_cost_grid",
     "planner_class",
     "planner_names",
-    "planner_table",
+    "register_planner",
     "render_ascii",
     "shortcut_path",
     "simplify_path",

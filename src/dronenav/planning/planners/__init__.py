@@ -1,21 +1,19 @@
-"""Planner plugins. Each algorithm is one module; :data:`~.registry.PLANNERS` names them all.
+"""Planner plugins. Each algorithm is one module; importing it registers it by name.
 
-To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass, and add
-the class to :data:`~.registry.PLANNERS`.
+To add a planner: write ``planners/<name>.py`` with a :class:`~.base.Planner` subclass
+decorated with :func:`~.registry.register_planner`, and import it below.
 """
 
 from dronenav.planning.planners import astar, dijkstra, greedy, jps, theta_star
 from dronenav.planning.planners.base import Planner, SearchProblem
 from dronenav.planning.planners.registry import (
-    PLANNERS,
     get_planner,
     planner_class,
     planner_names,
-    planner_table,
+    register_planner,
 )
 
 __all__ = [
-    "PLANNERS",
     "Planner",
     "SearchProblem",
     "astar",
@@ -25,6 +23,6 @@ __all__ = [
     "jps",
     "planner_class",
     "planner_names",
-    "planner_table",
+    "register_planner",
     "theta_star",
 ]

@@ -5,8 +5,10 @@ from __future__ import annotations
 from typing import ClassVar
 
 from dronenav.planning.planners._best_first import BestFirstPlanner, BestFirstSettings
+from dronenav.planning.planners.registry import register_planner
 
 
+@register_planner
 class AStar(BestFirstPlanner):
     """A*: best-first on ``g + h``, ``h`` the octile distance to the goal; optimal.
 

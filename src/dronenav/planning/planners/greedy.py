@@ -5,8 +5,10 @@ from __future__ import annotations
 from typing import ClassVar
 
 from dronenav.planning.planners._best_first import BestFirstPlanner, BestFirstSettings
+from dronenav.planning.planners.registry import register_planner
 
 
+@register_planner
 class GreedyBestFirst(BestFirstPlanner):
     """Greedy best-first: ordered by h alone; fast, not optimal."""
 

@@ -40,6 +40,7 @@ from dronenav.planning.planners._common import (
 )
 from dronenav.planning.planners.astar import AStar
 from dronenav.planning.planners.base import Planner, SearchProblem, outcome_from_kernel
+from dronenav.planning.planners.registry import register_planner
 from dronenav.planning.result import SearchOutcome
 
 
@@ -264,6 +265,7 @@ def jump_point_search(
     return path, length, expanded, empty, empty
 
 
+@register_planner
 class JumpPointSearch(Planner):
     """Jump point search: optimal like A*, expanding only jump points."""
 

@@ -37,6 +37,7 @@ from dronenav.planning.planners._common import (
     step_target,
 )
 from dronenav.planning.planners.base import Planner, SearchProblem, outcome_from_kernel
+from dronenav.planning.planners.registry import register_planner
 from dronenav.planning.result import SearchOutcome
 
 
@@ -225,6 +226,7 @@ def theta_star_search(
     )
 
 
+@register_planner
 class ThetaStar(Planner):
     """Theta*: any-angle A* with line-of-sight shortcuts through free cells."""
 
