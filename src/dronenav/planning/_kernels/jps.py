@@ -39,6 +39,7 @@ PAD = 2
 DIRS = np.array(
     [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)], dtype=np.int64
 )
+DIRS.flags.writeable = False  # a constant table
 #: Arrival "direction" of the start node: search all eight.
 START = 8
 

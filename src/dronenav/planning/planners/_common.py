@@ -36,6 +36,7 @@ BLOCKED = 2
 OFFSETS = np.array(
     [(-1, 0), (0, -1), (0, 1), (1, 0), (-1, -1), (-1, 1), (1, -1), (1, 1)], dtype=np.int64
 )
+OFFSETS.flags.writeable = False  # a constant table
 SQRT2 = np.sqrt(2.0)
 
 
