@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -26,7 +27,10 @@ from playwright.sync_api import sync_playwright
 
 from dronenav.cli.fly import FlyOptions, FlySession
 from dronenav.maps import make_grid, save_map
-from dronenav.web.headless import launch_chromium
+
+# The browser and its options are the browser tests' (tests/web/headless.py).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.web.headless import launch_chromium
 
 
 def rooms_map(size: int, seed: int = 1) -> np.ndarray:

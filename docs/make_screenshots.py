@@ -10,6 +10,7 @@ faster than real time so that the flights take seconds.
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,10 @@ from typing import Any
 from playwright.sync_api import Page, sync_playwright
 
 from dronenav.cli.fly import FlyOptions, FlySession
-from dronenav.web.headless import launch_chromium
+
+# The browser and its options are the browser tests' (tests/web/headless.py).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.web.headless import launch_chromium
 
 SPEED = 4.0
 

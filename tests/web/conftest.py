@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from dronenav.web.headless import CHROMIUM, launch_chromium
 from tests.support import require
+from tests.web.headless import CHROMIUM, launch_chromium
 
 VIEWPORT = {"width": 1280, "height": 800}
 #: Simulated seconds per wall second in the browser tests, so that a flight takes seconds.
