@@ -16,14 +16,8 @@ import numpy as np
 import pytest
 
 from dronenav.maps import load_map_array, packaged_maps
-from dronenav.web.server import (
-    WebConfig,
-    WebError,
-    WebServer,
-    parse_upload,
-    port_is_free,
-    resolve_under,
-)
+from dronenav.web.server import WebConfig, WebServer, port_is_free
+from tests.web.uploads import sample_cells, upload_body
 
 
 @pytest.fixture
@@ -63,27 +57,6 @@ def request(
 def get_json(web: WebServer, path: str) -> tuple[int, Any]:
     status, _, payload = request(web, "GET", path)
     return status, json.loads(payload)
-
-
-def upload_body(cells: np.ndarray, name: str = "walls", **extra: Any) -> dict[str, Any]:
-    height, width = cells.shape
-    return {
-        "name": name,
-        "width": width,
-        "height": height,
-        "resolution": 0.5,
-        "origin": [-2.0, -1.5, 0.0],
-        "cells": base64.b64encode(cells.astype(np.int8).tobytes()).decode(),
-        **extra,
-    }
-
-
-def sample_cells() -> np.ndarray:
-    cells = np.zeros((6, 8), dtype=np.int8)
-    cells[0, :] = 100  # the bottom row (y = 0) is a wall
-    cells[3, 2:5] = 100
-    cells[5, 7] = -1  # top-right corner unknown
-    return cells
 
 
 def test_page_and_modules_are_served_with_their_types(server: WebServer) -> None:
@@ -209,32 +182,6 @@ def test_save_never_overwrites_without_being_told(server: WebServer, maps_dir: P
     assert np.array_equal(load_map_array(maps_dir / "walls.yaml").cells, second)
 
 
-@pytest.mark.parametrize(
-    ("change", "message"),
-    [
-        ({"name": "../escape"}, "name"),
-        ({"name": "a/b"}, "name"),
-        ({"name": "x.yaml"}, "name"),
-        ({"name": ""}, "name"),
-        ({"width": 0}, "cells is outside"),
-        ({"width": True}, "'width' has the wrong type"),
-        ({"resolution": -1}, "resolution"),
-        ({"resolution": "1"}, "'resolution' has the wrong type"),
-        ({"origin": [0, 0]}, "origin"),
-        ({"origin": [0, 0, float("nan")]}, "origin"),
-        ({"cells": "@@@"}, "base64"),
-        ({"cells": base64.b64encode(b"\x00" * 5).decode()}, "expected 8 x 6"),
-        ({"cells": base64.b64encode(b"\x32" * 48).decode()}, "cell (0, 0) is 50"),
-        ({"overwrite": "yes"}, "overwrite"),
-    ],
-)
-def test_bad_uploads_are_refused_by_name(change: dict[str, Any], message: str) -> None:
-    body = upload_body(sample_cells()) | change
-    with pytest.raises(WebError, match=message.replace("(", r"\(").replace(")", r"\)")) as info:
-        parse_upload(body)
-    assert info.value.status == 400
-
-
 def test_bad_posts_answer_400_and_write_nothing(server: WebServer, maps_dir: Path) -> None:
     status, _, body = request(server, "POST", "/api/maps", raw=b"{not json")
     assert status == 400
@@ -243,15 +190,6 @@ def test_bad_posts_answer_400_and_write_nothing(server: WebServer, maps_dir: Pat
     assert status == 400
     assert not maps_dir.exists() or not any(maps_dir.iterdir())
     assert request(server, "POST", "/api/other", {"a": 1})[0] == 404
-
-
-def test_resolve_under_stays_inside(tmp_path: Path) -> None:
-    (tmp_path / "a").mkdir()
-    assert resolve_under(tmp_path, "a/b.yaml") == tmp_path.resolve() / "a" / "b.yaml"
-    for bad in ("", "/abs", "a/../..", "a//b", "a\\b", "nul\x00"):
-        with pytest.raises(WebError) as info:
-            resolve_under(tmp_path, bad)
-        assert info.value.status == 403
 
 
 def test_a_taken_port_is_a_clear_error(server: WebServer, maps_dir: Path) -> None:

@@ -8,7 +8,8 @@ map as cells for the editor, and saving an edited map through :func:`dronenav.ma
 Only files under the two map folders are ever served, by a path relative to one of them: a path
 that leaves its folder (``..``, an absolute path, a symbolic link pointing out) is refused with
 403. Saving never overwrites silently: an existing map answers 409 unless the request says
-``"overwrite": true`` (the page asks the user first).
+``"overwrite": true`` (the page asks the user first). Those rules, and the checks of an
+uploaded map, are pure functions in :mod:`dronenav.web.maps_api`; this module is the HTTP.
 
 Endpoints (JSON unless noted)::
 
@@ -24,40 +25,37 @@ Endpoints (JSON unless noted)::
 
 from __future__ import annotations
 
-import base64
-import binascii
 import http.server
 import json
 import logging
 import math
 import mimetypes
-import re
 import socket
 import sys
 import threading
 import urllib.parse
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import numpy.typing as npt
-
 from dronenav.errors import DronenavError
-from dronenav.maps import MapError, data_dir, load_map_array, make_grid, save_map
+from dronenav.web.maps_api import (
+    MAP_FILE_SUFFIXES,
+    PACKAGED,
+    USER,
+    WebError,
+    list_maps,
+    map_as_json,
+    packaged_maps_dir,
+    parse_upload,
+    resolve_under,
+    save_upload,
+    split_map_id,
+)
 
 _log = logging.getLogger("dronenav.web")
 
-#: The root names under which map folders are served.
-PACKAGED = "packaged"
-USER = "maps"
-#: Image suffixes a map folder may hold beside its YAML files.
-MAP_FILE_SUFFIXES = (".yaml", ".yml", ".png", ".pgm", ".bmp", ".jpg", ".jpeg", ".gif", ".tif")
-#: A saved map's name: a file stem, no folders, nothing a shell or URL would trip on.
-MAP_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
-#: Largest editor map, cells (the page's editor limit; 4000 x 4000).
-MAX_CELLS = 16_000_000
 #: Largest request body, bytes (a 4000 x 4000 map in base64 with room to spare).
 MAX_BODY = 32 * 1024 * 1024
 
@@ -74,22 +72,9 @@ _CONTENT_TYPES = {
 }
 
 
-class WebError(DronenavError):
-    """A request the server refuses; ``status`` is the HTTP status it answers with."""
-
-    def __init__(self, status: int, message: str) -> None:
-        super().__init__(message)
-        self.status = status
-
-
 def static_dir() -> Path:
     """The folder of the page's files inside the installed package."""
     return Path(__file__).resolve().parent / "static"
-
-
-def packaged_maps_dir() -> Path:
-    """The folder of the maps that ship with dronenav."""
-    return data_dir()
 
 
 @dataclass(frozen=True)
@@ -146,213 +131,6 @@ class WebConfig:
             "maps_dir": str(self.maps_dir),
             "map_file": self.map_file,
         }
-
-
-# --- map folders --------------------------------------------------------------------------------
-
-
-def resolve_under(root: Path, relative: str) -> Path:
-    """The file ``relative`` names inside ``root``; :class:`WebError` 403 if it leaves ``root``.
-
-    ``relative`` is a URL path (``/`` separated, already percent-decoded). Refused: an empty
-    path, an absolute path, a ``..`` or empty segment, a backslash or NUL, and anything whose
-    real path (symbolic links followed) is outside ``root``'s real path.
-    """
-    if not relative or "\x00" in relative or "\\" in relative or relative.startswith("/"):
-        raise WebError(403, f"refused path {relative!r}: not a plain path inside the folder")
-    parts = relative.split("/")
-    if any(p in ("", ".", "..") for p in parts):
-        raise WebError(403, f"refused path {relative!r}: it leaves its folder")
-    real_root = root.resolve()
-    target = real_root.joinpath(*parts).resolve()
-    if not target.is_relative_to(real_root):
-        raise WebError(403, f"refused path {relative!r}: it points outside its folder")
-    return target
-
-
-def _map_entry(root_name: str, root: Path, yaml_file: Path) -> dict[str, Any]:
-    rel = yaml_file.relative_to(root).as_posix()
-    # /change_map takes a packaged map by its bare name and any other map by absolute path.
-    map_url = rel if root_name == PACKAGED else str(yaml_file.resolve())
-    return {
-        "id": f"{root_name}/{rel}",
-        "name": yaml_file.stem,
-        "root": root_name,
-        "path": rel,
-        "map_url": map_url,
-        "file_url": f"/maps/{root_name}/{urllib.parse.quote(rel)}",
-    }
-
-
-def list_maps(roots: Mapping[str, Path], depth: int = 2) -> list[dict[str, Any]]:
-    """The map YAML files in each folder (and up to ``depth - 1`` sub-folders), sorted by root
-    then path. Missing folders list nothing."""
-    entries: list[dict[str, Any]] = []
-    for root_name, root in roots.items():
-        if not root.is_dir():
-            continue
-        real_root = root.resolve()
-        found: list[Path] = []
-        level = [real_root]
-        for _ in range(depth):
-            following: list[Path] = []
-            for folder in level:
-                try:
-                    children = sorted(folder.iterdir())
-                except OSError:
-                    continue
-                for child in children:
-                    if child.name.startswith("."):
-                        continue
-                    if child.is_dir():
-                        following.append(child)
-                    elif child.suffix.lower() in (
-                        ".yaml",
-                        ".yml",
-                    ) and child.resolve().is_relative_to(real_root):
-                        found.append(child)
-            level = following
-        entries.extend(_map_entry(root_name, real_root, f) for f in sorted(found))
-    return entries
-
-
-def split_map_id(map_id: str, roots: Mapping[str, Path]) -> Path:
-    """The file a map id (``ROOT/PATH``) names; 404 for an unknown root, 403 for an escape."""
-    root_name, _, rel = map_id.partition("/")
-    root = roots.get(root_name)
-    if root is None:
-        raise WebError(404, f"unknown map folder {root_name!r}; folders: {', '.join(roots)}")
-    return resolve_under(root, rel)
-
-
-# --- map content --------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class MapUpload:
-    """A map the editor sends to be saved.
-
-    Attributes:
-        name: file stem inside the maps folder.
-        width, height: cells.
-        resolution: metres per cell.
-        origin: ``(x, y, yaw)`` of cell (0, 0)'s outer corner, metres, metres, radians.
-        cells: ``(height, width)`` int8, ``cells[y, x]``, row 0 at the bottom (ROS order):
-            100 obstacle, 0 free, -1 unknown.
-        overwrite: replace an existing map of that name.
-    """
-
-    name: str
-    width: int
-    height: int
-    resolution: float
-    origin: tuple[float, float, float]
-    cells: npt.NDArray[np.int8]
-    overwrite: bool = False
-
-
-def _field(body: Mapping[str, Any], key: str, kind: type | tuple[type, ...]) -> Any:
-    if key not in body:
-        raise WebError(400, f"save map: missing key {key!r}")
-    value = body[key]
-    if (isinstance(value, bool) and kind is not bool) or not isinstance(value, kind):
-        raise WebError(400, f"save map: {key!r} has the wrong type: {value!r:.60}")
-    return value
-
-
-def parse_upload(body: Any) -> MapUpload:
-    """Validate the JSON body of ``POST /api/maps`` (400 with the key at fault)."""
-    if not isinstance(body, dict):
-        raise WebError(400, "save map: the body must be a JSON object")
-    name = _field(body, "name", str)
-    if not MAP_NAME.fullmatch(name) or name.endswith((".yaml", ".yml", ".png")):
-        raise WebError(
-            400,
-            f"save map: name {name!r} must be 1-64 letters, digits, '_', '-' or '.', "
-            "starting with a letter or digit, without a file suffix",
-        )
-    width = _field(body, "width", int)
-    height = _field(body, "height", int)
-    if width < 1 or height < 1 or width * height > MAX_CELLS:
-        raise WebError(400, f"save map: {width} x {height} cells is outside 1 .. {MAX_CELLS} cells")
-    resolution = float(_field(body, "resolution", (int, float)))
-    if not math.isfinite(resolution) or resolution <= 0:
-        raise WebError(400, f"save map: resolution must be > 0 metres per cell, got {resolution!r}")
-    origin_raw = _field(body, "origin", list)
-    if len(origin_raw) != 3 or not all(
-        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-        for v in origin_raw
-    ):
-        raise WebError(400, f"save map: origin must be three finite numbers, got {origin_raw!r}")
-    try:
-        raw = base64.b64decode(_field(body, "cells", str), validate=True)
-    except binascii.Error as exc:
-        raise WebError(400, f"save map: cells are not base64: {exc}") from None
-    if len(raw) != width * height:
-        raise WebError(
-            400,
-            f"save map: cells hold {len(raw)} values, expected {width} x {height} = "
-            f"{width * height}",
-        )
-    cells = np.frombuffer(raw, dtype=np.int8).reshape(height, width)
-    bad = ~np.isin(cells, np.array([-1, 0, 100], dtype=np.int8))
-    if bad.any():
-        y, x = (int(v) for v in np.argwhere(bad)[0])
-        raise WebError(
-            400, f"save map: cell ({x}, {y}) is {int(cells[y, x])}; cells must be 100, 0 or -1"
-        )
-    overwrite = body.get("overwrite", False)
-    if not isinstance(overwrite, bool):
-        raise WebError(400, f"save map: 'overwrite' must be true or false, got {overwrite!r}")
-    return MapUpload(
-        name=name,
-        width=width,
-        height=height,
-        resolution=resolution,
-        origin=(float(origin_raw[0]), float(origin_raw[1]), float(origin_raw[2])),
-        cells=cells,
-        overwrite=overwrite,
-    )
-
-
-def map_as_json(yaml_file: Path) -> dict[str, Any]:
-    """A map file read as ROS map_server reads it, in the editor's JSON form."""
-    try:
-        loaded = load_map_array(yaml_file)
-    except MapError as exc:
-        raise WebError(422, str(exc)) from None
-    meta = loaded.metadata
-    return {
-        "width": loaded.width,
-        "height": loaded.height,
-        "resolution": meta.resolution,
-        "origin": list(meta.origin),
-        "cells": base64.b64encode(np.ascontiguousarray(loaded.cells).tobytes()).decode("ascii"),
-    }
-
-
-def save_upload(upload: MapUpload, maps_dir: Path) -> dict[str, Any]:
-    """Write ``upload`` as PNG + YAML (trinary, as map_saver) into ``maps_dir``.
-
-    Raises :class:`WebError` 409 when the map exists and ``upload.overwrite`` is false.
-    """
-    try:
-        maps_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise WebError(500, f"cannot create the maps folder {maps_dir}: {exc}") from None
-    stem = maps_dir / upload.name
-    existing = [p for p in (stem.with_suffix(".yaml"), stem.with_suffix(".png")) if p.exists()]
-    if existing and not upload.overwrite:
-        raise WebError(409, f"map {upload.name!r} already exists: {existing[0]}")
-    grid = make_grid(upload.cells, upload.resolution, upload.origin)
-    try:
-        yaml_path, image_path = save_map(grid, stem, "trinary", "png", overwrite=upload.overwrite)
-    except MapError as exc:
-        # another save may have won the race since the check above
-        status = 409 if "already exists" in str(exc) else 400
-        raise WebError(status, str(exc)) from None
-    entry = _map_entry(USER, maps_dir.resolve(), yaml_path.resolve())
-    return entry | {"yaml": str(yaml_path), "image": str(image_path)}
 
 
 # --- the HTTP server ----------------------------------------------------------------------------
@@ -560,16 +338,9 @@ def port_is_free(host: str, port: int) -> bool:
 
 
 __all__ = [
-    "PACKAGED",
-    "USER",
-    "MapUpload",
+    "MAX_BODY",
     "WebConfig",
-    "WebError",
     "WebServer",
-    "list_maps",
-    "packaged_maps_dir",
-    "parse_upload",
     "port_is_free",
-    "resolve_under",
     "static_dir",
 ]
