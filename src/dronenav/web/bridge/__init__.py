@@ -1,14 +1,19 @@
-"""The rosbridge v2 endpoint (:class:`RosbridgeServer`) and a small blocking client
-(:class:`BridgeClient`) that speaks it, with the ``/rosapi`` node they rely on.
+"""The rosbridge v2 endpoint (:class:`RosbridgeServer`), a small blocking client that speaks it
+(:class:`BridgeClient`), and the ``/rosapi`` node beside the endpoint (:class:`RosapiNode`).
 
-The wire formats live beside them: JSON text in :mod:`~dronenav.web.bridge.codec`, CBOR and ROS 1
-serialization in :mod:`~dronenav.web.bridge.binary`.
+The server's parts, each a module: ``server`` (starting and stopping, the event loop thread),
+``connection`` (one client: sending, status messages, applying its operations in order),
+``operations`` (which operation is applied by what), ``topics`` and ``services`` (the
+operations themselves), ``protocol`` (an operation's fields, checked), ``frames`` (``publish``
+frames, encoded once per message), and the wire formats: JSON text in ``codec``, CBOR and ROS 1
+serialization in ``binary``.
 """
 
-from dronenav.web.bridge.client import DEFAULT_HOST, BridgeClient, Received
-from dronenav.web.bridge.errors import BridgeError, NoStackError, RemoteError
+from dronenav.web.bridge.client import BridgeClient, Received
+from dronenav.web.bridge.errors import BridgeError, NoStackError, ProtocolError, RemoteError
+from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 from dronenav.web.bridge.rosapi import RosapiNode
-from dronenav.web.bridge.server import DEFAULT_PORT, BridgeOptions, ProtocolError, RosbridgeServer
+from dronenav.web.bridge.server import BridgeOptions, RosbridgeServer
 
 __all__ = [
     "DEFAULT_HOST",

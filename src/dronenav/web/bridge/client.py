@@ -25,9 +25,7 @@ from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
 from websockets.sync.client import ClientConnection, connect
 
 from dronenav.web.bridge.errors import BridgeError, NoStackError, RemoteError
-
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 9090
+from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 
 
 class Received(NamedTuple):

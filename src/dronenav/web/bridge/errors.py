@@ -13,3 +13,7 @@ class NoStackError(BridgeError):
 
 class RemoteError(BridgeError):
     """The server answered a request with an error (a status message or a failed service)."""
+
+
+class ProtocolError(DronenavError, ValueError):
+    """A client's operation that is malformed or names something that cannot be used."""

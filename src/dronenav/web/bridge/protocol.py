@@ -1,0 +1,110 @@
+"""The fields of a client's rosbridge operation, checked, and what rosbridge fills in for a
+client that leaves something out.
+
+Pure functions of the decoded JSON object (``msg``, whose ``"op"`` is a string): each refusal is
+a :class:`ProtocolError` whose one line names the operation and the field.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from dronenav.graph import resolve
+from dronenav.msgs import Message, MessageError, Time
+from dronenav.web.bridge.errors import ProtocolError
+
+#: Where a rosbridge server listens unless told otherwise (rosbridge_server's port).
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 9090
+#: Status levels, least to most severe; a client hears those at or above its ``set_level``.
+LEVELS = {"info": 0, "warning": 1, "error": 2, "none": 3}
+#: The ``compression`` a subscription may ask for: JSON text, or binary CBOR frames.
+COMPRESSIONS = ("none", "cbor", "cbor-raw")
+
+
+def text_field(msg: dict[str, Any], key: str, *, required: bool = True) -> str:
+    """``msg[key]``, a string (non-empty when ``required``; ``""`` when optional and absent)."""
+    value = msg.get(key)
+    if value is None and not required:
+        return ""
+    if not isinstance(value, str) or (required and not value):
+        raise ProtocolError(f'"{msg["op"]}" needs a "{key}" string, got {value!r}')
+    return value
+
+
+def count_field(msg: dict[str, Any], key: str) -> int:
+    """``msg[key]``, a number >= 0 (absent or ``null``: 0), as an int."""
+    value = msg.get(key, 0)
+    if value is None:
+        return 0
+    if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
+        raise ProtocolError(f'"{msg["op"]}": "{key}" must be a number >= 0, got {value!r}')
+    return int(value)
+
+
+def graph_name(msg: dict[str, Any], key: str) -> str:
+    """The global graph name in ``msg[key]`` (relative names resolve against ``/``)."""
+    return resolve(text_field(msg, key), "/")
+
+
+def level_field(msg: dict[str, Any]) -> str:
+    """The status level a ``set_level`` asks for."""
+    level = msg.get("level")
+    if level not in LEVELS:
+        raise ProtocolError(f"level must be one of {', '.join(LEVELS)}, got {level!r}")
+    return str(level)
+
+
+def compression_field(msg: dict[str, Any]) -> str:
+    """The ``compression`` a ``subscribe`` asks for (absent or ``null``: ``"none"``)."""
+    compression = msg.get("compression") or "none"
+    if compression not in COMPRESSIONS:
+        raise ProtocolError(
+            f"compression {compression!r} is not supported by this server; "
+            f"use one of {', '.join(COMPRESSIONS)}"
+        )
+    return str(compression)
+
+
+def fill_header(cls: type[Message], data: Any, now: float) -> Any:
+    """rosbridge's rule: a ``header`` (or its ``stamp``) left out is stamped with the time now
+    (``now``, graph seconds)."""
+    if not isinstance(data, dict):
+        return data
+    if not any(s.name == "header" and s.type == "std_msgs/Header" for s in cls._spec.fields):
+        return data
+    stamp = Time.from_sec(now)
+    header = data.get("header")
+    if header is None:
+        return {**data, "header": {"stamp": stamp}}
+    if isinstance(header, dict) and "stamp" not in header:
+        return {**data, "header": {**header, "stamp": stamp}}
+    return data
+
+
+def request_fields(cls: type[Message], args: Any) -> Any:
+    """rosbridge allows a service call's args as a list, filled into the request's fields in
+    order; any other args are the request's fields already."""
+    if not isinstance(args, list):
+        return args
+    names = [s.name for s in cls._spec.fields]
+    if len(args) > len(names):
+        raise MessageError(
+            f"{cls._type} takes {len(names)} args ({', '.join(names)}), got {len(args)}"
+        )
+    return dict(zip(names, args, strict=False))
+
+
+__all__ = [
+    "COMPRESSIONS",
+    "DEFAULT_HOST",
+    "DEFAULT_PORT",
+    "LEVELS",
+    "compression_field",
+    "count_field",
+    "fill_header",
+    "graph_name",
+    "level_field",
+    "request_fields",
+    "text_field",
+]
