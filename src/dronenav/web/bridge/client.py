@@ -79,6 +79,9 @@ class BridgeClient:
 
     # --- the wire ---------------------------------------------------------------------------
 
+    def _closed(self) -> BridgeError:
+        return BridgeError(f"the stack on {self.host}:{self.port} closed the connection")
+
     def _next_id(self, op: str) -> str:
         return f"{op}:{next(self._ids)}"
 
@@ -86,9 +89,7 @@ class BridgeClient:
         try:
             self._ws.send(json.dumps(op))
         except ConnectionClosed:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
+            raise self._closed() from None
 
     def _receive(self, timeout: float | None) -> dict[str, Any] | None:
         """The next operation from the server (``None`` when ``timeout`` passes first)."""
@@ -97,9 +98,7 @@ class BridgeClient:
         except TimeoutError:
             return None
         except ConnectionClosed:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
+            raise self._closed() from None
         op: dict[str, Any] = json.loads(raw)
         if op.get("op") == "status" and op.get("level") == "error":
             raise RemoteError(str(op.get("msg")))

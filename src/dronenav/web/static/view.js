@@ -495,19 +495,25 @@ export class MapView {
     ctx.restore();
   }
 
+  // One line through points in metres ({x, y}), in the current stroke style.
+  _strokeLine(points) {
+    const ctx = this.ctx;
+    ctx.beginPath();
+    points.forEach((p, k) => {
+      const [sx, sy] = this.toScreen(p.x, p.y);
+      if (k === 0) ctx.moveTo(sx, sy);
+      else ctx.lineTo(sx, sy);
+    });
+    ctx.stroke();
+  }
+
   _drawPath() {
     if (this.path.length < 2) return;
     const ctx = this.ctx;
     ctx.lineWidth = 3;
     ctx.strokeStyle = "#e0218a";
     ctx.lineJoin = "round";
-    ctx.beginPath();
-    this.path.forEach((p, k) => {
-      const [sx, sy] = this.toScreen(p.x, p.y);
-      if (k === 0) ctx.moveTo(sx, sy);
-      else ctx.lineTo(sx, sy);
-    });
-    ctx.stroke();
+    this._strokeLine(this.path);
     ctx.fillStyle = "#e0218a";
     for (const p of this.path) {
       const [sx, sy] = this.toScreen(p.x, p.y);
@@ -541,13 +547,7 @@ export class MapView {
     if (this.trail.length > 1) {
       ctx.lineWidth = 2;
       ctx.strokeStyle = "rgba(31,170,58,0.55)";
-      ctx.beginPath();
-      this.trail.forEach((p, k) => {
-        const [sx, sy] = this.toScreen(p.x, p.y);
-        if (k === 0) ctx.moveTo(sx, sy);
-        else ctx.lineTo(sx, sy);
-      });
-      ctx.stroke();
+      this._strokeLine(this.trail);
     }
     const d = this.drone;
     if (!d) return;
