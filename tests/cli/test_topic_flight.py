@@ -9,7 +9,8 @@ import time
 import pytest
 
 from dronenav.web.bridge import BridgeClient, NoStackError
-from tests.cli.bridge_cli import Child, free_port, run_cli
+from tests.cli.bridge_cli import Child, run_cli
+from tests.support import free_port
 
 pytestmark = [pytest.mark.bridge, pytest.mark.slow]
 
