@@ -25,9 +25,7 @@ from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
 from websockets.sync.client import ClientConnection, connect
 
 from dronenav.web.bridge.errors import BridgeError, NoStackError, RemoteError
-
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 9090
+from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 
 
 class Received(NamedTuple):
@@ -81,6 +79,9 @@ class BridgeClient:
 
     # --- the wire ---------------------------------------------------------------------------
 
+    def _closed(self) -> BridgeError:
+        return BridgeError(f"the stack on {self.host}:{self.port} closed the connection")
+
     def _next_id(self, op: str) -> str:
         return f"{op}:{next(self._ids)}"
 
@@ -88,9 +89,7 @@ class BridgeClient:
         try:
             self._ws.send(json.dumps(op))
         except ConnectionClosed:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
+            raise self._closed() from None
 
     def _receive(self, timeout: float | None) -> dict[str, Any] | None:
         """The next operation from the server (``None`` when ``timeout`` passes first)."""
@@ -99,9 +98,7 @@ class BridgeClient:
         except TimeoutError:
             return None
         except ConnectionClosed:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
+            raise self._closed() from None
         op: dict[str, Any] = json.loads(raw)
         if op.get("op") == "status" and op.get("level") == "error":
             raise RemoteError(str(op.get("msg")))
