@@ -3,8 +3,9 @@
 It runs :func:`dronenav.stack.fly_stack`: ``fly.launch`` (map_server, path_planner,
 state_safety, position_controller, quadrotor_sim) with the map, safe distance and planner given,
 the sim_control node for the clock, the rosbridge WebSocket endpoint (``--port``, 9090) and the
-page's HTTP server (``--http-port``, 8080) on 127.0.0.1; it prints the page's address and opens
-it in a browser when there is a display. Ctrl-C (or SIGTERM) stops everything.
+page's HTTP server (``--http-port``, 8080) on 127.0.0.1 (``--host``; any other address needs a
+token); it prints the page's address (with ``?token=...`` when there is one) and opens it in a
+browser when there is a display. Ctrl-C (or SIGTERM) stops everything.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import webbrowser
 from pathlib import Path
 
 from dronenav.cli._util import add_command
+from dronenav.cli.run import access_arguments, add_access_options
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
     DEFAULT_BRIDGE_PORT,
@@ -47,6 +49,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
         speed=args.speed,
         open_browser=not args.no_browser,
+        **access_arguments(args),
     )
 
 
@@ -62,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         if not stack.bridge_url.endswith(f":{DEFAULT_BRIDGE_PORT}"):
             port = stack.bridge_url.rsplit(":", 1)[1]
             hint = f"  (9090 was taken: give --port {port} to dronenav topic, param, ...)"
-        print(f"rosbridge on {stack.bridge_url}{hint}")
+        print(f"rosbridge on {stack.access.with_token(stack.bridge_url)}{hint}")
         print(f"open {stack.url}  (Ctrl-C stops)", flush=True)
         if options.open_browser and has_display():
             webbrowser.open(stack.url)
@@ -116,4 +119,5 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--speed", type=float, default=1.0, help="simulated time per wall second (1.0)"
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    add_access_options(parser)
     parser.set_defaults(func=run)

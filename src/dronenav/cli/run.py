@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
@@ -11,6 +12,7 @@ from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
 from dronenav.launch import LaunchPlan, packages
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
+from dronenav.web.access import TOKEN_ENV
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
@@ -19,7 +21,53 @@ if TYPE_CHECKING:
 # The stack and the node classes are imported where a command starts them: they pull in the
 # planners, numba and scipy, which parsing options or printing a launch file does not need.
 
-_RUN_OPTIONS = ("--speed", "--sim-time-speed", "--port", "--no-bridge")
+_ACCESS_OPTIONS = ("--host", "--token", "--allow-host", "--allow-origin")
+_RUN_OPTIONS = ("--speed", "--sim-time-speed", "--port", "--no-bridge", *_ACCESS_OPTIONS)
+
+
+def add_access_options(parser: argparse.ArgumentParser) -> None:
+    """Where the servers listen and who may connect: shared by ``fly``, ``launch``, ``run``."""
+    parser.add_argument(
+        "--host",
+        default="127.0.0.1",
+        metavar="ADDR",
+        help="address to listen on (default 127.0.0.1, this machine only; any other needs a "
+        "token, made and printed unless given)",
+    )
+    parser.add_argument(
+        "--token",
+        default=None,
+        help=f"the secret clients must give as ?token= or 'Authorization: token ...' "
+        f"(default ${TOKEN_ENV}; none needed on 127.0.0.1 without one)",
+    )
+    parser.add_argument(
+        "--allow-host",
+        dest="allow_hosts",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="also accept this name (or NAME:PORT) in the Host header; repeatable",
+    )
+    parser.add_argument(
+        "--allow-origin",
+        dest="allow_origins",
+        action="append",
+        default=[],
+        metavar="URL",
+        help="also accept WebSocket and HTTP clients from this web origin "
+        "(e.g. https://app.foxglove.dev); repeatable",
+    )
+
+
+def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
+    """The options' fields the access options give (``host``, ``token``, ``allow_hosts``,
+    ``allow_origins``); the token from the environment unless ``--token`` gives one."""
+    return {
+        "host": args.host,
+        "token": args.token if args.token is not None else os.environ.get(TOKEN_ENV) or None,
+        "allow_hosts": tuple(args.allow_hosts),
+        "allow_origins": tuple(args.allow_origins),
+    }
 
 
 def add_run_options(parser: argparse.ArgumentParser) -> None:
@@ -46,12 +94,15 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
         action="store_false",
         help="do not serve the rosbridge endpoint",
     )
+    add_access_options(parser)
 
 
 def run_options(args: argparse.Namespace) -> RunOptions:
     from dronenav.stack import RunOptions
 
-    return RunOptions(speed=args.speed, bridge=args.bridge, port=args.port)
+    return RunOptions(
+        speed=args.speed, bridge=args.bridge, port=args.port, **access_arguments(args)
+    )
 
 
 def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
@@ -69,7 +120,8 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
         names = ", ".join(node.name for node in nodes) or "none"
         print(f"{what}: started {len(nodes)} node(s): {names}", file=sys.stderr)
         if stack.bridge is not None:
-            print(f"{what}: rosbridge serving {stack.bridge_url}", file=sys.stderr)
+            url = stack.access.with_token(stack.bridge_url)
+            print(f"{what}: rosbridge serving {url}", file=sys.stderr)
         speed = f" at {options.speed:g}x" if options.speed != 1.0 else ""
         print(f"{what}: running on wall time{speed}; press Ctrl-C to stop", file=sys.stderr)
         sys.stderr.flush()

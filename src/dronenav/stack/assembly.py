@@ -14,6 +14,7 @@ from dronenav.launch import Launched, LaunchPlan, NodeTypes, RunningNode, start_
 from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
 from dronenav.stack.options import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, HOST, StackOptions
+from dronenav.web.access import Access, url_host
 from dronenav.web.bridge import RosbridgeServer
 from dronenav.web.server import WebConfig, WebServer, port_is_free
 
@@ -50,6 +51,8 @@ class Stack:
         bridge: the rosbridge endpoint (None when off or not started).
         web: the page's server (None when off or not started).
         extra_nodes: the nodes ``extra_nodes`` made, in order.
+        access: who may connect to the bridge and the page (with the token, made here when the
+            options bind beyond loopback without one).
     """
 
     def __init__(
@@ -64,6 +67,10 @@ class Stack:
         self.plan = plan
         self.options = options if options is not None else StackOptions()
         self._graph = LocalGraph(Clock(self.options.clock, speed=self.options.speed))
+        o = self.options
+        self.access = Access.serving(
+            o.host, token=o.token, allow_hosts=o.allow_hosts, allow_origins=o.allow_origins
+        )
         self._node_types = node_types
         self._params = dict(params or {})
         self._factories = tuple(extra_nodes)
@@ -96,17 +103,23 @@ class Stack:
 
     @property
     def bridge_url(self) -> str:
-        """The rosbridge endpoint's address (``ws://127.0.0.1:9090``)."""
+        """The rosbridge endpoint's address (``ws://127.0.0.1:9090``), without the token."""
         if self.bridge is None:
             raise DronenavError("stack: no rosbridge endpoint (off, or not started)")
-        return f"ws://{self.options.host}:{self.bridge.port}"
+        return f"ws://{url_host(self.options.host)}:{self.bridge.port}"
 
     @property
     def url(self) -> str:
-        """The page's address (``http://127.0.0.1:8080/``)."""
+        """The page's address to open (``http://127.0.0.1:8080/``, with ``?token=...`` when
+        the stack has a token)."""
         if self.web is None:
             raise DronenavError("stack: no page (off, or not started)")
-        return self.web.url
+        return self.access.with_token(self.web.url)
+
+    @property
+    def token(self) -> str | None:
+        """The secret clients must give (None: none needed)."""
+        return self.access.token
 
     # --- start and stop -----------------------------------------------------------------------
 
@@ -128,10 +141,14 @@ class Stack:
                 self._graph.start()
             if o.bridge:
                 port = pick_port(o.bridge_port, DEFAULT_BRIDGE_PORT, o.host)
-                self.bridge = RosbridgeServer(self._graph, o.host, port)
+                self.bridge = RosbridgeServer(self._graph, o.host, port, access=self.access)
                 self.bridge.start()
             if o.page is not None:
+                assert self.bridge is not None  # StackOptions: a page needs the bridge
                 self.web = WebServer(self._web_config())
+                # The page's origin is known once its port is: the bridge learns it before
+                # the page answers anyone, so no page can reach the bridge before it is known.
+                self.bridge.access = self.access.with_page_port(self.web.bind())
                 self.web.start()
         except BaseException:
             self.close()
@@ -150,6 +167,7 @@ class Stack:
             safe_distance=page.safe_distance,
             planner=page.planner,
             map_file=page.map_file,
+            access=self.access,
         )
 
     def close(self) -> None:

@@ -18,7 +18,7 @@ from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import load_map, resolve_map
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack.assembly import Stack
-from dronenav.stack.options import PageOptions, StackOptions
+from dronenav.stack.options import HOST, PageOptions, StackOptions
 
 #: The map ``dronenav fly`` flies when none is given.
 DEFAULT_MAP = "medium0.yaml"
@@ -43,6 +43,10 @@ class FlyOptions:
         speed: the clock's speed factor (1.0: real time).
         open_browser: whether the command opens the page in a web browser when there is a
             display (the stack itself never does).
+        host: the address the bridge and the page listen on (beyond loopback: a token).
+        token: the secret clients must give; None: none on loopback, else a new one.
+        allow_hosts: more names accepted in ``Host`` (``--allow-host``).
+        allow_origins: more web origins accepted (``--allow-origin``).
     """
 
     map_file: str = DEFAULT_MAP
@@ -53,6 +57,10 @@ class FlyOptions:
     maps_dir: Path = field(default_factory=default_maps_dir)
     speed: float = 1.0
     open_browser: bool = True
+    host: str = HOST
+    token: str | None = field(default=None, repr=False)
+    allow_hosts: tuple[str, ...] = ()
+    allow_origins: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
@@ -104,5 +112,9 @@ def fly_stack(options: FlyOptions) -> Stack:
         bridge=True,
         bridge_port=options.bridge_port,
         page=page,
+        host=options.host,
+        token=options.token,
+        allow_hosts=options.allow_hosts,
+        allow_origins=options.allow_origins,
     )
     return Stack(fly_plan(map_file, options.safe_distance, options.planner), stack_options)

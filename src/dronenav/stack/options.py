@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
+from dronenav.web.access import Access
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 #: The address the rosbridge endpoint and the page listen on: this machine only.
@@ -64,6 +65,10 @@ class StackOptions:
             otherwise exactly that port (taken: the start fails).
         page: serve the web page (it needs the bridge); None: no page.
         host: the address the bridge and the page listen on.
+        token: the secret clients must give (see :mod:`dronenav.web.access`); None: none on
+            loopback, a new one when ``host`` is beyond loopback.
+        allow_hosts: more names accepted in ``Host`` (``--allow-host``).
+        allow_origins: more web origins accepted (``--allow-origin``).
     """
 
     clock: ClockMode = ClockMode.WALL
@@ -74,8 +79,12 @@ class StackOptions:
     bridge_port: int | None = None
     page: PageOptions | None = None
     host: str = HOST
+    token: str | None = field(default=None, repr=False)
+    allow_hosts: tuple[str, ...] = ()
+    allow_origins: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        Access(self.allow_hosts, self.allow_origins, self.token)  # one line naming a bad value
         if not isinstance(self.clock, ClockMode):
             raise DronenavError(
                 f"stack: clock must be a ClockMode (sim or wall), got {self.clock!r}"
@@ -97,12 +106,16 @@ class StackOptions:
 class RunOptions:
     """What ``dronenav launch`` and ``dronenav run`` ask for: ``speed`` times wall time, and
     the rosbridge endpoint on ``host:port`` unless ``bridge`` is false (``port=0``: any free
-    port; a taken port is an error, not a silent move)."""
+    port; a taken port is an error, not a silent move), open to the clients ``token``,
+    ``allow_hosts`` and ``allow_origins`` let in (as :class:`StackOptions`)."""
 
     speed: float = 1.0
     bridge: bool = True
     host: str = HOST
     port: int = DEFAULT_BRIDGE_PORT
+    token: str | None = field(default=None, repr=False)
+    allow_hosts: tuple[str, ...] = ()
+    allow_origins: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not (self.speed > 0 and self.speed < float("inf")):
@@ -118,4 +131,7 @@ class RunOptions:
             bridge=self.bridge,
             bridge_port=self.port,
             host=self.host,
+            token=self.token,
+            allow_hosts=self.allow_hosts,
+            allow_origins=self.allow_origins,
         )

@@ -10,6 +10,8 @@ that leaves its folder (``..``, an absolute path, a symbolic link pointing out) 
 403. Saving never overwrites silently: an existing map answers 409 unless the request says
 ``"overwrite": true`` (the page asks the user first). Those rules, and the checks of an
 uploaded map, are pure functions in :mod:`dronenav.web.maps_api`; this module is the HTTP.
+Every request passes :class:`dronenav.web.access.Access`'s rule first (``Host``, ``Origin``,
+token), as the rosbridge endpoint's handshakes do; a refused one answers 403.
 
 Endpoints (JSON unless noted)::
 
@@ -40,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from dronenav.errors import DronenavError
+from dronenav.web.access import Access, Offered, shown, token_cookie_name, url_host
 from dronenav.web.maps_api import (
     MAP_FILE_SUFFIXES,
     PACKAGED,
@@ -93,6 +96,8 @@ class WebConfig:
         altitude: default goal altitude, metres.
         map_file: the map the stack started with, as map_server was given it (for the page's
             map list; "" when unknown).
+        access: who may send requests (the page's own origin is added once bound); a ``host``
+            beyond loopback needs its token.
     """
 
     bridge_port: int
@@ -105,6 +110,7 @@ class WebConfig:
     planner: str = "astar"
     altitude: float = 5.0
     map_file: str = ""
+    access: Access = field(default_factory=Access)
 
     def __post_init__(self) -> None:
         for name in ("bridge_port", "port"):
@@ -139,6 +145,7 @@ class WebConfig:
 class _Handler(http.server.BaseHTTPRequestHandler):
     server: _Server
     protocol_version = "HTTP/1.1"
+    _cookie: str | None = None
 
     def log_message(self, format: str, *args: Any) -> None:
         _log.debug("%s %s", self.address_string(), format % args)
@@ -151,6 +158,8 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         self.send_header("Content-Length", str(len(body)))
         self.send_header("Cache-Control", "no-cache")
         self.send_header("X-Content-Type-Options", "nosniff")
+        if self._cookie is not None:
+            self.send_header("Set-Cookie", self._cookie)
         self.end_headers()
         if not head_only:
             self.wfile.write(body)
@@ -182,6 +191,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
 
     def _guarded(self, action: Callable[[], None]) -> None:
         try:
+            self._admit()
             action()
         except WebError as exc:
             self._error(exc.status, str(exc))
@@ -190,6 +200,39 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         except Exception as exc:  # a bug must answer 500, not hang the page
             _log.exception("web server: %s %s failed", self.command, self.path)
             self._error(500, f"{type(exc).__name__}: {exc}")
+
+    def _admit(self) -> None:
+        """Refuse (403) a request the access rule does not let in; remember to set the token
+        cookie when the page is opened with a right ``?token=``, so that its files and its
+        requests carry it."""
+        access, port = self.server.access, self.server.server_address[1]
+        cookie = token_cookie_name(port)
+        hosts, origins = self.headers.get_all("Host") or [], self.headers.get_all("Origin") or []
+        query = urllib.parse.urlsplit(self.path).query
+        offered = Offered.parse(
+            hosts,
+            origins,
+            query=query,
+            authorizations=self.headers.get_all("Authorization") or [],
+            cookies=self.headers.get_all("Cookie") or [],
+            cookie_name=cookie,
+        )
+        self._cookie = None
+        reason = access.refusal(offered, bound=self.server.config.host, port=port)
+        if reason is not None:
+            _log.warning(
+                "web server %s; %s %s from %s, Host %s, Origin %s",
+                reason,
+                self.command,
+                shown(self.path),
+                self.client_address[0],
+                shown(hosts[0] if hosts else None),
+                shown(origins[0] if origins else None),
+            )
+            self.close_connection = True  # a body left unread must not be taken for a request
+            raise WebError(403, reason)
+        if access.token is not None and access.token in Offered.parse([], [], query=query).tokens:
+            self._cookie = f"{cookie}={access.token}; Path=/; HttpOnly; SameSite=Strict"
 
     def _get(self, head_only: bool = False) -> None:
         url = urllib.parse.urlsplit(self.path)
@@ -226,15 +269,12 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         path = urllib.parse.urlsplit(self.path).path
         if path != "/api/maps":
             raise WebError(404, f"no POST {path}")
-        # Another web site open in the same browser may POST to 127.0.0.1 too. A JSON body
-        # cannot be sent across sites without a CORS preflight, which this server never
-        # grants, and a browser names the page a request comes from in Origin.
+        # Another web site open in the same browser may POST to 127.0.0.1 too: its Origin is
+        # refused by _admit, and a JSON body cannot be sent across sites without a CORS
+        # preflight, which this server never grants.
         kind = self.headers.get("Content-Type", "").split(";")[0].strip().lower()
         if kind != "application/json":
             raise WebError(415, f"POST /api/maps takes application/json, not {kind or 'nothing'}")
-        origin = self.headers.get("Origin")
-        if origin is not None and urllib.parse.urlsplit(origin).netloc != self.headers.get("Host"):
-            raise WebError(403, f"refused a request from another site: {origin}")
         try:
             length = int(self.headers.get("Content-Length", ""))
         except ValueError:
@@ -261,13 +301,15 @@ class _Server(http.server.ThreadingHTTPServer):
         self.config = config
         self.save_lock = threading.Lock()
         super().__init__((config.host, config.port), _Handler)
+        self.access = config.access.with_page_port(int(self.server_address[1]))
 
 
 class WebServer:
     """The page's HTTP server, in its own thread.
 
     ``WebServer(config).start()`` listens on ``config.host:config.port`` (port 0: a free one,
-    see :attr:`port`) until :meth:`stop`.
+    see :attr:`port`) until :meth:`stop`. :meth:`bind` takes the port first without serving
+    (requests wait), for a caller that must know the port before any request is answered.
     """
 
     def __init__(self, config: WebConfig) -> None:
@@ -275,10 +317,14 @@ class WebServer:
         self._server: _Server | None = None
         self._thread: threading.Thread | None = None
 
-    def start(self) -> None:
-        """Bind and serve in a background thread; :class:`DronenavError` if the port is taken."""
+    def bind(self) -> int:
+        """Listen without answering yet; returns the port. :class:`DronenavError` if the port
+        is taken, or if the host is beyond loopback and the access rule has no token."""
         if self._server is not None:
-            raise DronenavError("web server: already started")
+            raise DronenavError("web server: already bound")
+        reason = self.config.access.unguarded(self.config.host)
+        if reason is not None:
+            raise DronenavError(f"web server: {reason}")
         try:
             self._server = _Server(self.config)
         except OSError as exc:
@@ -286,6 +332,15 @@ class WebServer:
                 f"web server: cannot listen on {self.config.host}:{self.config.port}: "
                 f"{exc.strerror or exc}"
             ) from None
+        return self.port
+
+    def start(self) -> None:
+        """Serve in a background thread (binding first unless :meth:`bind` did)."""
+        if self._thread is not None:
+            raise DronenavError("web server: already started")
+        if self._server is None:
+            self.bind()
+        assert self._server is not None
         self._thread = threading.Thread(
             target=self._server.serve_forever,
             kwargs={"poll_interval": 0.2},
@@ -303,14 +358,15 @@ class WebServer:
 
     @property
     def url(self) -> str:
-        """The page's address."""
-        return f"http://{self.config.host}:{self.port}/"
+        """The page's address (without its token)."""
+        return f"http://{url_host(self.config.host)}:{self.port}/"
 
     def stop(self) -> None:
         """Stop serving and close the socket."""
         if self._server is None:
             return
-        self._server.shutdown()
+        if self._thread is not None:  # shutdown() would wait forever for a loop never run
+            self._server.shutdown()
         self._server.server_close()
         if self._thread is not None:
             self._thread.join(timeout=5)

@@ -14,6 +14,9 @@ Threads: the event loop only moves bytes. Everything that touches the graph runs
 thread pool, so a graph lock held by a slow service never stalls the loop; graph callbacks (on
 the executor) only hand messages to the loop with ``call_soon_threadsafe``. A client's topic
 operations are applied in the order it sent them; its service calls run beside them.
+
+Who may connect is :class:`dronenav.web.access.Access`'s rule, checked on every opening
+handshake (``Host``, ``Origin``, token); a refused client gets a 403 answer naming the reason.
 """
 
 from __future__ import annotations
@@ -25,13 +28,17 @@ import errno
 import itertools
 import logging
 import threading
+import urllib.parse
 from dataclasses import dataclass
+from http import HTTPStatus
 from typing import Any
 
 from websockets.asyncio.server import Server, ServerConnection, serve
+from websockets.http11 import Request, Response
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Node, Transport
+from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.bridge.connection import Connection, Serving
 from dronenav.web.bridge.errors import BridgeError
 from dronenav.web.bridge.frames import FrameCache
@@ -76,7 +83,8 @@ class RosbridgeServer:
 
     ``start()`` returns once the port is listening (or raises :class:`BridgeError`); the server
     joins the graph as the node ``/rosbridge_websocket`` (whose publishers, subscriptions and
-    services stand for its clients') and ``/rosapi``.
+    services stand for its clients') and ``/rosapi``. ``access`` says who may connect (by
+    default this machine's clients without a token; a ``host`` beyond loopback needs one).
     """
 
     def __init__(
@@ -88,12 +96,14 @@ class RosbridgeServer:
         node_name: str = "rosbridge_websocket",
         rosapi_name: str = "rosapi",
         options: BridgeOptions | None = None,
+        access: Access | None = None,
     ) -> None:
         if not 0 <= port <= 65535:
             raise BridgeError(f"port must be 0..65535, got {port}")
         self.graph, self.host, self._port = graph, host, port
         self.node_name, self.rosapi_name = node_name, rosapi_name
         self.options = options or BridgeOptions()
+        self._access = access if access is not None else Access()
         self._thread: threading.Thread | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
         self._stopping: asyncio.Event | None = None
@@ -111,8 +121,21 @@ class RosbridgeServer:
 
     @property
     def url(self) -> str:
-        host = f"[{self.host}]" if ":" in self.host else self.host  # an IPv6 address
-        return f"ws://{host}:{self._port}"
+        return f"ws://{url_host(self.host)}:{self._port}"
+
+    @property
+    def access(self) -> Access:
+        """Who may connect (see :mod:`dronenav.web.access`)."""
+        return self._access
+
+    @access.setter
+    def access(self, access: Access) -> None:
+        # One immutable value swapped whole: a handshake reads either the old rule or the
+        # new. The stack adds the page's port here once the page is bound, before it serves.
+        reason = access.unguarded(self.host)
+        if reason is not None:
+            raise BridgeError(f"rosbridge: {reason}")
+        self._access = access
 
     @property
     def node(self) -> Node:
@@ -128,6 +151,9 @@ class RosbridgeServer:
         """Listen and serve in a background thread."""
         if self._thread is not None:
             raise BridgeError(f"the rosbridge server already serves {self.url}")
+        reason = self._access.unguarded(self.host)
+        if reason is not None:
+            raise BridgeError(f"rosbridge: {reason}")
         self._node = Node(self.node_name, self.graph)
         try:
             self._rosapi = RosapiNode(self.graph, self.rosapi_name)
@@ -217,6 +243,7 @@ class RosbridgeServer:
             self._handle,
             self.host,
             self._port,
+            process_request=self._admit,
             compression=None,  # deflating megabytes of map JSON costs more CPU than loopback saves
             max_size=self.options.max_message_bytes,
             max_queue=64,
@@ -229,6 +256,28 @@ class RosbridgeServer:
         finally:
             server.close()
             await server.wait_closed()
+
+    def _admit(self, ws: ServerConnection, request: Request) -> Response | None:
+        """The opening handshake's check: None lets it go on, a 403 answer refuses it."""
+        headers = request.headers
+        hosts, origins = headers.get_all("Host"), headers.get_all("Origin")
+        offered = Offered.parse(
+            hosts,
+            origins,
+            query=urllib.parse.urlsplit(request.path).query,
+            authorizations=headers.get_all("Authorization"),
+        )
+        reason = self._access.refusal(offered, bound=self.host, port=self._port)
+        if reason is None:
+            return None
+        _log.warning(
+            "rosbridge %s; client %s, Host %s, Origin %s",
+            reason,
+            ws.remote_address,
+            shown(hosts[0] if hosts else None),
+            shown(origins[0] if origins else None),
+        )
+        return ws.respond(HTTPStatus.FORBIDDEN, reason + "\n")
 
     async def _handle(self, ws: ServerConnection) -> None:
         assert self._serving is not None  # start() made it before serving

@@ -32,7 +32,11 @@ export async function getParam(ros, name, fallback = null) {
 
 async function main() {
   const config = await (await fetch("/config.json")).json();
-  const ros = new Ros(`ws://${location.hostname}:${config.bridge_port}`);
+  // A stack open beyond this machine has a token; the page was opened with it (?token=...),
+  // and the bridge needs it too (its HTTP requests carry it in the cookie the server set).
+  const token = new URLSearchParams(location.search).get("token");
+  const query = token ? `/?token=${encodeURIComponent(token)}` : "";
+  const ros = new Ros(`ws://${location.hostname}:${config.bridge_port}${query}`);
   const view = new MapView($("view"));
   const log = new LogPanel($("log-table"), $("log-level"), $("log-node"), $("log-clear"));
   const graph = new GraphPanel(ros, $("graph"), $("node-details"), $("graph-hide-rosout"), $("graph-hide-bridge"));
