@@ -474,3 +474,26 @@ def test_in_a_browser_the_page_opened_with_its_token_flies(fly_page: Any) -> Non
     assert put.js("() => window.dronenav.ros.connected") is True
     assert put.js("() => window.dronenav.view.map.width") > 0
     assert put.problems == []
+
+
+def test_a_server_not_told_where_its_page_is_takes_a_page_of_this_machine() -> None:
+    from dronenav.graph import Clock, ClockMode, LocalGraph
+
+    graph = LocalGraph(Clock(ClockMode.WALL))
+    gps = FakeGps(graph)
+    graph.start()
+    try:
+        with RosbridgeServer(graph, port=0) as server:
+            assert handshake(server.port, origin="http://localhost:1234")[0] == 101
+            assert handshake(server.port, origin=EVIL)[0] == 403
+            assert handshake(server.port, host=f"evil.example:{server.port}")[0] == 403
+    finally:
+        gps.close()
+        graph.shutdown()
+
+
+def test_a_stack_without_a_page_takes_no_page(tmp_path: Path) -> None:
+    with Stack(EMPTY_PLAN, StackOptions(bridge_port=0), extra_nodes=[FakeGps]).start() as stack:
+        port = bridge_port(stack)
+        assert handshake(port)[0] == 101
+        assert handshake(port, origin="http://127.0.0.1:8080")[0] == 403

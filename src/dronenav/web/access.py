@@ -175,13 +175,15 @@ class Access:
             ``--allow-origin``.
         token: the secret a client must give; None: none needed (loopback only).
         page_ports: the ports the page is served on, whose origins
-            ``http://HOST:PORT`` are the page's own.
+            ``http://HOST:PORT`` are the page's own; None: not told (a server started
+            alone), so a page on any port of an allowed host counts as its page. The stack
+            always tells: () without a page, the page's port with one.
     """
 
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
     token: str | None = field(default=None, repr=False)
-    page_ports: tuple[int, ...] = ()
+    page_ports: tuple[int, ...] | None = None
     _hosts: tuple[tuple[str, int | None], ...] = field(init=False, repr=False, compare=False)
     _origins: frozenset[str] = field(init=False, repr=False, compare=False)
 
@@ -211,7 +213,7 @@ class Access:
                 "--token must be a non-empty word of letters, digits and - . _ ~ "
                 f"(it travels in URLs), got {shown(str(self.token))}"
             )
-        for port in self.page_ports:
+        for port in self.page_ports or ():
             if isinstance(port, bool) or not isinstance(port, int) or not 0 < port <= 65535:
                 raise DronenavError(f"access: a page port must be 1..65535, got {port!r}")
         object.__setattr__(self, "_hosts", tuple(hosts))
@@ -226,17 +228,17 @@ class Access:
         allow_hosts: tuple[str, ...] = (),
         allow_origins: tuple[str, ...] = (),
     ) -> Access:
-        """The rule for servers bound to ``host``: with ``token``, or a new one when ``host``
-        is beyond loopback and none is given."""
+        """The rule for the servers of a stack bound to ``host``: with ``token``, or a new one
+        when ``host`` is beyond loopback and none is given; no page yet (see
+        :meth:`with_page_port`)."""
         if token is None and not is_loopback(host):
             token = new_token()
-        return cls(allow_hosts, allow_origins, token)
+        return cls(allow_hosts, allow_origins, token, page_ports=())
 
     def with_page_port(self, port: int) -> Access:
-        """The same rule, with the page also served on ``port``."""
-        if port in self.page_ports:
-            return self
-        return replace(self, page_ports=(*self.page_ports, port))
+        """The same rule, with the page (also) served on ``port``."""
+        known = self.page_ports or ()
+        return self if port in known else replace(self, page_ports=(*known, port))
 
     def unguarded(self, host: str) -> str | None:
         """Why a server may not listen on ``host`` under this rule (beyond loopback without a
@@ -304,7 +306,8 @@ class Access:
         page_hosts = self._names(bound) | {n for n, _ in self._hosts}
         if bound.strip("[]").lower() in WILDCARD_HOSTS:
             page_hosts.add(request_host)  # the page, under whatever name it was reached by
-        return scheme == "http" and port in self.page_ports and name in page_hosts
+        page_port = self.page_ports is None or port in self.page_ports
+        return scheme == "http" and page_port and name in page_hosts
 
     def with_token(self, base: str) -> str:
         """``base`` (``ws://host:port`` or a page address ending in ``/``) with the query
