@@ -12,6 +12,7 @@ from __future__ import annotations
 import http.client
 import json
 import logging
+import re
 import socket
 import threading
 from collections.abc import Iterator
@@ -497,3 +498,43 @@ def test_a_stack_without_a_page_takes_no_page(tmp_path: Path) -> None:
         port = bridge_port(stack)
         assert handshake(port)[0] == 101
         assert handshake(port, origin="http://127.0.0.1:8080")[0] == 403
+
+
+# --- the command line --------------------------------------------------------------------------
+
+
+def test_fly_takes_the_access_options(monkeypatch: pytest.MonkeyPatch) -> None:
+    from dronenav.cli import build_parser
+    from dronenav.cli.fly import options_from_args
+
+    words = ["fly", "--host", "0.0.0.0", "--allow-host", "drone.lan", "--allow-host", "b:1"]
+    words += ["--allow-origin", "https://app.foxglove.dev", "--token", "given"]
+    options = options_from_args(build_parser().parse_args(words))
+    assert (options.host, options.token) == ("0.0.0.0", "given")
+    assert options.allow_hosts == ("drone.lan", "b:1")
+    assert options.allow_origins == ("https://app.foxglove.dev",)
+    monkeypatch.setenv("DRONENAV_TOKEN", "from-env")
+    assert options_from_args(build_parser().parse_args(["fly"])).token == "from-env"
+    monkeypatch.setenv("DRONENAV_TOKEN", "")
+    assert options_from_args(build_parser().parse_args(["fly"])).token is None
+
+
+@pytest.mark.slow
+def test_run_beyond_loopback_prints_its_token_and_requires_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from tests.launch.helpers import Command
+
+    monkeypatch.setenv("DRONENAV_TOKEN", "from-env")
+    command = Command("run", "--host", "0.0.0.0", "--port", "0", "map_server", "gap.yaml")
+    try:
+        line = command.wait_for("dronenav run: rosbridge serving ")
+        match = re.search(r"ws://127\.0\.0\.1:(\d+)/\?token=from-env$", line)
+        assert match is not None, line
+        port = int(match.group(1))
+        assert handshake(port)[0] == 403
+        assert handshake(port, path="/?token=from-env")[0] == 101
+    finally:
+        status, _, err = command.interrupt()
+    assert status == 0, err
+    assert "rosbridge refused: no token" in err
