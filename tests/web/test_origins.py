@@ -356,6 +356,11 @@ def test_beyond_loopback_the_bridge_needs_the_token(exposed: Stack) -> None:
     finally:
         ros.close()
     assert exposed.url == f"http://127.0.0.1:{page}/?token={token}"
+    # the page opened without its token in the address still has the cookie its server set
+    cookie = {"Cookie": f"{token_cookie_name(page)}={token}"}
+    assert handshake(port, origin=f"http://127.0.0.1:{page}", headers=cookie)[0] == 101
+    cookie = {"Cookie": f"{token_cookie_name(page + 1)}={token}"}  # another page's: not read
+    assert handshake(port, headers=cookie)[0] == 403
 
 
 def test_beyond_loopback_the_page_needs_the_token(exposed: Stack, tmp_path: Path) -> None:
@@ -407,7 +412,7 @@ def test_offered_tokens_come_from_the_query_the_header_and_the_cookie() -> None:
         query="a=1&token=q",
         authorizations=["token  h ", "Basic xyz"],
         cookies=["other=1; dronenav-token-1=c", "bad cookie \x00"],
-        cookie_name="dronenav-token-1",
+        cookie_names=("dronenav-token-1",),
     )
     assert offered.tokens == ("q", "h", "c")
 

@@ -144,23 +144,22 @@ class Offered:
         query: str = "",
         authorizations: list[str] | tuple[str, ...] = (),
         cookies: list[str] | tuple[str, ...] = (),
-        cookie_name: str | None = None,
+        cookie_names: tuple[str, ...] = (),
     ) -> Offered:
-        """From the raw header values and the request's query string."""
-        tokens = list(urllib.parse.parse_qs(query, keep_blank_values=True).get("token", []))
+        """From the raw header values and the request's query string; the tokens in the
+        cookies named ``cookie_names`` count too."""
+        tokens = _query_tokens(query)
         for value in authorizations:
             scheme, _, credential = value.strip().partition(" ")
             if scheme.lower() == "token" and credential.strip():
                 tokens.append(credential.strip())
-        if cookie_name is not None:
-            for value in cookies:
-                jar: SimpleCookie = SimpleCookie()
-                try:
-                    jar.load(value)
-                except CookieError:
-                    continue
-                if cookie_name in jar:
-                    tokens.append(jar[cookie_name].value)
+        for value in cookies if cookie_names else ():
+            jar: SimpleCookie = SimpleCookie()
+            try:
+                jar.load(value)
+            except CookieError:
+                continue
+            tokens.extend(jar[name].value for name in cookie_names if name in jar)
         return cls(tuple(hosts), tuple(origins), tuple(tokens))
 
 
@@ -273,15 +272,32 @@ class Access:
                 f"refused: Origin {shown(origin)}{kind} is another site, not the stack's "
                 "page (allow a site with --allow-origin)"
             )
-        if self.token is not None and not any(
-            hmac.compare_digest(given.encode(), self.token.encode()) for given in offered.tokens
-        ):
+        if self.token is not None and not any(self.accepts(given) for given in offered.tokens):
             given = "a wrong token" if offered.tokens else "no token"
             return (
                 f"refused: {given}; give the stack's token as ?token=... "
                 "or the header Authorization: token ..."
             )
         return None
+
+    def accepts(self, given: str) -> bool:
+        """Whether ``given`` is the token (compared in constant time)."""
+        token = self.token
+        return token is not None and hmac.compare_digest(given.encode(), token.encode())
+
+    def cookie_names(self) -> tuple[str, ...]:
+        """The token cookies of the page's ports (a browser sends the page's cookie to the
+        bridge too: cookies do not tell ports apart)."""
+        return tuple(token_cookie_name(port) for port in self.page_ports or ())
+
+    def cookie_for(self, query: str, port: int) -> str | None:
+        """The ``Set-Cookie`` value that answers a request to the page on ``port`` whose
+        ``query`` holds the right token (the page opened from its printed address), else None.
+        """
+        if not any(self.accepts(given) for given in _query_tokens(query)):
+            return None
+        assert self.token is not None
+        return f"{token_cookie_name(port)}={self.token}; Path=/; HttpOnly; SameSite=Strict"
 
     def _names(self, bound: str) -> set[str]:
         """The host names accepted with or without the server's port."""
@@ -316,6 +332,11 @@ class Access:
             return base
         query = urllib.parse.urlencode({"token": self.token})
         return f"{base}?{query}" if base.endswith("/") else f"{base}/?{query}"
+
+
+def _query_tokens(query: str) -> list[str]:
+    """The ``token=`` values of a URL's query string."""
+    return list(urllib.parse.parse_qs(query, keep_blank_values=True).get("token", []))
 
 
 def token_cookie_name(port: int) -> str:

@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from dronenav.errors import DronenavError
-from dronenav.web.access import Access, Offered, shown, token_cookie_name, url_host
+from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.maps_api import (
     MAP_FILE_SUFFIXES,
     PACKAGED,
@@ -205,8 +205,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         """Refuse (403) a request the access rule does not let in; remember to set the token
         cookie when the page is opened with a right ``?token=``, so that its files and its
         requests carry it."""
-        access, port = self.server.access, self.server.server_address[1]
-        cookie = token_cookie_name(port)
+        access, port = self.server.access, int(self.server.server_address[1])
         hosts, origins = self.headers.get_all("Host") or [], self.headers.get_all("Origin") or []
         query = urllib.parse.urlsplit(self.path).query
         offered = Offered.parse(
@@ -215,7 +214,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             query=query,
             authorizations=self.headers.get_all("Authorization") or [],
             cookies=self.headers.get_all("Cookie") or [],
-            cookie_name=cookie,
+            cookie_names=access.cookie_names(),
         )
         self._cookie = None
         reason = access.refusal(offered, bound=self.server.config.host, port=port)
@@ -231,8 +230,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             )
             self.close_connection = True  # a body left unread must not be taken for a request
             raise WebError(403, reason)
-        if access.token is not None and access.token in Offered.parse([], [], query=query).tokens:
-            self._cookie = f"{cookie}={access.token}; Path=/; HttpOnly; SameSite=Strict"
+        self._cookie = access.cookie_for(query, port)
 
     def _get(self, head_only: bool = False) -> None:
         url = urllib.parse.urlsplit(self.path)

@@ -259,15 +259,17 @@ class RosbridgeServer:
 
     def _admit(self, ws: ServerConnection, request: Request) -> Response | None:
         """The opening handshake's check: None lets it go on, a 403 answer refuses it."""
-        headers = request.headers
+        headers, access = request.headers, self._access
         hosts, origins = headers.get_all("Host"), headers.get_all("Origin")
         offered = Offered.parse(
             hosts,
             origins,
             query=urllib.parse.urlsplit(request.path).query,
             authorizations=headers.get_all("Authorization"),
+            cookies=headers.get_all("Cookie"),
+            cookie_names=access.cookie_names(),
         )
-        reason = self._access.refusal(offered, bound=self.host, port=self._port)
+        reason = access.refusal(offered, bound=self.host, port=self._port)
         if reason is None:
             return None
         _log.warning(
