@@ -165,7 +165,8 @@ class Offered:
 
 @dataclass(frozen=True)
 class Access:
-    """Who may connect, besides this machine's own command-line clients and the page.
+    """The rule of who may connect (see the module), beyond its fixed part: the names,
+    origins and token a stack adds, and where its page is.
 
     Attributes:
         allow_hosts: more names accepted in ``Host`` (``NAME`` with or without the server's
