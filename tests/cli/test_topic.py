@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from dronenav.cli import main
-from dronenav.cli._bridge import format_message
+from dronenav.cli._graphtools import format_message
 from dronenav.graph import Node
 from dronenav.msgs import (
     Bool,

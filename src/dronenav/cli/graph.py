@@ -14,7 +14,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dronenav.cli._bridge import InputError, add_bridge_options, open_client
+from dronenav.cli._graphtools import InputError, add_bridge_options, open_transport
 from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
 
@@ -145,13 +145,13 @@ def _format(args: argparse.Namespace) -> str:
 
 def fetch(args: argparse.Namespace) -> RosGraph:
     """The graph of the stack at ``--host``/``--port``."""
-    with open_client(args) as client:
-        graph = RosGraph(nodes=client.nodes(), topics=client.topics())
+    with open_transport(args) as transport:
+        graph = RosGraph(nodes=transport.node_names(), topics=transport.topic_types())
         for node in graph.nodes:
-            details = client.node_details(node)
-            for topic in details["publishing"]:
+            info = transport.node_info(node)
+            for topic in info.publications:
                 graph.publishers.setdefault(topic, []).append(node)
-            for topic in details["subscribing"]:
+            for topic in info.subscriptions:
                 graph.subscribers.setdefault(topic, []).append(node)
     return graph
 

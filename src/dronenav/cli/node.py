@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from dronenav.cli._bridge import InputError, add_bridge_options, open_client
+from dronenav.cli._graphtools import InputError, add_bridge_options, open_transport
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.graph import resolve
 
@@ -37,29 +37,29 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def run_list(args: argparse.Namespace) -> int:
-    with open_client(args) as client:
-        sys.stdout.write("".join(f"{name}\n" for name in client.nodes()))
+    with open_transport(args) as transport:
+        sys.stdout.write("".join(f"{name}\n" for name in transport.node_names()))
     return 0
 
 
 def run_info(args: argparse.Namespace) -> int:
     node = resolve(args.node, "/")
-    with open_client(args) as client:
-        nodes = client.nodes()
+    with open_transport(args) as transport:
+        nodes = transport.node_names()
         if node not in nodes:
             raise InputError(f"unknown node {node}; nodes: {', '.join(nodes) or 'none'}")
-        details = client.node_details(node)
-        types = client.topics()
+        info = transport.node_info(node)
+        types = transport.topic_types()
 
-    def topics(names: list[str]) -> str:
+    def topics(names: tuple[str, ...]) -> str:
         return "".join(f"\n * {n} [{types.get(n, '?')}]" for n in names) if names else " None"
 
-    services = "".join(f"\n * {n}" for n in details["services"]) or " None"
+    services = "".join(f"\n * {n}" for n in info.services) or " None"
     sys.stdout.write(
         "-" * 80
         + f"\nNode [{node}]"
-        + f"\nPublications:{topics(details['publishing'])}\n"
-        + f"\nSubscriptions:{topics(details['subscribing'])}\n"
+        + f"\nPublications:{topics(info.publications)}\n"
+        + f"\nSubscriptions:{topics(info.subscriptions)}\n"
         + f"\nServices:{services}\n\n"
     )
     return 0

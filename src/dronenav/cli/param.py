@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from dronenav.cli._bridge import (
+from dronenav.cli._graphtools import (
     InputError,
     add_bridge_options,
     format_value,
-    open_client,
+    open_transport,
     parse_yaml,
 )
 from dronenav.cli._util import add_command, add_command_group
@@ -71,25 +71,27 @@ def _known(name: str, names: list[str]) -> str:
 
 def run_get(args: argparse.Namespace) -> int:
     name = resolve(args.name, "/")
-    with open_client(args) as client:
-        if not client.has_param(name):
-            raise InputError(_known(name, client.param_names()))
-        sys.stdout.write(format_value(client.get_param(name)) + "\n")
+    with open_transport(args) as transport:
+        try:
+            value = transport.get_param(name)
+        except KeyError:
+            raise InputError(_known(name, transport.param_names())) from None
+    sys.stdout.write(format_value(value) + "\n")
     return 0
 
 
 def run_set(args: argparse.Namespace) -> int:
     name = resolve(args.name, "/")
     value = parse_yaml(args.value, f"the value for {name}")
-    with open_client(args) as client:
-        client.set_param(name, value)
+    with open_transport(args) as transport:
+        transport.set_param(name, value)
     return 0
 
 
 def run_list(args: argparse.Namespace) -> int:
     prefix = resolve(args.namespace, "/")
-    with open_client(args) as client:
-        names = client.param_names()
+    with open_transport(args) as transport:
+        names = transport.param_names()
     shown = [n for n in names if prefix == "/" or n == prefix or n.startswith(prefix + "/")]
     sys.stdout.write("".join(f"{n}\n" for n in shown))
     return 0
@@ -97,8 +99,9 @@ def run_list(args: argparse.Namespace) -> int:
 
 def run_delete(args: argparse.Namespace) -> int:
     name = resolve(args.name, "/")
-    with open_client(args) as client:
-        if not client.has_param(name):
-            raise InputError(_known(name, client.param_names()))
-        client.delete_param(name)
+    with open_transport(args) as transport:
+        try:
+            transport.delete_param(name)
+        except KeyError:
+            raise InputError(_known(name, transport.param_names())) from None
     return 0

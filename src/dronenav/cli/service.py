@@ -5,18 +5,17 @@ from __future__ import annotations
 import argparse
 import sys
 
-from dronenav.cli._bridge import (
+from dronenav.cli._graphtools import (
     InputError,
     add_bridge_options,
     fields_from_args,
     format_message,
-    open_client,
+    open_transport,
     parse_values,
 )
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import resolve
+from dronenav.graph import Transport, resolve
 from dronenav.msgs import get_service_type
-from dronenav.web.bridge import BridgeClient
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -59,38 +58,37 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def run_list(args: argparse.Namespace) -> int:
-    with open_client(args) as client:
-        sys.stdout.write("".join(f"{name}\n" for name in client.services()))
+    with open_transport(args) as transport:
+        sys.stdout.write("".join(f"{name}\n" for name in transport.service_names()))
     return 0
 
 
-def _service_type(client: BridgeClient, name: str) -> str:
-    type_name = client.service_type(name)
-    if not type_name:
-        services = client.services()
+def _service_type(transport: Transport, name: str) -> str:
+    services = transport.service_names()
+    if name not in services:
         shown = [s for s in services if not s.startswith("/rosapi/")]
         hidden = len(services) - len(shown)
         listing = ", ".join(shown) or "none"
         if hidden:
             listing += f" (and {hidden} /rosapi/ services)"
         raise InputError(f"unknown service {name}; services: {listing}")
-    return type_name
+    return transport.service_info(name).type
 
 
 def run_type(args: argparse.Namespace) -> int:
-    with open_client(args) as client:
-        sys.stdout.write(_service_type(client, resolve(args.service, "/")) + "\n")
+    with open_transport(args) as transport:
+        sys.stdout.write(_service_type(transport, resolve(args.service, "/")) + "\n")
     return 0
 
 
 def run_call(args: argparse.Namespace) -> int:
     name = resolve(args.service, "/")
     raw = parse_values(args.request, "the request")
-    with open_client(args) as client:
-        srv = get_service_type(_service_type(client, name))
-        request = fields_from_args(srv.request, raw, "the request")
-        srv.request.from_dict(request)  # a field the request does not have fails here
-        response = client.call_service(name, request, timeout=args.timeout)
-    text = format_message(srv.response, response)
+    with open_transport(args) as transport:
+        srv = get_service_type(_service_type(transport, name))
+        fields = fields_from_args(srv.request, raw, "the request")
+        request = srv.request.from_dict(fields)  # a field the request does not have fails here
+        response = transport.call_service(name, srv, request)
+    text = format_message(srv.response, response.to_dict())
     sys.stdout.write(text + "\n" if text else "")
     return 0

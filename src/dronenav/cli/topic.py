@@ -7,24 +7,29 @@ import math
 import sys
 import time
 from collections import deque
-from typing import NoReturn
+from typing import Any, NoReturn
 
-from dronenav.cli._bridge import (
+from dronenav.cli._graphtools import (
+    Inbox,
     InputError,
     add_bridge_options,
     field_spec,
     fields_from_args,
     fill_now,
+    fill_stamp,
     format_field,
-    open_client,
+    join_graph,
+    open_transport,
     parse_values,
     split_field_path,
+    stamp,
+    stamp_left_out,
     topic_type,
     uses_now,
 )
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import resolve
-from dronenav.msgs import get_message_class
+from dronenav.graph import Transport, resolve
+from dronenav.msgs import Message, get_message_class
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -83,7 +88,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         type=float,
         default=0.0,
         metavar="SECONDS",
-        help="at most one message per SECONDS (the stack drops the ones between)",
+        help="at most one message per SECONDS (the ones between are dropped)",
     )
     cmd.set_defaults(func=run_echo)
 
@@ -152,19 +157,22 @@ def _out(text: str) -> None:
 
 
 def run_list(args: argparse.Namespace) -> int:
-    with open_client(args) as client:
-        topics = client.topics()
+    with open_transport(args) as transport:
         if not args.verbose:
-            for name in topics:
+            for name in transport.topic_types():
                 _out(name)
             return 0
         published, subscribed = [], []
-        for name, type_name in topics.items():
-            pubs, subs = len(client.publishers(name)), len(client.subscribers(name))
+        for info in transport.topic_infos():
+            pubs, subs = len(info.publishers), len(info.subscribers)
             if pubs:
-                published.append(f" * {name} [{type_name}] {pubs} publisher{'s' * (pubs != 1)}")
+                published.append(
+                    f" * {info.name} [{info.type}] {pubs} publisher{'s' * (pubs != 1)}"
+                )
             if subs:
-                subscribed.append(f" * {name} [{type_name}] {subs} subscriber{'s' * (subs != 1)}")
+                subscribed.append(
+                    f" * {info.name} [{info.type}] {subs} subscriber{'s' * (subs != 1)}"
+                )
     _out("\nPublished topics:\n" + "\n".join(published))
     _out("\nSubscribed topics:\n" + "\n".join(subscribed) + "\n")
     return 0
@@ -172,49 +180,61 @@ def run_list(args: argparse.Namespace) -> int:
 
 def run_info(args: argparse.Namespace) -> int:
     topic = resolve(args.topic, "/")
-    with open_client(args) as client:
-        type_name = topic_type(client, topic)
-        pubs, subs = client.publishers(topic), client.subscribers(topic)
+    with open_transport(args) as transport:
+        type_name = topic_type(transport.topic_types(), topic)
+        info = transport.topic_info(topic)
 
-    def listing(names: list[str]) -> str:
+    def listing(names: tuple[str, ...]) -> str:
         return "".join(f"\n * {n}" for n in names) if names else " None"
 
-    _out(f"Type: {type_name}\n\nPublishers:{listing(pubs)}\n\nSubscribers:{listing(subs)}\n")
+    _out(
+        f"Type: {type_name}\n\nPublishers:{listing(info.publishers)}\n\n"
+        f"Subscribers:{listing(info.subscribers)}\n"
+    )
     return 0
 
 
 def run_type(args: argparse.Namespace) -> int:
-    with open_client(args) as client:
-        _out(topic_type(client, resolve(args.topic, "/")))
+    with open_transport(args) as transport:
+        _out(topic_type(transport.topic_types(), resolve(args.topic, "/")))
     return 0
 
 
 def run_find(args: argparse.Namespace) -> int:
     get_message_class(args.type)  # an unknown type is an error, not an empty answer
-    with open_client(args) as client:
-        for name, type_name in client.topics().items():
+    with open_transport(args) as transport:
+        for name, type_name in transport.topic_types().items():
             if type_name == args.type:
                 _out(name)
     return 0
+
+
+_IDLE = 1.0  # seconds without a message after which a command checks that the stack is there
 
 
 def run_echo(args: argparse.Namespace) -> int:
     topic = resolve(args.topic, "/")
     if args.n < 0:
         raise InputError(f"-n must be >= 0, got {args.n}")
-    with open_client(args) as client:
-        topic, path = split_field_path(client.topics(), topic)
-        type_name = topic_type(client, topic)
-        cls = get_message_class(type_name)
+    with open_transport(args) as transport:
+        types = transport.topic_types()
+        topic, path = split_field_path(types, topic)
+        cls = get_message_class(topic_type(types, topic))
         field_spec(cls, path)  # a field the type does not have fails before subscribing
-        client.subscribe(topic, type_name, throttle_ms=round(args.throttle * 1000))
-        count = 0
+        inbox = Inbox(transport, join_graph(transport, "topic"), topic, cls)
+        count, shown_at = 0, -math.inf
         try:
-            for received in client.messages():
-                _out(format_field(cls, received.msg, path, noarr=args.noarr) + "\n---")
+            while not args.n or count < args.n:
+                received = inbox.get(_IDLE)
+                if received is None:
+                    transport.sync()  # raises when the stack has gone away
+                    continue
+                msg, arrived = received
+                if arrived - shown_at < args.throttle:
+                    continue
+                shown_at = arrived
+                _out(format_field(cls, msg.to_dict(), path, noarr=args.noarr) + "\n---")
                 count += 1
-                if args.n and count >= args.n:
-                    break
         except BrokenPipeError:  # piped into head: stop quietly
             return 0
     return 0
@@ -237,21 +257,30 @@ def run_hz(args: argparse.Namespace) -> int:
     topic = resolve(args.topic, "/")
     if args.window < 0:
         raise InputError(f"--window must be >= 0, got {args.window}")
-    with open_client(args) as client:
-        type_name = topic_type(client, topic)
-        client.subscribe(topic, type_name)
+    with open_transport(args) as transport:
+        cls = get_message_class(topic_type(transport.topic_types(), topic))
+        inbox = Inbox(transport, join_graph(transport, "topic"), topic, cls)
         _out(f"subscribed to [{topic}]")
         stamps: deque[float] = deque(maxlen=args.window or None)
         start = time.monotonic()
         end = start + args.duration if args.duration else math.inf
         next_report = start + 1.0
         while time.monotonic() < end:
-            client.poll(max(0.0, min(next_report, end) - time.monotonic()))
-            stamps.extend(received.time for received in client.messages(timeout=0.0))
+            time.sleep(max(0.0, min(next_report, end) - time.monotonic()))
+            stamps.extend(arrived for _, arrived in inbox.drain())
             if time.monotonic() >= next_report:
                 next_report += 1.0
+                transport.sync()  # raises when the stack has gone away
                 _out(_rate_report(stamps) or "no new messages")
     return 0
+
+
+def _message(transport: Transport, cls: type[Message], values: Any) -> Message:
+    """The message to publish: as given, with a left-out header stamped with the stack's time
+    now, as rosbridge stamps it."""
+    if stamp_left_out(cls, values):
+        values = fill_stamp(cls, values, transport.graph_time())
+    return cls.from_dict(values)
 
 
 def run_pub(args: argparse.Namespace) -> int:
@@ -260,27 +289,28 @@ def run_pub(args: argparse.Namespace) -> int:
     values = fields_from_args(cls, parse_values(args.values, "the message"), "the message")
     if args.rate < 0 or not math.isfinite(args.rate):
         raise InputError(f"-r must be a positive rate in Hz, got {args.rate}")
-    with open_client(args) as client:
+    with open_transport(args) as transport:
         if any(uses_now(text) for text in args.values):
-            secs, nsecs = divmod(round(client.get_time() * 1e9), 1_000_000_000)
-            values = fill_now(cls, values, {"secs": secs, "nsecs": nsecs})
+            values = fill_now(cls, values, stamp(transport.graph_time()))
         cls.from_dict(values)  # a field the type does not have fails here, naming it
-        known = client.topics().get(topic)
+        known = transport.topic_types().get(topic)
         if known and known != cls._type:
             raise InputError(f"topic {topic} carries {known}, not {cls._type}")
         latch = not args.rate
-        client.advertise(topic, cls._type, latch=latch)
-        client.publish(topic, values, latch=latch)
-        client.sync()  # applied by the stack, or its error raised here
+        node = join_graph(transport, "topic")
+        publisher = transport.advertise(node, topic, cls, latch=latch, queue_size=100)
+        publisher.publish(_message(transport, cls, values))
+        transport.sync()  # applied by the stack, or its error raised here
         if args.once:
             return 0
         if not args.rate:
             _out("publishing and latching message. Press ctrl-C to terminate")
             while True:
-                client.poll(1.0)  # raises when the stack goes away
+                time.sleep(_IDLE)
+                transport.sync()  # raises when the stack has gone away
         period = 1.0 / args.rate
         due = time.monotonic() + period
         while True:
-            client.poll(max(0.0, due - time.monotonic()))
-            client.publish(topic, values)
+            time.sleep(max(0.0, due - time.monotonic()))
+            publisher.publish(_message(transport, cls, values))
             due = max(due + period, time.monotonic())

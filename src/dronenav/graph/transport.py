@@ -88,6 +88,19 @@ class Transport(abc.ABC):
     def now(self) -> float:
         """Seconds on the graph's clock."""
 
+    def graph_time(self) -> float:
+        """Seconds on the graph's clock as the graph itself reads it now, for stamps a user
+        asks for (``rostopic pub``'s ``now``). The default is :meth:`now`: a transport on the
+        graph's own clock. A transport whose :meth:`now` is a local stand-in for a remote
+        graph's clock asks the graph instead, a round trip: not for every tick of a loop."""
+        return self.now()
+
+    def sync(self) -> None:  # noqa: B027 - optional, as close()
+        """Return once the graph has applied everything this transport sent (advertisements,
+        messages, services, parameters), raising what the graph reported failing in it since
+        the last ``sync``, or that the graph can no longer be reached. The default has nothing
+        to wait for: an in-process transport applies each operation before returning."""
+
     @abc.abstractmethod
     def register_node(self, name: str, report_error: Callable[[str], None] | None = None) -> None:
         """Join the graph as ``name``; ``report_error`` hears of the node's failing callbacks."""
@@ -174,6 +187,11 @@ class Transport(abc.ABC):
         known = ", ".join(t.name for t in infos) or "none"
         raise GraphError(f"unknown topic {name}; topics: {known}")
 
+    def topic_types(self) -> dict[str, str]:
+        """Topic name -> message type name ("" while nothing declared one), sorted by name:
+        the topics of :meth:`topic_infos` without asking who publishes and subscribes them."""
+        return {t.name: t.type for t in self.topic_infos()}
+
     @abc.abstractmethod
     def service_infos(self) -> list[ServiceInfo]:
         """Every service offered on the graph, sorted by name."""
@@ -187,6 +205,11 @@ class Transport(abc.ABC):
                 return info
         known = ", ".join(s.name for s in infos) or "none"
         raise ServiceError(f"no service {name}; services: {known}")
+
+    def service_names(self) -> list[str]:
+        """Names of the services offered on the graph, sorted: :meth:`service_infos` without
+        asking each service's type and provider."""
+        return [s.name for s in self.service_infos()]
 
     def service_types(self) -> dict[str, str]:
         """Service name -> service type name."""

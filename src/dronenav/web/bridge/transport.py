@@ -62,7 +62,7 @@ from dronenav.graph.names import check_name, normalize
 from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
 from dronenav.web.bridge.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
 from dronenav.web.bridge.codec import message_json
-from dronenav.web.bridge.errors import BridgeError
+from dronenav.web.bridge.errors import BridgeError, RemoteError
 
 __all__ = ["ROSBRIDGE_TRANSPORT", "BridgeTransport", "BridgeTransportOptions"]
 
@@ -70,40 +70,6 @@ _log = logging.getLogger("dronenav.web.bridge")
 
 ErrorReporter = Callable[[str], None]
 _POLL = 0.1  # seconds a thread waits before looking whether the transport closed
-
-
-class _Wire(BridgeClient):
-    """The client's connection, read frame by frame by one reader thread."""
-
-    def __init__(self, host: str, port: int, timeout: float) -> None:
-        super().__init__(host, port, timeout=timeout)
-        self._send_lock = threading.Lock()
-
-    def send_text(self, text: str) -> None:
-        """Send one operation already written as JSON text (several threads send)."""
-        try:
-            with self._send_lock:
-                self._ws.send(text)
-        except Exception:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
-
-    def send(self, op: dict[str, Any]) -> None:
-        self.send_text(json.dumps(op))
-
-    def receive(self, timeout: float) -> dict[str, Any] | None:
-        """The next operation from the server as it came (``None`` when ``timeout`` passes)."""
-        try:
-            raw = self._ws.recv(timeout=timeout)
-        except TimeoutError:
-            return None
-        except Exception:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
-        op = json.loads(raw)
-        return op if isinstance(op, dict) else None
 
 
 @dataclass(eq=False)
@@ -231,7 +197,7 @@ class BridgeTransport(Transport):
     ) -> None:
         self.timeout = timeout
         self.bridge_node = normalize(bridge_node)
-        self._wire = _Wire(host, port, timeout)
+        self._wire = BridgeClient(host, port, timeout=timeout)
         self.where = f"{host}:{port}"
         self._epoch = time.time() - time.monotonic()
         self._lock = threading.RLock()  # the tables below; never held while waiting
@@ -247,6 +213,7 @@ class BridgeTransport(Transport):
         self._ids = itertools.count(1)
         self._closing = False
         self._lost: str | None = None
+        self._failures: list[str] = []  # errors the server reported since the last sync()
         self._threads = [
             threading.Thread(target=self._read, name="rosbridge-reader", daemon=True),
             threading.Thread(target=self._execute, name="rosbridge-executor", daemon=True),
@@ -343,6 +310,9 @@ class BridgeTransport(Transport):
             if not answered:
                 level = logging.WARNING if op.get("level") in ("error", "warning") else logging.INFO
                 _log.log(level, "rosbridge on %s: %s", self.where, op.get("msg"))
+                if op.get("level") == "error":
+                    with self._lock:
+                        self._failures.append(str(op.get("msg")))
 
     def _lose(self, why: str) -> None:
         with self._lock:
@@ -477,6 +447,29 @@ class BridgeTransport(Transport):
 
     def now(self) -> float:
         return self._epoch + time.monotonic()
+
+    def graph_time(self) -> float:
+        """The remote graph's clock, asked through ``/rosapi/get_time`` (:meth:`now` is this
+        process's clock, which the timers here run on)."""
+        stamp = self._rosapi("get_time")["time"]
+        return float(stamp["secs"]) + float(stamp["nsecs"]) * 1e-9
+
+    def sync(self) -> None:
+        """Wait for the server's answer to a ``/rosapi/get_time`` call: it applies one client's
+        operations in order, so everything sent before is applied then. Raises the first error
+        status the server sent since the last ``sync`` (RemoteError), or BridgeError when the
+        connection is gone."""
+        try:
+            self._rosapi("get_time")
+        except ServiceError:
+            if self._lost is not None:
+                raise BridgeError(self._lost) from None
+            raise
+        with self._lock:
+            failures, self._failures = self._failures, []
+        if failures:
+            more = f" (and {len(failures) - 1} more)" if len(failures) > 1 else ""
+            raise RemoteError(failures[0] + more)
 
     def register_node(self, name: str, report_error: ErrorReporter | None = None) -> None:
         check_name(name)
@@ -776,6 +769,10 @@ class BridgeTransport(Transport):
             name, type_name, tuple(sorted(publishers)), tuple(sorted(subscribers)), latched
         )
 
+    def topic_types(self) -> dict[str, str]:
+        listed = self._rosapi("topics")
+        return dict(sorted(zip(listed["topics"], listed["types"], strict=True)))
+
     def topic_infos(self) -> list[TopicInfo]:
         listed = self._rosapi("topics")
         pairs = sorted(zip(listed["topics"], listed["types"], strict=True))
@@ -806,6 +803,9 @@ class BridgeTransport(Transport):
             known = ", ".join(sorted(self._remote_services())) or "none"
             raise ServiceError(f"no service {name}; services: {known}")
         return info
+
+    def service_names(self) -> list[str]:
+        return sorted(self._remote_services())
 
     def service_types(self) -> dict[str, str]:
         return {

@@ -1,5 +1,10 @@
-"""What the ROS-style tools (topic, node, param, service, graph) share: the connection options,
-YAML input, and rostopic's way of printing a message."""
+"""What the ROS-style tools (topic, node, param, service, graph) share: the connection to a
+running stack as a :class:`~dronenav.graph.Transport`, YAML input, and rostopic's way of
+printing a message.
+
+The tools see the stack only through the Transport interface, so they run over any transport
+that reaches a graph; today that is the ``rosbridge`` one, at ``--host``/``--port``.
+"""
 
 from __future__ import annotations
 
@@ -7,14 +12,22 @@ import argparse
 import base64
 import json
 import math
+import os
+import queue
+import time
 from typing import Any
 
 import yaml
 
 from dronenav.errors import DronenavError
-from dronenav.msgs import Message, get_message_class
+from dronenav.graph import Transport
+from dronenav.graph import open_transport as open_named_transport
+from dronenav.msgs import Message, Time, get_message_class
 from dronenav.msgs._base import FieldSpec
-from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
+from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT
+
+TRANSPORT = "rosbridge"
+"""The registered transport the tools reach a running stack through."""
 
 
 class InputError(DronenavError):
@@ -39,9 +52,53 @@ def add_bridge_options(parser: argparse.ArgumentParser, *, timeout: float = 5.0)
     )
 
 
-def open_client(args: argparse.Namespace) -> BridgeClient:
-    """A connection to the stack named by the ``--host``/``--port`` options."""
-    return BridgeClient(args.host, args.port, timeout=args.timeout)
+def open_transport(args: argparse.Namespace) -> Transport:
+    """The graph of the stack named by the ``--host``/``--port`` options, through the
+    registered :data:`TRANSPORT`; ``--timeout`` bounds connecting and each answer."""
+    return open_named_transport(TRANSPORT, host=args.host, port=args.port, timeout=args.timeout)
+
+
+def join_graph(transport: Transport, tool: str) -> str:
+    """Register this process on the graph as an anonymous node, as rostopic does
+    (``/dronenav_topic_<pid>_<ms>``), and return its name."""
+    name = f"/dronenav_{tool}_{os.getpid()}_{int(time.time() * 1000)}"
+    transport.register_node(name)
+    return name
+
+
+class Inbox:
+    """The messages of one subscription, handed from the transport's thread to the command's,
+    each with when it arrived (``time.monotonic()`` seconds). None is lost: the subscription
+    queues every message."""
+
+    def __init__(
+        self, transport: Transport, node: str, topic: str, msg_type: type[Message]
+    ) -> None:
+        self._arrived: queue.SimpleQueue[tuple[Message, float]] = queue.SimpleQueue()
+        transport.subscribe(node, topic, msg_type, self._put, queue_size=0)
+
+    def _put(self, msg: Message) -> None:
+        self._arrived.put((msg, time.monotonic()))
+
+    def get(self, timeout: float) -> tuple[Message, float] | None:
+        """The next message, waiting up to ``timeout`` seconds for one (None: none came)."""
+        try:
+            return self._arrived.get(timeout=max(timeout, 0.0))
+        except queue.Empty:
+            return None
+
+    def drain(self) -> list[tuple[Message, float]]:
+        """Every message that has arrived and was not taken yet."""
+        out: list[tuple[Message, float]] = []
+        while (item := self.get(0.0)) is not None:
+            out.append(item)
+        return out
+
+
+def stamp(seconds: float) -> dict[str, int]:
+    """A time in seconds as ``{"secs", "nsecs"}``."""
+    secs, nsecs = divmod(round(seconds * 1e9), 1_000_000_000)
+    return {"secs": secs, "nsecs": nsecs}
 
 
 def parse_yaml(text: str, what: str) -> Any:
@@ -105,14 +162,35 @@ def uses_now(text: str | None) -> bool:
     return text is not None and ("now" in text or "auto" in text)
 
 
-def topic_type(client: BridgeClient, topic: str) -> str:
-    """The type of a topic the stack knows, or an error listing the topics it has."""
-    topics = client.topics()
-    if topic not in topics:
-        raise InputError(f"unknown topic {topic}; topics: {', '.join(topics) or 'none'}")
-    if not topics[topic]:
+def _header_field(cls: type[Message]) -> bool:
+    return any(s.name == "header" and s.type == "std_msgs/Header" for s in cls._spec.fields)
+
+
+def stamp_left_out(cls: type[Message], data: Any) -> bool:
+    """Whether ``data`` leaves out its ``header`` or the header's ``stamp``: rosbridge stamps
+    such a message with the time it publishes it, and so does ``dronenav topic pub``."""
+    if not isinstance(data, dict) or not _header_field(cls):
+        return False
+    header = data.get("header")
+    return header is None or (isinstance(header, dict) and "stamp" not in header)
+
+
+def fill_stamp(cls: type[Message], data: Any, seconds: float) -> Any:
+    """``data`` with a left-out header or stamp (:func:`stamp_left_out`) set to ``seconds``."""
+    if not stamp_left_out(cls, data):
+        return data
+    header = data.get("header") or {}
+    return {**data, "header": {**header, "stamp": Time.from_sec(seconds)}}
+
+
+def topic_type(types: dict[str, str], topic: str) -> str:
+    """The type of a topic the stack knows (``types``: topic -> type, as
+    :meth:`~dronenav.graph.Transport.topic_types` gives), or an error listing the topics."""
+    if topic not in types:
+        raise InputError(f"unknown topic {topic}; topics: {', '.join(types) or 'none'}")
+    if not types[topic]:
         raise InputError(f"topic {topic} has no type yet")
-    return topics[topic]
+    return types[topic]
 
 
 # --- rostopic's message text --------------------------------------------------------------
