@@ -4,11 +4,14 @@ seen arriving on /uav/sensors/gps through the bridge."""
 from __future__ import annotations
 
 import math
+import queue
 import time
 
 import pytest
 
-from dronenav.web.bridge import BridgeClient, NoStackError
+from dronenav.graph import Transport, open_transport
+from dronenav.msgs import PoseStamped
+from dronenav.web.bridge import NoStackError
 from tests.cli.bridge_cli import Child, run_cli
 from tests.support import free_port
 
@@ -17,11 +20,11 @@ pytestmark = [pytest.mark.bridge, pytest.mark.slow]
 GOAL = (-2.0, -1.0, 5.0)  # the lab's goal
 
 
-def _connect(port: int, timeout: float) -> BridgeClient:
+def _connect(port: int, timeout: float) -> Transport:
     deadline = time.monotonic() + timeout
     while True:
         try:
-            return BridgeClient(port=port, timeout=5.0)
+            return open_transport("rosbridge", port=port, timeout=5.0)
         except NoStackError:
             if time.monotonic() > deadline:
                 raise
@@ -32,9 +35,11 @@ def test_goal_from_topic_pub_flies_the_drone(capsys: pytest.CaptureFixture[str])
     port = free_port()
     stack = Child("launch", "fly.launch", "--port", str(port), "--speed", "2")
     try:
-        with _connect(port, timeout=60) as client:
+        with _connect(port, timeout=60) as transport:
             deadline = time.monotonic() + 30
-            while "/uav/sensors/gps" not in client.topics() and time.monotonic() < deadline:
+            while "/uav/sensors/gps" not in transport.topic_types():
+                if time.monotonic() > deadline:
+                    break
                 time.sleep(0.1)
             result = run_cli(
                 capsys,
@@ -48,11 +53,15 @@ def test_goal_from_topic_pub_flies_the_drone(capsys: pytest.CaptureFixture[str])
                 str(port),
             )
             assert result.status == 0, result.err
-            client.subscribe("/uav/sensors/gps", "geometry_msgs/PoseStamped", throttle_ms=100)
+            poses: queue.SimpleQueue[PoseStamped] = queue.SimpleQueue()
+            transport.register_node("/flight_probe")
+            transport.subscribe(
+                "/flight_probe", "/uav/sensors/gps", PoseStamped, poses.put, queue_size=1
+            )
             distance = math.inf
-            for received in client.messages(timeout=10):
-                p = received.msg["pose"]["position"]
-                distance = math.dist((p["x"], p["y"], p["z"]), GOAL)
+            while True:
+                p = poses.get(timeout=10).pose.position
+                distance = math.dist((p.x, p.y, p.z), GOAL)
                 if distance < 0.3 or time.monotonic() > deadline + 60:
                     break
             assert distance < 0.3, f"the drone stopped {distance:.2f} m from the goal"
