@@ -3,8 +3,10 @@ goes away, and the remote graph's own nodes talking to the transport's."""
 
 from __future__ import annotations
 
+import json
 import socket
 import threading
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -19,7 +21,7 @@ from dronenav.graph import (
     open_transport,
 )
 from dronenav.msgs import Log, SetBool, SetBoolRequest, SetBoolResponse, String, Vector3
-from dronenav.web.bridge import RosbridgeServer
+from dronenav.web.bridge import BridgeError, RemoteError, RosbridgeServer
 from dronenav.web.bridge.transport import BridgeTransport
 from tests.graph.transports import wait_for
 
@@ -116,7 +118,35 @@ def test_a_stack_that_goes_away_fails_calls_and_never_hangs(
         bridge.call_service("/rosapi/get_time", None, None)
     with pytest.raises(DronenavError, match="closed the connection"):
         pub.publish(Vector3(x=1.0))
+    with pytest.raises(BridgeError, match="closed the connection"):
+        bridge.sync()
     pub.close()  # withdrawing from a stack that is gone is no error
     bridge.close()
     bridge.close()
     assert _transport_threads() == []
+
+
+def test_graph_time_is_the_stacks_clock_not_this_processs() -> None:
+    graph = open_transport("local", clock="sim", start_time=1000.0)  # stands still: not spun
+    server = RosbridgeServer(graph, "127.0.0.1", 0)
+    server.start()
+    try:
+        with open_transport("rosbridge", port=server.port) as bridge:
+            assert bridge.graph_time() == 1000.0
+            assert abs(bridge.now() - time.time()) < 5.0  # the timers' clock is this process's
+    finally:
+        server.stop()
+        graph.close()
+
+
+def test_sync_raises_what_the_stack_refused_since_the_last_sync(
+    stack: tuple[LocalGraph, RosbridgeServer],
+) -> None:
+    _, server = stack
+    with open_transport("rosbridge", port=server.port) as bridge:
+        assert isinstance(bridge, BridgeTransport)
+        for topic in ("/nothing", "/neither"):  # no type to publish them with: refused
+            bridge._send_text(json.dumps({"op": "publish", "topic": topic, "msg": {}}))
+        with pytest.raises(RemoteError, match=r"/nothing.* \(and 1 more\)$"):
+            bridge.sync()
+        bridge.sync()  # reported once

@@ -523,6 +523,31 @@ def test_clock_is_monotone_and_runs(harness: Harness, t: Transport) -> None:
     assert after >= before + 0.2 - 1e-9, f"0.2 s passed but now() moved {after - before} s"
 
 
+def test_graph_time_reads_the_graph_clock(harness: Harness, t: Transport) -> None:
+    before = t.graph_time()
+    harness.let_time_pass(0.2)
+    after = t.graph_time()
+    assert after >= before + 0.2 - 1e-6, f"0.2 s passed but graph_time() moved {after - before} s"
+    assert math.isfinite(after) and after >= 0.0
+
+
+# --- sync -----------------------------------------------------------------------------------
+
+
+def test_sync_returns_once_what_was_sent_is_applied(t: Transport) -> None:
+    join(t, "/a")
+    pub = t.advertise("/a", "/synced", Vector3, latch=True, queue_size=1)
+    pub.publish(Vector3(x=1.0))
+    t.set_param("/synced/p", 3)
+    t.advertise_service("/a", "/a/synced", SetBool, _toggle)
+    t.sync()
+    assert t.topic_types()["/synced"] == "geometry_msgs/Vector3"
+    assert t.get_param("/synced/p") == 3
+    assert "/a/synced" in t.service_names()
+    t.sync()  # nothing failed since the last sync: nothing to raise
+    t.delete_param("/synced")
+
+
 # --- nodes and introspection ----------------------------------------------------------------
 
 
@@ -558,6 +583,12 @@ def test_introspection(harness: Harness, t: Transport) -> None:
     ]
     assert t.service_info("/a/toggle") == ServiceInfo("/a/toggle", "std_srvs/SetBool", "/a")
     assert t.service_types()["/a/toggle"] == "std_srvs/SetBool"
+    types = t.topic_types()
+    assert types == {i.name: i.type for i in t.topic_infos()}, f"topic_types: {types}"
+    assert list(types) == sorted(types)
+    names = t.service_names()
+    assert names == [s.name for s in t.service_infos()] and "/a/toggle" in names
+    assert names == sorted(names)
     assert t.latched_message("/x") == Vector3(x=5.0)
     assert t.latched_message("/plain") is None
     with pytest.raises(GraphError, match=r"unknown topic /nothing.*/x"):

@@ -15,7 +15,7 @@ Topics, services and parameters go over one WebSocket (rosbridge v2 JSON, throug
   calls of the services this transport provides;
 * an executor runs subscription callbacks and timers one at a time, messages in the order they
   arrived and timers in time order, on this process's monotonic clock (:meth:`now` is epoch
-  seconds advancing with it);
+  seconds advancing with it; :meth:`graph_time` asks the stack for its own clock);
 * a service thread runs the handlers of the services this transport provides, so a handler may
   itself call services while callbacks go on.
 
@@ -23,7 +23,8 @@ What the remote graph cannot say, this transport cannot either: the server joins
 one node (``bridge_node``) that stands for all its clients, so topic publishers and subscribers
 name that node beside this transport's own nodes; rosapi reports no latching, so
 ``TopicInfo.latched`` and :meth:`latched_message` know only this transport's own latched
-publishers. Every topic is one wire subscription, shared by this transport's subscriptions to
+publishers. The server reports what it refuses (a message it cannot publish) in a status
+operation, not an answer: :meth:`sync` raises it. Every topic is one wire subscription, shared by this transport's subscriptions to
 it; a second local subscription to a topic that is already subscribed gets no copy of a remote
 latched message.
 """
