@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import base64
 import json
+import logging
 import math
 import os
 import queue
@@ -55,6 +56,12 @@ def add_bridge_options(parser: argparse.ArgumentParser, *, timeout: float = 5.0)
 def open_transport(args: argparse.Namespace) -> Transport:
     """The graph of the stack named by the ``--host``/``--port`` options, through the
     registered :data:`TRANSPORT`; ``--timeout`` bounds connecting and each answer."""
+    # What goes wrong reaches the user as the one error line the transport raises; its log
+    # records would say it again through logging's last-resort handler (an application that
+    # configured logging still gets them).
+    package_log = logging.getLogger("dronenav")
+    if not any(isinstance(h, logging.NullHandler) for h in package_log.handlers):
+        package_log.addHandler(logging.NullHandler())
     return open_named_transport(TRANSPORT, host=args.host, port=args.port, timeout=args.timeout)
 
 

@@ -36,6 +36,7 @@ import heapq
 import itertools
 import json
 import logging
+import math
 import queue
 import threading
 import time
@@ -45,7 +46,9 @@ from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Any
+from typing import Any, TypeVar
+
+import numpy as np
 
 from dronenav.graph import (
     GraphError,
@@ -60,7 +63,7 @@ from dronenav.graph import (
     TransportFactory,
 )
 from dronenav.graph.names import check_name, normalize
-from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
+from dronenav.msgs import Message, MessageError, ServiceType, get_message_class, get_service_type
 from dronenav.web.bridge.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
 from dronenav.web.bridge.codec import message_json
 from dronenav.web.bridge.errors import BridgeError, RemoteError
@@ -71,6 +74,64 @@ _log = logging.getLogger("dronenav.web.bridge")
 
 ErrorReporter = Callable[[str], None]
 _POLL = 0.1  # seconds a thread waits before looking whether the transport closed
+
+
+_FLOATS = ("float32", "float64")
+_M = TypeVar("_M", bound=Message)
+
+
+def _null_to_nan(cls: type[Message], data: Any) -> Any:
+    """``data`` (a message as rosbridge JSON decoded, changed in place) with the ``null`` that
+    rosbridge sends for NaN and the infinities, in float fields and arrays, read as NaN."""
+    if not isinstance(data, dict):
+        return data
+    for spec in cls._spec.fields:
+        value = data.get(spec.name)
+        if value is None and spec.name not in data:
+            continue
+        if spec.base_type in _FLOATS:
+            if value is None and not spec.is_array:
+                data[spec.name] = math.nan
+            elif isinstance(value, list) and None in value:
+                data[spec.name] = [math.nan if v is None else v for v in value]
+        elif not spec.is_builtin:
+            item = get_message_class(spec.type)
+            for nested in value if spec.is_array and isinstance(value, list) else [value]:
+                _null_to_nan(item, nested)
+    return data
+
+
+def _incoming(cls: type[_M], data: Any) -> _M:
+    """A message of type ``cls`` from its rosbridge JSON form."""
+    return cls.from_dict(_null_to_nan(cls, data))
+
+
+def _nonfinite_kept(msg: Message, data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` (``msg.to_dict()``, changed in place) with the NaN and infinities that the
+    dict form writes as ``None`` put back."""
+    for spec in msg._spec.fields:
+        value = getattr(msg, spec.name)
+        if isinstance(value, float) and not math.isfinite(value):
+            data[spec.name] = value
+        elif isinstance(value, np.ndarray) and value.dtype.kind == "f":
+            data[spec.name] = value.tolist()
+        elif isinstance(value, Message):
+            _nonfinite_kept(value, data[spec.name])
+        elif isinstance(value, list):
+            for item, plain in zip(value, data[spec.name], strict=True):
+                if isinstance(item, Message):
+                    _nonfinite_kept(item, plain)
+    return data
+
+
+def _outgoing_json(msg: Message) -> str:
+    """``msg`` as JSON text for the server: rosbridge's form, except that NaN and infinities
+    are written as JSON's ``NaN`` / ``Infinity`` (as roslibpy and Python's json write them)
+    rather than ``null``, which a server cannot read back as a number."""
+    text = message_json(msg)
+    if "null" not in text:  # the usual case: every float is finite
+        return text
+    return json.dumps(_nonfinite_kept(msg, msg.to_dict()))
 
 
 @dataclass(eq=False)
@@ -111,7 +172,7 @@ class _Publisher(PublisherHandle):
             self.topic.latched = msg
         self._bridge._send_text(
             f'{{"op": "publish", "topic": {json.dumps(self.topic.name)}, '
-            f'"msg": {message_json(msg)}}}'
+            f'"msg": {_outgoing_json(msg)}}}'
         )
 
     def subscriber_count(self) -> int:
@@ -333,7 +394,7 @@ class BridgeTransport(Transport):
             if topic is None or not topic.subscriptions:
                 return
             try:
-                msg = topic.msg_type.from_dict(op.get("msg", {}))
+                msg = _incoming(topic.msg_type, op.get("msg", {}))
             except (MessageError, ValueError, TypeError) as exc:
                 _log.warning(
                     "rosbridge on %s: a message on %s is not a %s: %s",
@@ -428,7 +489,7 @@ class BridgeTransport(Transport):
         try:
             if srv is None or srv.closed:
                 raise ServiceError(f"this client no longer provides {name}")
-            request = srv.srv_type.request.from_dict(op.get("args") or {})
+            request = _incoming(srv.srv_type.request, op.get("args") or {})
             try:
                 response = srv.handler(request)
             except Exception as exc:
@@ -442,7 +503,7 @@ class BridgeTransport(Transport):
         except Exception as exc:
             self._send_text(out + f', "values": {json.dumps(str(exc))}, "result": false}}')
             return
-        self._send_text(out + f', "values": {message_json(response)}, "result": true}}')
+        self._send_text(out + f', "values": {_outgoing_json(response)}, "result": true}}')
 
     # --- nodes ------------------------------------------------------------------------------
 
@@ -668,9 +729,9 @@ class BridgeTransport(Transport):
             raise ServiceError(
                 f"service {name} takes a {srv.request._type}, not a {type(request).__name__}"
             )
-        values = self._call(name, message_json(request))
+        values = self._call(name, _outgoing_json(request))
         try:
-            response: Message = srv.response.from_dict(values)
+            response: Message = _incoming(srv.response, values)
         except (MessageError, ValueError, TypeError) as exc:
             raise ServiceError(
                 f"service {name} answered what is not a {srv.name} response: {exc}"
