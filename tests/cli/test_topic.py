@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterator
 
@@ -192,6 +193,22 @@ def test_hz(capsys: pytest.CaptureFixture[str], stack: Stack) -> None:
     assert len(rates) in (1, 2)  # one report a second
     assert 5 < rates[-1] < 40  # a 20 Hz publisher, seen through a loaded machine
     assert re.search(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", result.out)
+
+
+def test_echo_and_pub_carry_nan(
+    capsys: pytest.CaptureFixture[str], stack: Stack, node: Node
+) -> None:
+    node.create_publisher("/cli/nan", Vector3, latch=True).publish(
+        Vector3(x=math.nan, y=1.0, z=-math.inf)
+    )
+    out = topic(capsys, stack, "echo", "/cli/nan", "-n", "1").out
+    assert out == "x: nan\ny: 1.0\nz: nan\n---\n"  # rosbridge sends non-finite floats as null
+    got: list[Vector3] = []
+    node.create_subscription("/cli/nan_in", Vector3, got.append)
+    argv = ["pub", "-1", "/cli/nan_in", "geometry_msgs/Vector3", "{x: .nan, y: .inf, z: 1}"]
+    assert topic(capsys, stack, *argv).status == 0
+    assert wait_for(lambda: got)
+    assert math.isnan(got[0].x) and got[0].y == math.inf and got[0].z == 1.0
 
 
 # --- pub ----------------------------------------------------------------------------------

@@ -141,6 +141,17 @@ def test_publish_reaches_every_subscriber_in_order(harness: Harness, t: Transpor
     assert logged == sent
 
 
+def test_nan_crosses_the_transport(harness: Harness, t: Transport) -> None:
+    join(t, "/a")
+    got: list[Vector3] = []
+    t.subscribe("/a", "/nan", Vector3, got.append, queue_size=0)
+    t.advertise("/a", "/nan", Vector3, latch=False, queue_size=1).publish(
+        Vector3(x=math.nan, y=1.5)
+    )
+    expect(harness, lambda: len(got) == 1, lambda: f"got {got}")
+    assert math.isnan(got[0].x) and got[0].y == 1.5
+
+
 def test_topic_types_must_agree(harness: Harness, t: Transport) -> None:
     join(t, "/n")
     pub = t.advertise("/n", "/goal", Vector3, latch=False, queue_size=10)
