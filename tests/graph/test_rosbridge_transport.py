@@ -8,6 +8,7 @@ import socket
 import threading
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 
 import pytest
 
@@ -28,11 +29,11 @@ from tests.graph.transports import wait_for
 pytestmark = pytest.mark.bridge
 
 
-@pytest.fixture
-def stack() -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
-    graph = open_transport("local", clock="wall")
+@contextmanager
+def served(**clock: object) -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
+    """A LocalGraph on the given clock options, served by a RosbridgeServer on a free port."""
+    graph = open_transport("local", **clock)
     assert isinstance(graph, LocalGraph)
-    graph.start()
     server = RosbridgeServer(graph, "127.0.0.1", 0)
     server.start()
     try:
@@ -40,6 +41,13 @@ def stack() -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
     finally:
         server.stop()
         graph.close()
+
+
+@pytest.fixture
+def stack() -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
+    with served(clock="wall") as (graph, server):
+        graph.start()
+        yield graph, server
 
 
 def _transport_threads() -> list[str]:
@@ -127,16 +135,13 @@ def test_a_stack_that_goes_away_fails_calls_and_never_hangs(
 
 
 def test_graph_time_is_the_stacks_clock_not_this_processs() -> None:
-    graph = open_transport("local", clock="sim", start_time=1000.0)  # stands still: not spun
-    server = RosbridgeServer(graph, "127.0.0.1", 0)
-    server.start()
-    try:
-        with open_transport("rosbridge", port=server.port) as bridge:
-            assert bridge.graph_time() == 1000.0
-            assert abs(bridge.now() - time.time()) < 5.0  # the timers' clock is this process's
-    finally:
-        server.stop()
-        graph.close()
+    # A simulated clock that stands still: the graph is never spun.
+    with (
+        served(clock="sim", start_time=1000.0) as (_, server),
+        open_transport("rosbridge", port=server.port) as bridge,
+    ):
+        assert bridge.graph_time() == 1000.0
+        assert abs(bridge.now() - time.time()) < 5.0  # the timers' clock is this process's
 
 
 def test_sync_raises_what_the_stack_refused_since_the_last_sync(
