@@ -78,10 +78,6 @@ class BridgeClient:
         except (ConnectionClosed, OSError, RuntimeError):
             raise self._closed() from None
 
-    def send(self, op: dict[str, Any]) -> None:
-        """Send one operation."""
-        self.send_text(json.dumps(op))
-
     def receive(self, timeout: float | None) -> dict[str, Any] | None:
         """The next operation from the server as it came (``None`` when ``timeout`` seconds
         pass first, or when the frame is JSON but not an operation); ValueError for a frame

@@ -24,9 +24,10 @@ one node (``bridge_node``) that stands for all its clients, so topic publishers 
 name that node beside this transport's own nodes; rosapi reports no latching, so
 ``TopicInfo.latched`` and :meth:`latched_message` know only this transport's own latched
 publishers. The server reports what it refuses (a message it cannot publish) in a status
-operation, not an answer: :meth:`sync` raises it. Every topic is one wire subscription, shared by this transport's subscriptions to
-it; a second local subscription to a topic that is already subscribed gets no copy of a remote
-latched message.
+operation, not an answer: :meth:`sync` raises it. Every topic is one wire subscription, shared
+by this transport's subscriptions to it; a second local subscription to a topic that is
+already subscribed gets no copy of a remote latched message. rosbridge sends NaN and the
+infinities as ``null``: they arrive as NaN.
 """
 
 from __future__ import annotations
