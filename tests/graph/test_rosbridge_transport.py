@@ -3,9 +3,12 @@ goes away, and the remote graph's own nodes talking to the transport's."""
 
 from __future__ import annotations
 
+import json
 import socket
 import threading
+import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 
 import pytest
 
@@ -19,18 +22,18 @@ from dronenav.graph import (
     open_transport,
 )
 from dronenav.msgs import Log, SetBool, SetBoolRequest, SetBoolResponse, String, Vector3
-from dronenav.web.bridge import RosbridgeServer
+from dronenav.web.bridge import BridgeError, RemoteError, RosbridgeServer
 from dronenav.web.bridge.transport import BridgeTransport
 from tests.graph.transports import wait_for
 
 pytestmark = pytest.mark.bridge
 
 
-@pytest.fixture
-def stack() -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
-    graph = open_transport("local", clock="wall")
+@contextmanager
+def served(**clock: object) -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
+    """A LocalGraph on the given clock options, served by a RosbridgeServer on a free port."""
+    graph = open_transport("local", **clock)
     assert isinstance(graph, LocalGraph)
-    graph.start()
     server = RosbridgeServer(graph, "127.0.0.1", 0)
     server.start()
     try:
@@ -38,6 +41,13 @@ def stack() -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
     finally:
         server.stop()
         graph.close()
+
+
+@pytest.fixture
+def stack() -> Iterator[tuple[LocalGraph, RosbridgeServer]]:
+    with served(clock="wall") as (graph, server):
+        graph.start()
+        yield graph, server
 
 
 def _transport_threads() -> list[str]:
@@ -116,7 +126,32 @@ def test_a_stack_that_goes_away_fails_calls_and_never_hangs(
         bridge.call_service("/rosapi/get_time", None, None)
     with pytest.raises(DronenavError, match="closed the connection"):
         pub.publish(Vector3(x=1.0))
+    with pytest.raises(BridgeError, match="closed the connection"):
+        bridge.sync()
     pub.close()  # withdrawing from a stack that is gone is no error
     bridge.close()
     bridge.close()
     assert _transport_threads() == []
+
+
+def test_graph_time_is_the_stacks_clock_not_this_processs() -> None:
+    # A simulated clock that stands still: the graph is never spun.
+    with (
+        served(clock="sim", start_time=1000.0) as (_, server),
+        open_transport("rosbridge", port=server.port) as bridge,
+    ):
+        assert bridge.graph_time() == 1000.0
+        assert abs(bridge.now() - time.time()) < 5.0  # the timers' clock is this process's
+
+
+def test_sync_raises_what_the_stack_refused_since_the_last_sync(
+    stack: tuple[LocalGraph, RosbridgeServer],
+) -> None:
+    _, server = stack
+    with open_transport("rosbridge", port=server.port) as bridge:
+        assert isinstance(bridge, BridgeTransport)
+        for topic in ("/nothing", "/neither"):  # no type to publish them with: refused
+            bridge._send_text(json.dumps({"op": "publish", "topic": topic, "msg": {}}))
+        with pytest.raises(RemoteError, match=r"/nothing.* \(and 1 more\)$"):
+            bridge.sync()
+        bridge.sync()  # reported once
