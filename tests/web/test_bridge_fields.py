@@ -7,13 +7,12 @@ from typing import Any
 
 import pytest
 
-from dronenav.msgs import MessageError, Time, get_message_class, get_service_type
+from dronenav.msgs import MessageError, Time, fill_stamp, get_message_class, get_service_type
 from dronenav.web.bridge import ProtocolError
 from dronenav.web.bridge.operations import ON_ARRIVAL, QUEUED, SUPPORTED
 from dronenav.web.bridge.protocol import (
     compression_field,
     count_field,
-    fill_header,
     graph_name,
     level_field,
     request_fields,
@@ -70,15 +69,15 @@ def test_levels_and_compressions() -> None:
 def test_a_header_left_out_is_stamped_now() -> None:
     pose = get_message_class("geometry_msgs/PoseStamped")
     now = Time.from_sec(12.5)
-    assert fill_header(pose, {}, 12.5) == {"header": {"stamp": now}}
-    assert fill_header(pose, {"header": {"frame_id": "map"}}, 12.5) == {
+    assert fill_stamp(pose, {}, 12.5) == {"header": {"stamp": now}}
+    assert fill_stamp(pose, {"header": {"frame_id": "map"}}, 12.5) == {
         "header": {"frame_id": "map", "stamp": now}
     }
     given = {"header": {"stamp": {"secs": 1, "nsecs": 0}}}
-    assert fill_header(pose, given, 12.5) is given  # a stamp the client gave is kept
+    assert fill_stamp(pose, given, 12.5) is given  # a stamp the client gave is kept
     vector = get_message_class("geometry_msgs/Vector3")
-    assert fill_header(vector, {"x": 1}, 12.5) == {"x": 1}  # no header, nothing to fill
-    assert fill_header(pose, [1, 2], 12.5) == [1, 2]  # not an object: from_dict says why
+    assert fill_stamp(vector, {"x": 1}, 12.5) == {"x": 1}  # no header, nothing to fill
+    assert fill_stamp(pose, [1, 2], 12.5) == [1, 2]  # not an object: from_dict says why
 
 
 def test_service_args_may_be_a_list() -> None:

@@ -23,7 +23,7 @@ import yaml
 from dronenav.errors import DronenavError
 from dronenav.graph import Transport
 from dronenav.graph import open_transport as open_named_transport
-from dronenav.msgs import Message, Time, get_message_class
+from dronenav.msgs import Message, get_message_class
 from dronenav.msgs._base import FieldSpec
 from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT
 
@@ -167,27 +167,6 @@ def fill_now(cls: type[Message], data: Any, now: dict[str, int]) -> Any:
 def uses_now(text: str | None) -> bool:
     """Whether a YAML argument may use the ``now`` / ``auto`` shorthands."""
     return text is not None and ("now" in text or "auto" in text)
-
-
-def _header_field(cls: type[Message]) -> bool:
-    return any(s.name == "header" and s.type == "std_msgs/Header" for s in cls._spec.fields)
-
-
-def stamp_left_out(cls: type[Message], data: Any) -> bool:
-    """Whether ``data`` leaves out its ``header`` or the header's ``stamp``: rosbridge stamps
-    such a message with the time it publishes it, and so does ``dronenav topic pub``."""
-    if not isinstance(data, dict) or not _header_field(cls):
-        return False
-    header = data.get("header")
-    return header is None or (isinstance(header, dict) and "stamp" not in header)
-
-
-def fill_stamp(cls: type[Message], data: Any, seconds: float) -> Any:
-    """``data`` with a left-out header or stamp (:func:`stamp_left_out`) set to ``seconds``."""
-    if not stamp_left_out(cls, data):
-        return data
-    header = data.get("header") or {}
-    return {**data, "header": {**header, "stamp": Time.from_sec(seconds)}}
 
 
 def topic_type(types: dict[str, str], topic: str) -> str:

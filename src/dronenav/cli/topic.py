@@ -16,20 +16,18 @@ from dronenav.cli._graphtools import (
     field_spec,
     fields_from_args,
     fill_now,
-    fill_stamp,
     format_field,
     join_graph,
     open_transport,
     parse_values,
     split_field_path,
     stamp,
-    stamp_left_out,
     topic_type,
     uses_now,
 )
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.graph import Transport, resolve
-from dronenav.msgs import Message, get_message_class
+from dronenav.msgs import Message, fill_stamp, get_message_class, stamp_left_out
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

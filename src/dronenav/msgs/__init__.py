@@ -52,6 +52,8 @@ from dronenav.msgs.std_msgs import (
     MultiArrayDimension,
     MultiArrayLayout,
     String,
+    fill_stamp,
+    stamp_left_out,
 )
 
 __all__ = [
@@ -91,10 +93,12 @@ __all__ = [
     "Twist",
     "TwistStamped",
     "Vector3",
+    "fill_stamp",
     "get_message_class",
     "get_service_type",
     "message",
     "message_types",
     "service",
     "service_types",
+    "stamp_left_out",
 ]

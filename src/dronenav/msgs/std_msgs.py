@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import field
+from typing import Any
 
 import numpy as np
 
@@ -84,3 +85,23 @@ int32[]           data          # array of data
 class Int32MultiArray(Message):
     layout: MultiArrayLayout = field(default_factory=MultiArrayLayout)
     data: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
+
+
+def stamp_left_out(cls: type[Message], data: Any) -> bool:
+    """Whether ``data`` (a message of type ``cls`` in rosbridge dict form) leaves out its
+    ``header`` or the header's ``stamp``: rosbridge stamps such a message when it publishes it."""
+    if not isinstance(data, dict):
+        return False
+    if not any(s.name == "header" and s.type == "std_msgs/Header" for s in cls._spec.fields):
+        return False
+    header = data.get("header")
+    return header is None or (isinstance(header, dict) and "stamp" not in header)
+
+
+def fill_stamp(cls: type[Message], data: Any, seconds: float) -> Any:
+    """``data`` with a left-out header or stamp (:func:`stamp_left_out`) set to ``seconds``
+    (graph time); anything else as it is."""
+    if not stamp_left_out(cls, data):
+        return data
+    header = data.get("header") or {}
+    return {**data, "header": {**header, "stamp": Time.from_sec(seconds)}}

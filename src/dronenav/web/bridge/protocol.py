@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from dronenav.graph import resolve
-from dronenav.msgs import Message, MessageError, Time
+from dronenav.msgs import Message, MessageError
 from dronenav.web.bridge.errors import ProtocolError
 
 #: Where a rosbridge server listens unless told otherwise (rosbridge_server's port).
@@ -66,22 +66,6 @@ def compression_field(msg: dict[str, Any]) -> str:
     return str(compression)
 
 
-def fill_header(cls: type[Message], data: Any, now: float) -> Any:
-    """rosbridge's rule: a ``header`` (or its ``stamp``) left out is stamped with the time now
-    (``now``, graph seconds)."""
-    if not isinstance(data, dict):
-        return data
-    if not any(s.name == "header" and s.type == "std_msgs/Header" for s in cls._spec.fields):
-        return data
-    stamp = Time.from_sec(now)
-    header = data.get("header")
-    if header is None:
-        return {**data, "header": {"stamp": stamp}}
-    if isinstance(header, dict) and "stamp" not in header:
-        return {**data, "header": {**header, "stamp": stamp}}
-    return data
-
-
 def request_fields(cls: type[Message], args: Any) -> Any:
     """rosbridge allows a service call's args as a list, filled into the request's fields in
     order; any other args are the request's fields already."""
@@ -102,7 +86,6 @@ __all__ = [
     "LEVELS",
     "compression_field",
     "count_field",
-    "fill_header",
     "graph_name",
     "level_field",
     "request_fields",

@@ -17,12 +17,11 @@ from typing import TYPE_CHECKING, Any
 from websockets.exceptions import ConnectionClosed
 
 from dronenav.graph import Handle, PublisherHandle, Transport
-from dronenav.msgs import Message, get_message_class
+from dronenav.msgs import Message, fill_stamp, get_message_class
 from dronenav.web.bridge.errors import ProtocolError
 from dronenav.web.bridge.protocol import (
     compression_field,
     count_field,
-    fill_header,
     graph_name,
     text_field,
 )
@@ -157,7 +156,7 @@ class ClientTopics:
 
         def work() -> list[str]:
             cls = self._publisher(topic, None, latch, PUBLISHER_QUEUE)
-            filled = fill_header(cls, data, graph.now())
+            filled = fill_stamp(cls, data, graph.now())
             message = cls.from_dict(filled)
             self.publishers[topic][0].publish(message)
             given = filled if isinstance(filled, dict) else {}
