@@ -1,5 +1,6 @@
-"""The rosbridge v2 endpoint (:class:`RosbridgeServer`), a small blocking client that speaks it
-(:class:`BridgeClient`), and the ``/rosapi`` node beside the endpoint (:class:`RosapiNode`).
+"""The rosbridge v2 endpoint (:class:`RosbridgeServer`), the client's wire that speaks it
+(:class:`BridgeClient`, which the ``rosbridge`` transport in ``transport`` builds on), and the
+``/rosapi`` node beside the endpoint (:class:`RosapiNode`).
 
 The server's parts, each a module: ``server`` (starting and stopping, the event loop thread),
 ``connection`` (one client: sending, status messages, applying its operations in order),
@@ -9,11 +10,12 @@ frames, encoded once per message), and the wire formats: JSON text in ``codec``,
 serialization in ``binary``.
 """
 
-from dronenav.web.bridge.client import BridgeClient, Received
+from dronenav.web.bridge.client import BridgeClient
 from dronenav.web.bridge.errors import BridgeError, NoStackError, ProtocolError, RemoteError
 from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 from dronenav.web.bridge.rosapi import RosapiNode
 from dronenav.web.bridge.server import BridgeOptions, RosbridgeServer
+from dronenav.web.bridge.transport import BridgeTransport, BridgeTransportOptions
 
 __all__ = [
     "DEFAULT_HOST",
@@ -21,9 +23,10 @@ __all__ = [
     "BridgeClient",
     "BridgeError",
     "BridgeOptions",
+    "BridgeTransport",
+    "BridgeTransportOptions",
     "NoStackError",
     "ProtocolError",
-    "Received",
     "RemoteError",
     "RosapiNode",
     "RosbridgeServer",

@@ -15,7 +15,7 @@ Topics, services and parameters go over one WebSocket (rosbridge v2 JSON, throug
   calls of the services this transport provides;
 * an executor runs subscription callbacks and timers one at a time, messages in the order they
   arrived and timers in time order, on this process's monotonic clock (:meth:`now` is epoch
-  seconds advancing with it);
+  seconds advancing with it; :meth:`graph_time` asks the stack for its own clock);
 * a service thread runs the handlers of the services this transport provides, so a handler may
   itself call services while callbacks go on.
 
@@ -23,9 +23,11 @@ What the remote graph cannot say, this transport cannot either: the server joins
 one node (``bridge_node``) that stands for all its clients, so topic publishers and subscribers
 name that node beside this transport's own nodes; rosapi reports no latching, so
 ``TopicInfo.latched`` and :meth:`latched_message` know only this transport's own latched
-publishers. Every topic is one wire subscription, shared by this transport's subscriptions to
-it; a second local subscription to a topic that is already subscribed gets no copy of a remote
-latched message.
+publishers. The server reports what it refuses (a message it cannot publish) in a status
+operation, not an answer: :meth:`sync` raises it. Every topic is one wire subscription, shared
+by this transport's subscriptions to it; a second local subscription to a topic that is
+already subscribed gets no copy of a remote latched message. rosbridge sends NaN and the
+infinities as ``null``: they arrive as NaN.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import heapq
 import itertools
 import json
 import logging
+import math
 import queue
 import threading
 import time
@@ -44,7 +47,9 @@ from collections.abc import Callable
 from contextlib import suppress
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Any
+from typing import Any, TypeVar
+
+import numpy as np
 
 from dronenav.graph import (
     GraphError,
@@ -59,10 +64,10 @@ from dronenav.graph import (
     TransportFactory,
 )
 from dronenav.graph.names import check_name, normalize
-from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
+from dronenav.msgs import Message, MessageError, ServiceType, get_message_class, get_service_type
 from dronenav.web.bridge.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
 from dronenav.web.bridge.codec import message_json
-from dronenav.web.bridge.errors import BridgeError
+from dronenav.web.bridge.errors import BridgeError, RemoteError
 
 __all__ = ["ROSBRIDGE_TRANSPORT", "BridgeTransport", "BridgeTransportOptions"]
 
@@ -72,38 +77,62 @@ ErrorReporter = Callable[[str], None]
 _POLL = 0.1  # seconds a thread waits before looking whether the transport closed
 
 
-class _Wire(BridgeClient):
-    """The client's connection, read frame by frame by one reader thread."""
+_FLOATS = ("float32", "float64")
+_M = TypeVar("_M", bound=Message)
 
-    def __init__(self, host: str, port: int, timeout: float) -> None:
-        super().__init__(host, port, timeout=timeout)
-        self._send_lock = threading.Lock()
 
-    def send_text(self, text: str) -> None:
-        """Send one operation already written as JSON text (several threads send)."""
-        try:
-            with self._send_lock:
-                self._ws.send(text)
-        except Exception:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
+def _null_to_nan(cls: type[Message], data: Any) -> Any:
+    """``data`` (a message as rosbridge JSON decoded, changed in place) with the ``null`` that
+    rosbridge sends for NaN and the infinities, in float fields and arrays, read as NaN."""
+    if not isinstance(data, dict):
+        return data
+    for spec in cls._spec.fields:
+        value = data.get(spec.name)
+        if value is None and spec.name not in data:
+            continue
+        if spec.base_type in _FLOATS:
+            if value is None and not spec.is_array:
+                data[spec.name] = math.nan
+            elif isinstance(value, list) and None in value:
+                data[spec.name] = [math.nan if v is None else v for v in value]
+        elif not spec.is_builtin:
+            item = get_message_class(spec.type)
+            for nested in value if spec.is_array and isinstance(value, list) else [value]:
+                _null_to_nan(item, nested)
+    return data
 
-    def send(self, op: dict[str, Any]) -> None:
-        self.send_text(json.dumps(op))
 
-    def receive(self, timeout: float) -> dict[str, Any] | None:
-        """The next operation from the server as it came (``None`` when ``timeout`` passes)."""
-        try:
-            raw = self._ws.recv(timeout=timeout)
-        except TimeoutError:
-            return None
-        except Exception:
-            raise BridgeError(
-                f"the stack on {self.host}:{self.port} closed the connection"
-            ) from None
-        op = json.loads(raw)
-        return op if isinstance(op, dict) else None
+def _incoming(cls: type[_M], data: Any) -> _M:
+    """A message of type ``cls`` from its rosbridge JSON form."""
+    return cls.from_dict(_null_to_nan(cls, data))
+
+
+def _nonfinite_kept(msg: Message, data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` (``msg.to_dict()``, changed in place) with the NaN and infinities that the
+    dict form writes as ``None`` put back."""
+    for spec in msg._spec.fields:
+        value = getattr(msg, spec.name)
+        if isinstance(value, float) and not math.isfinite(value):
+            data[spec.name] = value
+        elif isinstance(value, np.ndarray) and value.dtype.kind == "f":
+            data[spec.name] = value.tolist()
+        elif isinstance(value, Message):
+            _nonfinite_kept(value, data[spec.name])
+        elif isinstance(value, list):
+            for item, plain in zip(value, data[spec.name], strict=True):
+                if isinstance(item, Message):
+                    _nonfinite_kept(item, plain)
+    return data
+
+
+def _outgoing_json(msg: Message) -> str:
+    """``msg`` as JSON text for the server: rosbridge's form, except that NaN and infinities
+    are written as JSON's ``NaN`` / ``Infinity`` (as roslibpy and Python's json write them)
+    rather than ``null``, which a server cannot read back as a number."""
+    text = message_json(msg)
+    if "null" not in text:  # the usual case: every float is finite
+        return text
+    return json.dumps(_nonfinite_kept(msg, msg.to_dict()))
 
 
 @dataclass(eq=False)
@@ -144,7 +173,7 @@ class _Publisher(PublisherHandle):
             self.topic.latched = msg
         self._bridge._send_text(
             f'{{"op": "publish", "topic": {json.dumps(self.topic.name)}, '
-            f'"msg": {message_json(msg)}}}'
+            f'"msg": {_outgoing_json(msg)}}}'
         )
 
     def subscriber_count(self) -> int:
@@ -231,7 +260,7 @@ class BridgeTransport(Transport):
     ) -> None:
         self.timeout = timeout
         self.bridge_node = normalize(bridge_node)
-        self._wire = _Wire(host, port, timeout)
+        self._wire = BridgeClient(host, port, timeout=timeout)
         self.where = f"{host}:{port}"
         self._epoch = time.time() - time.monotonic()
         self._lock = threading.RLock()  # the tables below; never held while waiting
@@ -247,6 +276,7 @@ class BridgeTransport(Transport):
         self._ids = itertools.count(1)
         self._closing = False
         self._lost: str | None = None
+        self._failures: list[str] = []  # errors the server reported since the last sync()
         self._threads = [
             threading.Thread(target=self._read, name="rosbridge-reader", daemon=True),
             threading.Thread(target=self._execute, name="rosbridge-executor", daemon=True),
@@ -343,6 +373,9 @@ class BridgeTransport(Transport):
             if not answered:
                 level = logging.WARNING if op.get("level") in ("error", "warning") else logging.INFO
                 _log.log(level, "rosbridge on %s: %s", self.where, op.get("msg"))
+                if op.get("level") == "error":
+                    with self._lock:
+                        self._failures.append(str(op.get("msg")))
 
     def _lose(self, why: str) -> None:
         with self._lock:
@@ -362,7 +395,7 @@ class BridgeTransport(Transport):
             if topic is None or not topic.subscriptions:
                 return
             try:
-                msg = topic.msg_type.from_dict(op.get("msg", {}))
+                msg = _incoming(topic.msg_type, op.get("msg", {}))
             except (MessageError, ValueError, TypeError) as exc:
                 _log.warning(
                     "rosbridge on %s: a message on %s is not a %s: %s",
@@ -457,7 +490,7 @@ class BridgeTransport(Transport):
         try:
             if srv is None or srv.closed:
                 raise ServiceError(f"this client no longer provides {name}")
-            request = srv.srv_type.request.from_dict(op.get("args") or {})
+            request = _incoming(srv.srv_type.request, op.get("args") or {})
             try:
                 response = srv.handler(request)
             except Exception as exc:
@@ -471,12 +504,35 @@ class BridgeTransport(Transport):
         except Exception as exc:
             self._send_text(out + f', "values": {json.dumps(str(exc))}, "result": false}}')
             return
-        self._send_text(out + f', "values": {message_json(response)}, "result": true}}')
+        self._send_text(out + f', "values": {_outgoing_json(response)}, "result": true}}')
 
     # --- nodes ------------------------------------------------------------------------------
 
     def now(self) -> float:
         return self._epoch + time.monotonic()
+
+    def graph_time(self) -> float:
+        """The remote graph's clock, asked through ``/rosapi/get_time`` (:meth:`now` is this
+        process's clock, which the timers here run on)."""
+        stamp = self._rosapi("get_time")["time"]
+        return float(stamp["secs"]) + float(stamp["nsecs"]) * 1e-9
+
+    def sync(self) -> None:
+        """Wait for the server's answer to a ``/rosapi/get_time`` call: it applies one client's
+        operations in order, so everything sent before is applied then. Raises the first error
+        status the server sent since the last ``sync`` (RemoteError), or BridgeError when the
+        connection is gone."""
+        try:
+            self._rosapi("get_time")
+        except ServiceError:
+            if self._lost is not None:
+                raise BridgeError(self._lost) from None
+            raise
+        with self._lock:
+            failures, self._failures = self._failures, []
+        if failures:
+            more = f" (and {len(failures) - 1} more)" if len(failures) > 1 else ""
+            raise RemoteError(failures[0] + more)
 
     def register_node(self, name: str, report_error: ErrorReporter | None = None) -> None:
         check_name(name)
@@ -674,9 +730,9 @@ class BridgeTransport(Transport):
             raise ServiceError(
                 f"service {name} takes a {srv.request._type}, not a {type(request).__name__}"
             )
-        values = self._call(name, message_json(request))
+        values = self._call(name, _outgoing_json(request))
         try:
-            response: Message = srv.response.from_dict(values)
+            response: Message = _incoming(srv.response, values)
         except (MessageError, ValueError, TypeError) as exc:
             raise ServiceError(
                 f"service {name} answered what is not a {srv.name} response: {exc}"
@@ -776,6 +832,10 @@ class BridgeTransport(Transport):
             name, type_name, tuple(sorted(publishers)), tuple(sorted(subscribers)), latched
         )
 
+    def topic_types(self) -> dict[str, str]:
+        listed = self._rosapi("topics")
+        return dict(sorted(zip(listed["topics"], listed["types"], strict=True)))
+
     def topic_infos(self) -> list[TopicInfo]:
         listed = self._rosapi("topics")
         pairs = sorted(zip(listed["topics"], listed["types"], strict=True))
@@ -806,6 +866,9 @@ class BridgeTransport(Transport):
             known = ", ".join(sorted(self._remote_services())) or "none"
             raise ServiceError(f"no service {name}; services: {known}")
         return info
+
+    def service_names(self) -> list[str]:
+        return sorted(self._remote_services())
 
     def service_types(self) -> dict[str, str]:
         return {
