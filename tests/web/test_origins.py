@@ -26,9 +26,10 @@ import websockets.sync.client
 from websockets.exceptions import InvalidStatus
 
 from dronenav.errors import DronenavError
+from dronenav.graph import open_transport
 from dronenav.stack import PageOptions, Stack, StackOptions
 from dronenav.web.access import Access, Offered, is_loopback, token_cookie_name
-from dronenav.web.bridge import BridgeClient, BridgeError, RosbridgeServer
+from dronenav.web.bridge import BridgeError, RosbridgeServer
 from dronenav.web.server import WebConfig, WebServer
 from tests.web.bridge_stack import EMPTY_PLAN, FakeGps
 from tests.web.uploads import sample_cells, upload_body
@@ -220,8 +221,8 @@ def test_this_machines_clients_and_the_page_get_in(tmp_path: Path) -> None:
         ):
             assert handshake(port, host=host)[0] == 101, host
         # what `dronenav topic list` does (no Origin)
-        with BridgeClient(port=port) as client:
-            assert "/uav/sensors/gps" in client.topics()
+        with open_transport("rosbridge", port=port) as transport:
+            assert "/uav/sensors/gps" in transport.topic_types()
         # roslibpy: no Origin either
         ros = roslibpy.Ros("127.0.0.1", port)
         try:
@@ -543,3 +544,24 @@ def test_run_beyond_loopback_prints_its_token_and_requires_it(
         status, _, err = command.interrupt()
     assert status == 0, err
     assert "rosbridge refused: no token" in err
+
+
+def test_the_command_line_tools_give_the_token(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dronenav.cli import main
+
+    monkeypatch.delenv("DRONENAV_TOKEN", raising=False)
+    with stack_with_page(tmp_path, token="s3cret") as stack:
+        port = str(bridge_port(stack))
+        assert main(["topic", "list", "--port", port]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"dronenav topic: error: the stack on 127.0.0.1:{port} refused: no")
+        assert err.endswith("(the tools take --token or DRONENAV_TOKEN)") and "\n" not in err
+        assert main(["topic", "list", "--port", port, "--token", "wrong"]) == 2
+        assert "refused: a wrong token" in capsys.readouterr().err
+        assert main(["topic", "list", "--port", port, "--token", "s3cret"]) == 0
+        assert "/uav/sensors/gps" in capsys.readouterr().out.split()
+        monkeypatch.setenv("DRONENAV_TOKEN", "s3cret")
+        assert main(["node", "list", "--port", port]) == 0
+        assert "/fake_gps" in capsys.readouterr().out.split()

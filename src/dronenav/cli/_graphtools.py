@@ -25,6 +25,7 @@ from dronenav.graph import Transport
 from dronenav.graph import open_transport as open_named_transport
 from dronenav.msgs import Message, get_message_class
 from dronenav.msgs._base import FieldSpec
+from dronenav.web.access import TOKEN_ENV, given_token
 from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT
 
 TRANSPORT = "rosbridge"
@@ -36,8 +37,8 @@ class InputError(DronenavError):
 
 
 def add_bridge_options(parser: argparse.ArgumentParser, *, timeout: float = 5.0) -> None:
-    """``--host``, ``--port`` and ``--timeout`` (seconds): where the running stack's rosbridge
-    listens and how long to wait for its answers."""
+    """``--host``, ``--port``, ``--token`` and ``--timeout`` (seconds): where the running
+    stack's rosbridge listens, its token, and how long to wait for its answers."""
     group = parser.add_argument_group("connection to a running stack (its rosbridge endpoint)")
     group.add_argument(
         "--host", default=DEFAULT_HOST, help=f"address of the stack (default {DEFAULT_HOST})"
@@ -51,18 +52,30 @@ def add_bridge_options(parser: argparse.ArgumentParser, *, timeout: float = 5.0)
         default=timeout,
         help=f"seconds to wait for the stack to answer a request (default {timeout:g})",
     )
+    group.add_argument(
+        "--token",
+        default=None,
+        help=f"the stack's token, when it has one (default ${TOKEN_ENV})",
+    )
 
 
 def open_transport(args: argparse.Namespace) -> Transport:
-    """The graph of the stack named by the ``--host``/``--port`` options, through the
-    registered :data:`TRANSPORT`; ``--timeout`` bounds connecting and each answer."""
+    """The graph of the stack named by the ``--host``/``--port`` options (with ``--token``),
+    through the registered :data:`TRANSPORT`; ``--timeout`` bounds connecting and each
+    answer."""
     # What goes wrong reaches the user as the one error line the transport raises; its log
     # records would say it again through logging's last-resort handler (an application that
     # configured logging still gets them).
     package_log = logging.getLogger("dronenav")
     if not any(isinstance(h, logging.NullHandler) for h in package_log.handlers):
         package_log.addHandler(logging.NullHandler())
-    return open_named_transport(TRANSPORT, host=args.host, port=args.port, timeout=args.timeout)
+    return open_named_transport(
+        TRANSPORT,
+        host=args.host,
+        port=args.port,
+        timeout=args.timeout,
+        token=given_token(args.token),
+    )
 
 
 def join_graph(transport: Transport, tool: str) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
@@ -12,7 +11,7 @@ from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
 from dronenav.launch import LaunchPlan, packages
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
-from dronenav.web.access import TOKEN_ENV
+from dronenav.web.access import TOKEN_ENV, given_token
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
@@ -64,7 +63,7 @@ def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
     ``allow_origins``); the token from the environment unless ``--token`` gives one."""
     return {
         "host": args.host,
-        "token": args.token if args.token is not None else os.environ.get(TOKEN_ENV) or None,
+        "token": given_token(args.token),
         "allow_hosts": tuple(args.allow_hosts),
         "allow_origins": tuple(args.allow_origins),
     }

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import hmac
 import ipaddress
+import os
 import re
 import secrets
 import socket
@@ -69,6 +70,12 @@ def shown(value: str | None) -> str:
     if value is None:
         return "none"
     return repr(value if len(value) <= _SHOWN else value[:_SHOWN] + "...")
+
+
+def given_token(flag: str | None) -> str | None:
+    """The token a command uses: ``--token``'s value, else ``$DRONENAV_TOKEN``'s (unset or
+    empty: none)."""
+    return flag if flag is not None else os.environ.get(TOKEN_ENV) or None
 
 
 def new_token() -> str:
@@ -360,6 +367,7 @@ __all__ = [
     "WILDCARD_HOSTS",
     "Access",
     "Offered",
+    "given_token",
     "is_loopback",
     "new_token",
     "shown",

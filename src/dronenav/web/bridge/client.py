@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import json
 import threading
+from http import HTTPStatus
 from typing import Any
 
-from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
+from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidStatus, InvalidURI
 from websockets.sync.client import ClientConnection, connect
 
 from dronenav.web.bridge.errors import BridgeError, NoStackError
@@ -28,12 +29,18 @@ from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 class BridgeClient:
     """One WebSocket connection to a rosbridge server at ``host:port``.
 
-    ``timeout`` (seconds) bounds connecting. Several threads may send at once; one at a time
+    ``timeout`` (seconds) bounds connecting; ``token`` is the stack's, when it has one (sent
+    as ``Authorization: token ...``). Several threads may send at once; one at a time
     receives.
     """
 
     def __init__(
-        self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, timeout: float = 5.0
+        self,
+        host: str = DEFAULT_HOST,
+        port: int = DEFAULT_PORT,
+        *,
+        timeout: float = 5.0,
+        token: str | None = None,
     ) -> None:
         self.host, self.port, self.timeout = host, port, timeout
         self._send_lock = threading.Lock()
@@ -45,9 +52,19 @@ class BridgeClient:
                 max_size=None,  # a 1000 x 1000 map is megabytes of JSON
                 compression=None,
                 proxy=None,
+                additional_headers={"Authorization": f"token {token}"} if token else None,
             )
             # Entered as a context manager (closed by close()): websockets 17 asks for that.
             self._ws: ClientConnection = connection.__enter__()
+        except InvalidStatus as exc:
+            if exc.response.status_code != HTTPStatus.FORBIDDEN:
+                raise NoStackError(f"no rosbridge server answers on {where}: {exc}") from None
+            # the stack's one line: a foreign Origin or Host, no token or a wrong one
+            reason = bytes(exc.response.body or b"").decode(errors="replace").strip()
+            raise BridgeError(
+                f"the stack on {where} {reason or 'refused the connection'} "
+                "(the tools take --token or DRONENAV_TOKEN)"
+            ) from None
         except (ConnectionRefusedError, TimeoutError) as exc:
             raise NoStackError(
                 f"no dronenav stack is running on {where} ({exc.strerror or 'no answer'}); "

@@ -237,6 +237,8 @@ class BridgeTransportOptions:
     """Seconds to wait for connecting and for each answer of the server."""
     bridge_node: str = "/rosbridge_websocket"
     """The node the server joins the graph as (it stands for every client's topics)."""
+    token: str | None = field(default=None, repr=False)
+    """The stack's token, when it has one (see :mod:`dronenav.web.access`)."""
 
     def __post_init__(self) -> None:
         if not 0 < self.port <= 65535:
@@ -257,10 +259,11 @@ class BridgeTransport(Transport):
         *,
         timeout: float = 5.0,
         bridge_node: str = "/rosbridge_websocket",
+        token: str | None = None,
     ) -> None:
         self.timeout = timeout
         self.bridge_node = normalize(bridge_node)
-        self._wire = BridgeClient(host, port, timeout=timeout)
+        self._wire = BridgeClient(host, port, timeout=timeout, token=token)
         self.where = f"{host}:{port}"
         self._epoch = time.time() - time.monotonic()
         self._lock = threading.RLock()  # the tables below; never held while waiting
@@ -906,7 +909,11 @@ class BridgeTransport(Transport):
 
 def _open_bridge(options: BridgeTransportOptions) -> BridgeTransport:
     return BridgeTransport(
-        options.host, options.port, timeout=options.timeout, bridge_node=options.bridge_node
+        options.host,
+        options.port,
+        timeout=options.timeout,
+        bridge_node=options.bridge_node,
+        token=options.token,
     )
 
 
