@@ -102,6 +102,43 @@ def test_close_stops_every_node_and_is_idempotent(graph: LocalGraph, tmp_path: P
         launched.node("/x")
 
 
+class Interrupted(Echo):
+    """An echo whose close is cut by a Ctrl-C (after it left the graph)."""
+
+    def close(self) -> None:
+        super().close()
+        raise KeyboardInterrupt
+
+
+class Stuck(Echo):
+    """An echo that fails to close (and stays on the graph)."""
+
+    def close(self) -> None:
+        raise RuntimeError("stuck")
+
+
+@pytest.mark.parametrize(("cls", "raised"), [(Interrupted, KeyboardInterrupt), (Stuck, None)])
+def test_a_node_failing_or_interrupted_in_close_lets_the_others_close(
+    cls: type[Echo], raised: type[BaseException] | None, graph: LocalGraph, tmp_path: Path
+) -> None:
+    body = """
+    <launch>
+      <node name="first" pkg="dronenav" type="echo"/>
+      <node name="second" pkg="dronenav" type="echo"/>
+      <node name="last" pkg="dronenav" type="odd"/>
+    </launch>
+    """
+    plan = load_launch(write(tmp_path, "t.launch", body), {})
+    launched = start_plan(plan, graph, node_types={**NODE_TYPES, "odd": cls})
+    if raised is None:
+        launched.close()
+    else:
+        with pytest.raises(raised):
+            launched.close()  # raised once the others have closed
+    # the last started closes first; the two before it close all the same
+    assert "/first" not in graph.node_names() and "/second" not in graph.node_names()
+
+
 def test_unknown_node_type_starts_nothing(graph: LocalGraph, tmp_path: Path) -> None:
     body = """
     <launch>

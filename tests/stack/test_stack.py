@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import re
@@ -19,6 +20,7 @@ from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, Node, Transport
 from dronenav.launch import LaunchPlan
 from dronenav.launch.rosrun import rosrun_plan
+from dronenav.nodes import get_node_type
 from dronenav.stack import (
     HOST,
     PageOptions,
@@ -198,6 +200,40 @@ def test_ctrl_c_while_closing_still_closes_everything_then_propagates() -> None:
     # the node raising was the extra one; the plan's map_server closed after it all the same
     assert "/map_server" not in stack.graph.node_names()
     assert stack.graph.stopped and stack.bridge is None
+
+
+class CutShort(Node):
+    """A plan's node whose close is cut by a Ctrl-C, once it has left the graph."""
+
+    def __init__(self, transport: Transport, *, name: str, **spec: Any) -> None:
+        super().__init__(name, transport)
+
+    def close(self) -> None:
+        super().close()
+        raise KeyboardInterrupt
+
+
+def test_ctrl_c_while_a_plan_node_closes_still_closes_the_plans_other_nodes() -> None:
+    first = map_server_plan()
+    last = dataclasses.replace(first.nodes[0], name="cut_short", type="cut_short")
+    plan = dataclasses.replace(first, nodes=(*first.nodes, last))
+    types = {"map_server": get_node_type("map_server"), "cut_short": CutShort}
+    stack = Stack(plan, StackOptions(bridge=False), node_types=types).start()
+    assert [n.name for n in stack.launched.nodes] == ["/map_server", "/cut_short"]
+    with pytest.raises(KeyboardInterrupt):
+        stack.close()
+    # /cut_short started last, so it closed first; map_server closed after it all the same
+    assert stack.graph.node_names() == []
+
+
+def test_a_closed_stack_does_not_start() -> None:
+    stack = Stack(map_server_plan(), StackOptions(bridge_port=0))
+    stack.close()
+    with pytest.raises(DronenavError, match="already started or closed"):
+        stack.start()
+    # nothing was left running that no close would stop
+    assert stack.graph.node_names() == [] and stack.bridge is None
+    assert not any(t.name in ("dronenav-executor", "rosbridge") for t in threading.enumerate())
 
 
 def test_nothing_is_there_before_the_start() -> None:

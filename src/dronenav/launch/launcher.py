@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib.resources
 import logging
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -87,7 +87,8 @@ def load_launch(
 @dataclass
 class Launched:
     """Nodes started from a launch plan. ``params`` are the parameters it set (global names);
-    :meth:`close` stops the nodes, last started first. Usable as a context manager."""
+    :meth:`close` stops the nodes, last started first (see :func:`close_nodes`). Usable as a
+    context manager."""
 
     plan: LaunchPlan
     nodes: list[RunningNode]
@@ -106,7 +107,7 @@ class Launched:
         if self._closed:
             return
         self._closed = True
-        _close_all(self.nodes)
+        close_nodes(self.nodes)
 
     def __enter__(self) -> Launched:
         return self
@@ -120,12 +121,39 @@ class Launched:
         self.close()
 
 
-def _close_all(nodes: list[RunningNode]) -> None:
-    for node in reversed(nodes):
+def close_each(
+    steps: Iterable[tuple[str, Callable[[], None]]], log: logging.Logger, owner: str
+) -> None:
+    """Run every ``(what, close)`` step in order, so that nothing is left half-closed.
+
+    A step that fails is logged on ``log`` (``OWNER: stopping WHAT failed``, with the
+    traceback) and the next ones still run; one that is interrupted (Ctrl-C, or any other
+    BaseException) is raised once every step has run. A step that succeeds is logged at debug
+    level (``OWNER: stopped WHAT``).
+    """
+    interrupted: BaseException | None = None
+    for what, close in steps:
         try:
-            node.close()
-        except Exception:  # one node failing to close must not leave the others running
-            _log.exception("closing node %s failed", getattr(node, "name", node))
+            close()
+        except Exception:  # the remaining steps must still run
+            log.exception("%s: stopping %s failed", owner, what)
+        except BaseException as exc:  # Ctrl-C mid-shutdown: finish closing, then re-raise
+            interrupted = interrupted or exc
+        else:
+            log.debug("%s: stopped %s", owner, what)
+    if interrupted is not None:
+        raise interrupted
+
+
+def close_nodes(
+    nodes: Sequence[RunningNode], log: logging.Logger = _log, owner: str = "launch"
+) -> None:
+    """Close ``nodes`` last started first, each on its own step of :func:`close_each`."""
+    close_each(((f"node {_node_name(n)}", n.close) for n in reversed(nodes)), log, owner)
+
+
+def _node_name(node: object) -> str:
+    return str(getattr(node, "name", node))
 
 
 def node_type_lookup(node_types: NodeTypes) -> Callable[[str], type[Any]]:
@@ -181,12 +209,12 @@ def start_plan(plan: LaunchPlan, transport: Transport, *, node_types: NodeTypes)
                 args=spec.args,
             )
         except DronenavError as exc:
-            _close_all(started)
+            close_nodes(started)
             raise LaunchError(
                 f"{_where(spec)}: failed to start: {exc}", spec.file, spec.line
             ) from None
         except BaseException:
-            _close_all(started)
+            close_nodes(started)
             raise
         started.append(node)
     return Launched(plan, started, dict(plan.params))

@@ -10,7 +10,14 @@ from typing import Any
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Clock, LocalGraph, Transport
-from dronenav.launch import Launched, LaunchPlan, NodeTypes, RunningNode, start_plan
+from dronenav.launch import (
+    Launched,
+    LaunchPlan,
+    NodeTypes,
+    RunningNode,
+    close_each,
+    start_plan,
+)
 from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
 from dronenav.stack.options import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, HOST, StackOptions
@@ -41,7 +48,8 @@ class Stack:
     executor thread, the rosbridge endpoint and the page, as the options ask. :meth:`close`
     stops the page, the bridge, the executor and the nodes, in that order; a step that fails
     is logged and the next ones still run. A failed start closes what had started and
-    re-raises. Usable as a context manager (which closes it).
+    re-raises. A stack starts once: started, or closed (even before its start), it refuses
+    another start. Usable as a context manager (which closes it).
 
     Attributes:
         plan: the launch plan.
@@ -112,8 +120,8 @@ class Stack:
 
     def start(self) -> Stack:
         """Start everything the options ask for (see the class); returns the stack."""
-        if self._started:
-            raise DronenavError("stack: already started; a stack starts once")
+        if self._started or self._closed:
+            raise DronenavError("stack: already started or closed; a stack starts once")
         self._started = True
         o = self.options
         try:
@@ -171,21 +179,11 @@ class Stack:
         nodes.extend(reversed(self.extra_nodes))
         steps.extend((f"node {getattr(node, 'name', node)}", node.close) for node in nodes)
         if self._launched is not None:
-            # Launched logs a node of its own that fails to close, and closes the others.
+            # Launched closes its nodes one step each: one failing or interrupted still lets
+            # the others close.
             steps.append(("the plan's nodes", self._launched.close))
-        interrupted: BaseException | None = None
-        for what, step in steps:
-            try:
-                step()
-            except Exception:  # the remaining steps must still run: nothing left half-closed
-                _log.exception("stack: stopping %s failed", what)
-            except BaseException as exc:  # Ctrl-C mid-shutdown: finish closing, then re-raise
-                interrupted = interrupted or exc
-            else:
-                _log.debug("stack: stopped %s", what)
         self.sim_control = None
-        if interrupted is not None:
-            raise interrupted
+        close_each(steps, _log, "stack")
 
     def _stop_web(self) -> None:
         web, self.web = self.web, None
