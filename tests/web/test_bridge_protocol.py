@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import asyncio
 import json
 import math
+import os
+import signal
 import socket
 import threading
+import time
 from collections.abc import Iterator
 from dataclasses import field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
 
 import numpy as np
 import pytest
@@ -35,6 +40,8 @@ from dronenav.web.bridge import (
     RosbridgeServer,
 )
 from dronenav.web.bridge.codec import message_json
+from dronenav.web.server import port_is_free
+from tests.support import free_port
 from tests.web.bridge_stack import RawClient, Stack, running_stack, wait_for
 
 pytestmark = pytest.mark.bridge
@@ -380,6 +387,43 @@ def test_stop_closes_clients_and_leaves_the_graph_running(stack: Stack) -> None:
             client.recv("nothing", timeout=2)
     count = stack.gps.count
     assert wait_for(lambda: stack.gps.count > count)
+
+
+class SlowToBind(RosbridgeServer):
+    """A server whose loop thread takes a while before it binds, and says when it is there."""
+
+    def __init__(self, graph: Any, port: int) -> None:
+        super().__init__(graph, port=port, node_name="slow_bridge", rosapi_name="slow_rosapi")
+        self.in_loop = threading.Event()
+
+    async def _serve(self) -> None:
+        self.in_loop.set()
+        await asyncio.sleep(0.5)
+        await super()._serve()
+
+
+def test_ctrl_c_while_it_binds_leaves_nothing_serving(stack: Stack) -> None:
+    free = free_port()
+    server = SlowToBind(stack.graph, free)
+    loops_before = sum(t.name == "rosbridge" for t in threading.enumerate())
+
+    def ctrl_c_once_the_loop_runs() -> None:
+        server.in_loop.wait(timeout=10)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    interrupter = threading.Thread(target=ctrl_c_once_the_loop_runs)
+    interrupter.start()
+    began = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        server.start()
+    server.stop()  # as the stack's close does: nothing left to stop
+    interrupter.join()
+    assert time.monotonic() - began < 5  # the stop was not lost while the thread bound
+    assert not server.running
+    assert sum(t.name == "rosbridge" for t in threading.enumerate()) == loops_before
+    assert "/slow_bridge" not in stack.graph.node_names()
+    time.sleep(0.6)  # past the loop's delay: a loop left running would be listening by now
+    assert port_is_free("127.0.0.1", free)
 
 
 def test_bool_topic_round_trip(raw: RawClient, node: Node) -> None:

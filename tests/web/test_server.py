@@ -8,6 +8,7 @@ import json
 import os
 import socket
 import sys
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ import pytest
 
 from dronenav.maps import load_map_array, packaged_maps
 from dronenav.web.server import WebConfig, WebServer, port_is_free
+from tests.support import free_port
 from tests.web.uploads import sample_cells, upload_body
 
 
@@ -196,6 +198,26 @@ def test_a_taken_port_is_a_clear_error(server: WebServer, maps_dir: Path) -> Non
     other = WebServer(WebConfig(bridge_port=9090, maps_dir=maps_dir, port=server.port))
     with pytest.raises(Exception, match=f"cannot listen on 127.0.0.1:{server.port}"):
         other.start()
+
+
+def test_a_thread_that_cannot_start_leaves_no_socket_and_stop_returns(
+    maps_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    port = free_port()
+    web = WebServer(WebConfig(bridge_port=9090, maps_dir=maps_dir, port=port))
+
+    def no_thread(self: threading.Thread) -> None:
+        raise RuntimeError("can't start new thread")
+
+    with monkeypatch.context() as patched:
+        patched.setattr(threading.Thread, "start", no_thread)
+        with pytest.raises(RuntimeError, match="can't start new thread"):
+            web.start()
+    assert port_is_free("127.0.0.1", port)
+    stopping = threading.Thread(target=web.stop, daemon=True)
+    stopping.start()
+    stopping.join(timeout=5)
+    assert not stopping.is_alive(), "stop() waited for a server loop that never ran"
 
 
 def port_left_in_time_wait() -> int:

@@ -286,13 +286,19 @@ class WebServer:
                 f"web server: cannot listen on {self.config.host}:{self.config.port}: "
                 f"{exc.strerror or exc}"
             ) from None
-        self._thread = threading.Thread(
+        thread = threading.Thread(
             target=self._server.serve_forever,
             kwargs={"poll_interval": 0.2},
             name="dronenav-web",
             daemon=True,
         )
-        self._thread.start()
+        try:
+            thread.start()
+        except BaseException:  # no thread: nothing will serve, so the socket goes at once
+            self._server.server_close()
+            self._server = None
+            raise
+        self._thread = thread
 
     @property
     def port(self) -> int:
@@ -310,7 +316,9 @@ class WebServer:
         """Stop serving and close the socket."""
         if self._server is None:
             return
-        self._server.shutdown()
+        if self._thread is not None:
+            # shutdown() waits for serve_forever to end: only a started thread ever ends it
+            self._server.shutdown()
         self._server.server_close()
         if self._thread is not None:
             self._thread.join(timeout=5)

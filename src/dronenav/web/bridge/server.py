@@ -30,7 +30,6 @@ from typing import Any
 
 from websockets.asyncio.server import Server, ServerConnection, serve
 
-from dronenav.errors import DronenavError
 from dronenav.graph import Node, Transport
 from dronenav.web.bridge.connection import Connection, Serving
 from dronenav.web.bridge.errors import BridgeError
@@ -131,7 +130,7 @@ class RosbridgeServer:
         self._node = Node(self.node_name, self.graph)
         try:
             self._rosapi = RosapiNode(self.graph, self.rosapi_name)
-        except DronenavError:
+        except BaseException:
             self._node.close()
             self._node = None
             raise
@@ -145,9 +144,17 @@ class RosbridgeServer:
         )
         self._ready.clear()
         self._error = None
-        self._thread = threading.Thread(target=self._run, name="rosbridge", daemon=True)
-        self._thread.start()
-        self._ready.wait()
+        self._thread = thread = threading.Thread(target=self._run, name="rosbridge", daemon=True)
+        try:
+            thread.start()
+            self._ready.wait()
+        except BaseException:  # no thread, or a Ctrl-C while it binds: undo, then re-raise
+            if thread.ident is None:  # it never ran
+                self._thread = None
+                self._close_nodes()
+            else:
+                self.stop()
+            raise
         if self._error is not None:
             error = self._error
             self._thread.join()
@@ -167,6 +174,9 @@ class RosbridgeServer:
         """Close every connection (withdrawing what its clients registered) and stop serving."""
         if self._thread is None:
             return
+        # The loop thread makes its stop event before it says it is ready (or has failed):
+        # a stop asked for while it still binds must not be lost.
+        self._ready.wait(timeout=15)
         loop, stopping = self._loop, self._stopping
         if loop is not None and stopping is not None:
             with contextlib.suppress(RuntimeError):  # the loop already ended
