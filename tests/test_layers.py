@@ -1,8 +1,9 @@
 """The package's floors, read from every module's imports (parsed, never executed).
 
 msgs, maps, planning and sim are pure layers; above them graph, then nodes, then launch, then
-stack (with web beside it), then cli. A module may import only from its own floor or below,
-and no module but the cli's sub-command loader imports a dronenav module by a string.
+stack (with web beside it), then cli. A module may import only from its own floor or below; the
+package's ``__init__`` and ``errors``, beneath every floor, import none. No module but the cli's
+sub-command loader imports a dronenav module by a string.
 """
 
 from __future__ import annotations
@@ -17,10 +18,17 @@ import pytest
 from tests.support import ROOT
 
 PACKAGE = ROOT / "src" / "dronenav"
+PURE = ("msgs", "maps", "planning", "sim")
 UPPER = ("graph", "nodes", "launch", "stack", "web", "cli")
+#: The floors nothing is above, so no rule limits them: the commands and ``python -m``.
+TOP = ("cli", "__main__")
 
-#: Sub-package -> the sub-packages it must not import.
+#: Floor -> the floors it must not import. "" is the package's own ``__init__`` and
+#: ``errors``, which every module imports: they import no floor at all, or importing any
+#: module would load that floor too.
 FORBIDDEN: dict[str, tuple[str, ...]] = {
+    "": (*PURE, *UPPER),
+    "errors": (*PURE, *UPPER),
     "msgs": UPPER,
     "maps": UPPER,
     "planning": UPPER,
@@ -104,21 +112,25 @@ def string_imports_of(file: Path, source: str | None = None) -> Iterator[Import]
 
 
 def floor_of(module: str) -> str | None:
-    """``dronenav.sim.world`` -> ``sim``; None outside the package's sub-packages."""
+    """``dronenav.sim.world`` -> ``sim``, ``dronenav.errors`` -> ``errors``, ``dronenav`` ->
+    "" (its ``__init__``); None outside the package."""
     parts = module.split(".")
-    return parts[1] if len(parts) > 1 and parts[0] == "dronenav" else None
+    if parts[0] != "dronenav":
+        return None
+    return parts[1] if len(parts) > 1 else ""
 
 
 def violations(file: Path, source: str | None = None) -> list[str]:
     """``file:line: dronenav.X imports dronenav.Y (X must not import Y)`` for each bad import."""
-    own = floor_of(module_name(file))
-    banned = FORBIDDEN.get(own or "", ())
+    own = floor_of(module_name(file)) or ""
+    banned = FORBIDDEN.get(own, ())
     found = []
     for imp in imports_of(file, source):
         target = floor_of(imp.module)
         if target in banned and target != own:
             found.append(
-                f"{imp.where()}: {module_name(file)} imports {imp.module} ({own} must not import {target})"
+                f"{imp.where()}: {module_name(file)} imports {imp.module} "
+                f"({own or 'dronenav'} must not import {target})"
             )
     if file not in STRING_IMPORTS_ALLOWED:
         for imp in string_imports_of(file, source):
@@ -138,6 +150,8 @@ def test_every_floor_is_checked() -> None:
     floors = {floor_of(module_name(f)) for f in files}
     # a floor renamed or emptied would make its rule pass by having nothing to check
     assert set(FORBIDDEN) <= floors
+    # and a new floor needs a rule: without one, it could import anything
+    assert floors <= {*FORBIDDEN, *TOP}, sorted(str(f) for f in floors - {*FORBIDDEN, *TOP})
     assert len(files) > 50
     assert sum(1 for f in files for _ in imports_of(f)) > 300
 
@@ -188,6 +202,9 @@ def test_no_module_imports_a_higher_floor() -> None:
             "from dronenav.cli.fly import has_display\n",
             "stack must not import cli",
         ),
+        ("errors.py", "from dronenav.maps import MapError\n", "errors must not import maps"),
+        ("__init__.py", "from dronenav.cli import main\n", "dronenav must not import cli"),
+        ("__init__.py", "from . import graph\n", "dronenav must not import graph"),
     ],
 )
 def test_the_check_names_file_and_line(where: str, source: str, expected: str) -> None:
@@ -210,6 +227,8 @@ def test_the_check_names_file_and_line(where: str, source: str, expected: str) -
         ),
         ("planning/api.py", "import importlib\nimportlib.import_module('numba')\n"),
         ("cli/__init__.py", "import importlib\nimportlib.import_module(f'{__name__}.fly')\n"),
+        ("__main__.py", "from dronenav.cli import main\n"),
+        ("errors.py", "import dataclasses\n"),
     ],
 )
 def test_what_the_layering_allows(where: str, source: str) -> None:
