@@ -29,7 +29,7 @@ from dronenav.stack import (
     StackOptions,
     run_until_stopped,
 )
-from dronenav.web.server import port_is_free
+from dronenav.web import port_is_free
 from tests.launch.helpers import Command
 
 STOP_STEPS = [
