@@ -84,11 +84,11 @@ def main() -> None:
             speed=args.speed,
             open_browser=False,
         )
-        with fly_stack(options).start() as session, sync_playwright() as pw:
+        with fly_stack(options).start() as stack, sync_playwright() as pw:
             browser = launch_chromium(pw)
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             started = time.perf_counter()
-            page.goto(session.url)
+            page.goto(stack.url)
             page.wait_for_function(
                 "() => window.dronenav && window.dronenav.view.map", timeout=120_000
             )

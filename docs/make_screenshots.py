@@ -26,9 +26,9 @@ from tests.web.headless import launch_chromium
 SPEED = 4.0
 
 
-def open_page(browser: Any, session: Stack) -> Page:
+def open_page(browser: Any, stack: Stack) -> Page:
     page: Page = browser.new_page(viewport={"width": 1280, "height": 800})
-    page.goto(session.url)
+    page.goto(stack.url)
     page.wait_for_function("() => window.dronenav && window.dronenav.ros.connected")
     page.wait_for_function("() => window.dronenav.view.map && window.dronenav.view.drone")
     page.wait_for_timeout(500)
@@ -52,7 +52,7 @@ def arrive(page: Page, x: float, y: float, timeout_s: float = 90) -> None:
     page.wait_for_timeout(300)
 
 
-def session(map_file: str, maps_dir: Path, safe_distance: int = 1) -> Stack:
+def started_stack(map_file: str, maps_dir: Path, safe_distance: int = 1) -> Stack:
     return fly_stack(
         FlyOptions(
             map_file=map_file,
@@ -73,7 +73,7 @@ def shoot(page: Page, out: Path, name: str) -> None:
 
 
 def fly_and_search(browser: Any, out: Path, maps_dir: Path) -> None:
-    with session("medium0.yaml", maps_dir) as s:
+    with started_stack("medium0.yaml", maps_dir) as s:
         page = open_page(browser, s)
         page.uncheck("#show-search")
         click_world(page, 8.5, 3.5)
@@ -98,7 +98,7 @@ def fly_and_search(browser: Any, out: Path, maps_dir: Path) -> None:
         page.click("#tabs button[data-tab=log]")
         shoot(page, out, "log.png")
 
-    with session("bug_trap.yaml", maps_dir) as s:
+    with started_stack("bug_trap.yaml", maps_dir) as s:
         page = open_page(browser, s)
         page.click("#pause")  # the drone waits while the search is looked at
         page.wait_for_function("() => window.dronenav.state.sim.paused")
@@ -117,7 +117,7 @@ def fly_and_search(browser: Any, out: Path, maps_dir: Path) -> None:
 
 
 def gap(browser: Any, out: Path, maps_dir: Path) -> None:
-    with session("gap.yaml", maps_dir) as s:
+    with started_stack("gap.yaml", maps_dir) as s:
         page = open_page(browser, s)
         page.uncheck("#show-search")
         click_world(page, 0, 7)
@@ -137,7 +137,7 @@ def gap(browser: Any, out: Path, maps_dir: Path) -> None:
 
 
 def editor(browser: Any, out: Path, maps_dir: Path) -> None:
-    with session("small0.yaml", maps_dir) as s:
+    with started_stack("small0.yaml", maps_dir) as s:
         page = open_page(browser, s)
         page.click("#tabs button[data-tab=editor]")
         page.fill("#ed-width", "30")

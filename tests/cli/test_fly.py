@@ -20,10 +20,7 @@ from dronenav.cli import main
 from dronenav.cli.fly import has_display
 from dronenav.errors import DronenavError
 from dronenav.maps import data_dir
-from dronenav.stack import FlyOptions
-from dronenav.stack import fly_stack as FlySession
-from dronenav.stack import map_argument as _map_argument
-from dronenav.stack import pick_port as _pick_port
+from dronenav.stack import FlyOptions, fly_stack, map_argument, pick_port
 from tests.support import ROOT, Lines, can_listen
 
 
@@ -66,31 +63,31 @@ def test_bad_options_are_one_line_errors(
 
 
 def test_ports_default_or_fall_back_when_taken(busy_port: int) -> None:
-    assert _pick_port(None, busy_port) == 0  # the default is taken: any free port
-    assert _pick_port(1234, busy_port) == 1234  # asked for: used as it is
+    assert pick_port(None, busy_port) == 0  # the default is taken: any free port
+    assert pick_port(1234, busy_port) == 1234  # asked for: used as it is
     with socket.socket() as free:
         free.bind(("127.0.0.1", 0))
         port = free.getsockname()[1]
-    assert _pick_port(None, port) == port
+    assert pick_port(None, port) == port
 
 
 def test_an_explicit_busy_port_fails_and_stops_what_started(busy_port: int, tmp_path: Path) -> None:
-    session = FlySession(
+    stack = fly_stack(
         FlyOptions(bridge_port=0, http_port=busy_port, maps_dir=tmp_path, open_browser=False)
     )
     with pytest.raises(DronenavError, match=f"cannot listen on 127.0.0.1:{busy_port}"):
-        session.start()
-    assert session.graph.stopped
-    assert session.graph.node_names() == []
+        stack.start()
+    assert stack.graph.stopped
+    assert stack.graph.node_names() == []
 
 
 def test_a_path_map_is_passed_absolute(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    assert _map_argument("gap.yaml") == "gap.yaml"  # packaged: by name
+    assert map_argument("gap.yaml") == "gap.yaml"  # packaged: by name
     for name in ("gap.yaml", "gap.pgm"):
         shutil.copy(data_dir() / name, tmp_path / name)
     monkeypatch.chdir(tmp_path)
     # a file of that name here wins, as a path, and travels absolute
-    assert _map_argument("gap.yaml") == str(tmp_path.resolve() / "gap.yaml")
+    assert map_argument("gap.yaml") == str(tmp_path.resolve() / "gap.yaml")
 
 
 def test_display_detection(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -42,7 +42,7 @@ class PageUnderTest:
     """A page of a running `dronenav fly`, and what its console said."""
 
     page: Any
-    session: Stack
+    stack: Stack
     problems: list[str] = field(default_factory=list)
 
     def js(self, expression: str, arg: Any = None) -> Any:
@@ -88,10 +88,10 @@ def fly_page(chromium: Any, tmp_path: Path) -> Iterator[Callable[..., PageUnderT
             "speed": TEST_SPEED,
             "open_browser": False,
         } | options
-        session = fly_stack(FlyOptions(**settings)).start()
+        stack = fly_stack(FlyOptions(**settings)).start()
         context = chromium.new_context(viewport=VIEWPORT, device_scale_factor=1)
         page = context.new_page()
-        put = PageUnderTest(page, session)
+        put = PageUnderTest(page, stack)
         page.on(
             "console",
             lambda m: (
@@ -101,13 +101,13 @@ def fly_page(chromium: Any, tmp_path: Path) -> Iterator[Callable[..., PageUnderT
             ),
         )
         page.on("pageerror", lambda e: put.problems.append(f"page error: {e}"))
-        opened.append((session, context, put))
-        page.goto(session.url)
+        opened.append((stack, context, put))
+        page.goto(stack.url)
         put.wait_for("() => window.dronenav && window.dronenav.ros.connected")
         put.wait_for("() => window.dronenav.view.map !== null")
         return put
 
     yield open_page
-    for session, context, _ in opened:
+    for stack, context, _ in opened:
         context.close()
-        session.close()
+        stack.close()

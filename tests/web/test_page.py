@@ -58,7 +58,7 @@ def test_page_draws_the_map_and_the_drone_with_no_console_error(fly_page: FlyPag
     put.wait_for("() => window.dronenav.view.layers.inflated !== null")
     put.settle()
     shot = put.screenshot()
-    inflated = put.session.graph.latched_message("/uav/planner/inflated")
+    inflated = put.stack.graph.latched_message("/uav/planner/inflated")
     assert isinstance(inflated, OccupancyGrid)
     values = np.asarray(inflated.data).reshape(cells.shape)
     ring = np.argwhere((values > 0) & (values < 100))
@@ -86,7 +86,7 @@ def test_page_draws_the_map_and_the_drone_with_no_console_error(fly_page: FlyPag
 def test_a_click_sends_a_goal_and_the_drone_is_seen_arriving(fly_page: FlyPage) -> None:
     put = fly_page("medium0.yaml")
     goals: list[Vector3] = []
-    Node("goal_watcher", put.session.graph).create_subscription(
+    Node("goal_watcher", put.stack.graph).create_subscription(
         "/uav/input/goal", Vector3, goals.append
     )
     put.page.fill("#altitude", "4")
@@ -162,7 +162,7 @@ def test_search_colours_near_and_far(fly_page: FlyPage) -> None:
 
 
 def inflated_count(put: PageUnderTest) -> int:
-    msg = put.session.graph.latched_message("/uav/planner/inflated")
+    msg = put.stack.graph.latched_message("/uav/planner/inflated")
     assert isinstance(msg, OccupancyGrid)
     data = np.asarray(msg.data)
     return int(((data > 0) & (data < 100)).sum())
@@ -177,7 +177,7 @@ def test_safe_distance_and_planner_change_from_the_page(fly_page: FlyPage) -> No
     put.page.click("#apply-planning")
     put.wait_for("() => document.getElementById('message').textContent.startsWith('planner')", 20)
     assert "refused" not in put.page.locator("#message").inner_text()
-    graph = put.session.graph
+    graph = put.stack.graph
     assert graph.get_param("/path_planner/safe_distance") == 2
     assert graph.get_param("/path_planner/planner") == "dijkstra"
     assert inflated_count(put) > before
@@ -190,7 +190,7 @@ def test_safe_distance_and_planner_change_from_the_page(fly_page: FlyPage) -> No
 
 def test_pause_resume_and_speed(fly_page: FlyPage) -> None:
     put = fly_page("small0.yaml")
-    clock = put.session.graph.clock
+    clock = put.stack.graph.clock
     put.wait_for(
         "() => window.dronenav.state.sim !== null && window.dronenav.state.sim !== undefined"
     )
@@ -248,7 +248,7 @@ def test_choosing_a_map_loads_it(fly_page: FlyPage) -> None:
     )
     # the new /map may reach the page before the service's answer does
     put.wait_for("() => document.getElementById('message').textContent.includes('loaded')", 20)
-    msg = put.session.graph.latched_message("/map")
+    msg = put.stack.graph.latched_message("/map")
     assert isinstance(msg, OccupancyGrid)
     assert np.array_equal(np.asarray(msg.data), gap.cells.ravel())
 
@@ -333,7 +333,7 @@ def test_the_editor_saves_a_map_that_then_loads(fly_page: FlyPage) -> None:
     page.fill("#ed-name", "editor_test")
     page.click("#ed-save")
     put.wait_for("() => document.getElementById('ed-message').textContent.startsWith('saved')", 10)
-    maps_dir = put.session.options.page.maps_dir
+    maps_dir = put.stack.options.page.maps_dir
     saved = load_map_array(maps_dir / "editor_test.yaml")
     expected = np.zeros((10, 12), dtype=np.int8)
     expected[3:5, 2:6] = 100
@@ -362,7 +362,7 @@ def test_the_editor_saves_a_map_that_then_loads(fly_page: FlyPage) -> None:
     put.wait_for(
         "() => window.dronenav.view.map.width === 12 && window.dronenav.view.map.height === 10", 20
     )
-    msg = put.session.graph.latched_message("/map")
+    msg = put.stack.graph.latched_message("/map")
     assert isinstance(msg, OccupancyGrid)
     assert (msg.info.width, msg.info.height) == (12, 10)
     put.settle()
@@ -436,13 +436,13 @@ def test_the_page_reconnects_when_the_bridge_comes_back(fly_page: FlyPage) -> No
     from dronenav.web.bridge import RosbridgeServer
 
     put = fly_page("small0.yaml")
-    session = put.session
-    port = session.bridge.port
-    session.bridge.stop()
+    stack = put.stack
+    port = stack.bridge.port
+    stack.bridge.stop()
     put.wait_for("() => !window.dronenav.ros.connected", 20)
     assert put.page.locator("#connection").inner_text() == "disconnected"
-    session.bridge = RosbridgeServer(session.graph, "127.0.0.1", port)
-    session.bridge.start()
+    stack.bridge = RosbridgeServer(stack.graph, "127.0.0.1", port)
+    stack.bridge.start()
     put.wait_for("() => window.dronenav.ros.connected", 20)
     # the subscriptions are made again: a goal sent now is flown and seen
     put.page.mouse.click(*put.to_page(-3.5, -2.5))
@@ -460,7 +460,7 @@ def test_a_typed_goal_is_flown_and_the_cage_can_be_switched(fly_page: FlyPage) -
     put = fly_page("small0.yaml")
     page = put.page
     goals: list[Vector3] = []
-    Node("goal_watcher", put.session.graph).create_subscription(
+    Node("goal_watcher", put.stack.graph).create_subscription(
         "/uav/input/goal", Vector3, goals.append
     )
     page.fill("#goal-x", "-3.25")
