@@ -7,6 +7,8 @@ a :class:`ProtocolError` whose one line names the operation and the field.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 from dronenav.graph import resolve
@@ -17,7 +19,7 @@ from dronenav.web.bridge.errors import ProtocolError
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 9090
 #: Status levels, least to most severe; a client hears those at or above its ``set_level``.
-LEVELS = {"info": 0, "warning": 1, "error": 2, "none": 3}
+LEVELS: Mapping[str, int] = MappingProxyType({"info": 0, "warning": 1, "error": 2, "none": 3})
 #: The ``compression`` a subscription may ask for: JSON text, or binary CBOR frames.
 COMPRESSIONS = ("none", "cbor", "cbor-raw")
 
