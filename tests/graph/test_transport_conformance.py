@@ -200,21 +200,32 @@ def test_unlatched_message_does_not_reach_a_late_subscriber(harness: Harness, t:
     assert xs(got) == [2.0], f"an unlatched message sent before subscribing arrived: {got}"
 
 
-@able("exact_queue_drop")
-def test_full_queue_drops_the_oldest(harness: Harness, t: Transport) -> None:
+def burst_on_a_timer(
+    t: Transport, queue_size: int, count: int, publisher_queue: int = 20
+) -> tuple[list[Vector3], list[bool]]:
+    """``/talker`` publishes ``x = 0 .. count - 1`` on ``/v`` from one timer callback (with
+    ``publisher_queue``), to a subscription of ``/listener`` with ``queue_size``: what arrives,
+    and whether the burst ran. On the executor, nothing is delivered while the callback
+    publishes."""
     join(t, "/talker")
-    join(t, "/slow")
+    join(t, "/listener")
     got: list[Vector3] = []
-    t.subscribe("/slow", "/v", Vector3, got.append, queue_size=3)
-    pub = t.advertise("/talker", "/v", Vector3, latch=False, queue_size=20)
-    burst_done: list[bool] = []
+    t.subscribe("/listener", "/v", Vector3, got.append, queue_size=queue_size)
+    pub = t.advertise("/talker", "/v", Vector3, latch=False, queue_size=publisher_queue)
+    done: list[bool] = []
 
-    def burst() -> None:  # on the executor: nothing is delivered while it publishes
-        for i in range(10):
+    def burst() -> None:
+        for i in range(count):
             pub.publish(Vector3(x=float(i)))
-        burst_done.append(True)
+        done.append(True)
 
     t.create_timer("/talker", 0.01, burst, oneshot=True)
+    return got, done
+
+
+@able("exact_queue_drop")
+def test_full_queue_drops_the_oldest(harness: Harness, t: Transport) -> None:
+    got, burst_done = burst_on_a_timer(t, queue_size=3, count=10)
     # Messages arrive in order, so once the burst's last one is in, no other can follow.
     expect(harness, lambda: 9.0 in xs(got), lambda: f"the burst's last message: {xs(got)}")
     assert burst_done
@@ -225,17 +236,7 @@ def test_full_queue_drops_the_oldest(harness: Harness, t: Transport) -> None:
 
 def test_a_burst_arrives_in_order_ending_with_the_newest(harness: Harness, t: Transport) -> None:
     # What holds wherever a full queue drops its oldest, however the burst is spread in time.
-    join(t, "/talker")
-    join(t, "/slow")
-    got: list[Vector3] = []
-    t.subscribe("/slow", "/v", Vector3, got.append, queue_size=3)
-    pub = t.advertise("/talker", "/v", Vector3, latch=False, queue_size=20)
-
-    def burst() -> None:
-        for i in range(10):
-            pub.publish(Vector3(x=float(i)))
-
-    t.create_timer("/talker", 0.01, burst, oneshot=True)
+    got, _ = burst_on_a_timer(t, queue_size=3, count=10)
     expect(harness, lambda: 9.0 in xs(got), lambda: f"the burst's last message: {xs(got)}")
     received = xs(got)
     assert received == sorted(set(received)), f"out of order or repeated: {received}"
@@ -243,17 +244,7 @@ def test_a_burst_arrives_in_order_ending_with_the_newest(harness: Harness, t: Tr
 
 
 def test_queue_size_zero_keeps_every_message(harness: Harness, t: Transport) -> None:
-    join(t, "/talker")
-    join(t, "/all")
-    got: list[Vector3] = []
-    t.subscribe("/all", "/v", Vector3, got.append, queue_size=0)
-    pub = t.advertise("/talker", "/v", Vector3, latch=False, queue_size=0)
-
-    def burst() -> None:
-        for i in range(50):
-            pub.publish(Vector3(x=float(i)))
-
-    t.create_timer("/talker", 0.01, burst, oneshot=True)
+    got, _ = burst_on_a_timer(t, queue_size=0, count=50, publisher_queue=0)
     expect(harness, lambda: len(got) == 50, lambda: f"expected 50 messages, got {len(got)}")
     assert xs(got) == [float(i) for i in range(50)]
 
