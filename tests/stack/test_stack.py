@@ -318,6 +318,19 @@ def test_away_from_the_main_thread_only_the_event_stops_the_run() -> None:
     assert stack.graph.node_names() == []
 
 
+def test_a_stop_during_the_start_stops_the_stack_without_announcing_it() -> None:
+    stop = threading.Event()
+
+    def stop_while_starting(transport: Transport) -> Node:
+        stop.set()  # as SIGINT does while the nodes load
+        return Node("late", transport)
+
+    stack = Stack(map_server_plan(), StackOptions(bridge=False), extra_nodes=[stop_while_starting])
+    announced = run_until_stopped(stack, ready=lambda s: pytest.fail("announced"), stop=stop)
+    assert announced == "stop"
+    assert stack.graph.node_names() == []
+
+
 def test_a_failed_start_is_raised_with_the_handlers_back(busy_port: int) -> None:
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     stack = Stack(map_server_plan(), StackOptions(bridge_port=busy_port))

@@ -74,15 +74,16 @@ def run_until_stopped(
     ``"stop"``.
 
     The signals are caught from before the start, so a Ctrl-C while the nodes load still
-    shuts down cleanly; while the stack closes a second Ctrl-C is ignored, so nothing is left
-    half-closed. The previous handlers are back on return. A failed start closes what had
-    started and raises.
+    shuts down cleanly (then ``ready`` is not called: nothing announces, or opens a browser
+    on, a stack that is about to stop); while the stack closes a second Ctrl-C is ignored, so
+    nothing is left half-closed. The previous handlers are back on return. A failed start
+    closes what had started and raises.
     """
     request = _StopRequest(stop if stop is not None else threading.Event())
     with _caught(request) as ignore_interrupts:
         try:
             stack.start()
-            if ready is not None:
+            if ready is not None and not request.event.is_set():
                 ready(stack)
             while not request.event.wait(_POLL_S):
                 pass
