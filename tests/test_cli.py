@@ -85,3 +85,16 @@ def test_ctrl_c_says_interrupted(
     monkeypatch.setattr(map_command, "run_show", interrupted)
     assert main(["map", "show", "medium0"]) == 130
     assert capsys.readouterr().err.strip() == "dronenav map: interrupted"
+
+
+def test_ctrl_c_while_the_command_loads_says_interrupted(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import dronenav.cli as cli
+
+    def interrupted(name: str) -> object:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli.importlib, "import_module", interrupted)
+    assert main(["fly", "--no-browser"]) == 130
+    assert capsys.readouterr().err.strip() == "dronenav fly: interrupted"

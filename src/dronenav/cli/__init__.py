@@ -66,7 +66,14 @@ def _requested_command(argv: Sequence[str]) -> str | tuple[()] | None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point: parse, dispatch, and turn expected errors into one line and status 2."""
     words = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(_requested_command(words))
+    requested = _requested_command(words)
+    try:
+        # a command's imports take a moment (numba, scipy): Ctrl-C then is no traceback either
+        parser = build_parser(requested)
+    except KeyboardInterrupt:
+        name = f"dronenav {requested}" if isinstance(requested, str) else "dronenav"
+        print(f"{name}: interrupted", file=sys.stderr)
+        return 130
     args = parser.parse_args(words)
     func = getattr(args, "func", None)
     if func is None:
