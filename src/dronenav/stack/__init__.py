@@ -36,13 +36,13 @@ from dronenav.stack.mission import (
 )
 from dronenav.stack.options import (
     DEFAULT_BRIDGE_PORT,
-    DEFAULT_HTTP_PORT,
     HOST,
     PageOptions,
     RunOptions,
     StackOptions,
 )
 from dronenav.stack.running import configure_logging, run_until_stopped
+from dronenav.web import DEFAULT_HTTP_PORT
 
 __all__ = [
     "DEFAULT_ALTITUDE",

@@ -20,8 +20,8 @@ from dronenav.launch import (
 )
 from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
-from dronenav.stack.options import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, HOST, StackOptions
-from dronenav.web import WebConfig, WebServer, port_is_free
+from dronenav.stack.options import DEFAULT_BRIDGE_PORT, HOST, StackOptions
+from dronenav.web import DEFAULT_HTTP_PORT, WebConfig, WebServer, port_is_free
 from dronenav.web.bridge import RosbridgeServer
 
 _log = logging.getLogger(__name__)

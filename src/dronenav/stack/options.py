@@ -8,12 +8,11 @@ from pathlib import Path
 
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
+from dronenav.web.bridge import DEFAULT_HOST
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 #: The address the rosbridge endpoint and the page listen on: this machine only.
-HOST = "127.0.0.1"
-#: The page's usual HTTP port.
-DEFAULT_HTTP_PORT = 8080
+HOST = DEFAULT_HOST
 
 
 def _check_port(what: str, port: int | None) -> None:

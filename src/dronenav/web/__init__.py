@@ -7,6 +7,13 @@ map functions of ``dronenav.web.maps_api``; ``static/`` is the page itself.
 """
 
 from dronenav.web.maps_api import WebError
-from dronenav.web.server import WebConfig, WebServer, port_is_free, static_dir
+from dronenav.web.server import DEFAULT_HTTP_PORT, WebConfig, WebServer, port_is_free, static_dir
 
-__all__ = ["WebConfig", "WebError", "WebServer", "port_is_free", "static_dir"]
+__all__ = [
+    "DEFAULT_HTTP_PORT",
+    "WebConfig",
+    "WebError",
+    "WebServer",
+    "port_is_free",
+    "static_dir",
+]

@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from dronenav.errors import DronenavError
+from dronenav.web.bridge.protocol import DEFAULT_HOST
 from dronenav.web.maps_api import (
     MAP_FILE_SUFFIXES,
     PACKAGED,
@@ -56,6 +57,8 @@ from dronenav.web.maps_api import (
 
 _log = logging.getLogger("dronenav.web")
 
+#: The page's usual HTTP port (beside rosbridge's 9090, on the same host).
+DEFAULT_HTTP_PORT = 8080
 #: Largest request body, bytes (a 4000 x 4000 map in base64 with room to spare).
 MAX_BODY = 32 * 1024 * 1024
 
@@ -97,8 +100,8 @@ class WebConfig:
 
     bridge_port: int
     maps_dir: Path
-    host: str = "127.0.0.1"
-    port: int = 8080
+    host: str = DEFAULT_HOST
+    port: int = DEFAULT_HTTP_PORT
     packaged_dir: Path = field(default_factory=packaged_maps_dir)
     planners: tuple[str, ...] = ("astar",)
     safe_distance: int = 1
