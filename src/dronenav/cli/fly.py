@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         hint = ""
         if not stack.bridge_url.endswith(f":{DEFAULT_BRIDGE_PORT}"):
             port = stack.bridge_url.rsplit(":", 1)[1]
-            hint = f"  (9090 was taken: give --port {port} to dronenav topic, param, ...)"
+            hint = f"  ({DEFAULT_BRIDGE_PORT} was taken: give --port {port} to dronenav topic, param, ...)"
         print(f"rosbridge on {stack.bridge_url}{hint}")
         print(f"open {stack.url}  (Ctrl-C stops)", flush=True)
         if options.open_browser and has_display():
