@@ -168,6 +168,19 @@ def test_a_failed_start_closes_what_had_started(
         stack.start()  # a stack starts once
 
 
+def test_ctrl_c_during_the_start_closes_what_had_started_then_propagates() -> None:
+    def interrupted(transport: Transport) -> Node:
+        raise KeyboardInterrupt  # away from run_until_stopped, nothing catches SIGINT
+
+    stack = Stack(map_server_plan(), StackOptions(bridge_port=0), extra_nodes=[interrupted])
+    with pytest.raises(KeyboardInterrupt):
+        stack.start()
+    assert stack.graph.node_names() == []
+    assert stack.bridge is None and not any(
+        t.name == "dronenav-executor" for t in threading.enumerate()
+    )
+
+
 def test_a_node_failing_to_close_is_logged_and_the_rest_still_closes(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
