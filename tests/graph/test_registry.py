@@ -57,8 +57,13 @@ def test_bad_options_name_transport_option_and_value(
 
 
 def test_unknown_transport_lists_the_registered_ones() -> None:
-    with pytest.raises(UnknownTransportError, match=r"unknown transport 'carrier_pigeon'.*local"):
+    with pytest.raises(
+        UnknownTransportError, match=r"unknown transport 'carrier_pigeon'.*local"
+    ) as info:
         open_transport("carrier_pigeon")
+    # an install older than the checkout lacks the entry points declared since: say so
+    assert "dronenav.transports entry points" in str(info.value)
+    assert "pip install again" in str(info.value)
 
 
 @dataclass(frozen=True)

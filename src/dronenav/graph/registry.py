@@ -99,8 +99,12 @@ class TransportRegistry:
             return factory
         if name in self._broken:
             raise TransportError(self._broken[name])
+        # Entry points are read from installed metadata: a checkout updated since its last
+        # `pip install` does not have the ones declared since.
         raise UnknownTransportError(
-            f"unknown transport {name!r}; transports: {', '.join(self.names()) or 'none'}"
+            f"unknown transport {name!r}; transports: {', '.join(self.names()) or 'none'} "
+            f"(the {ENTRY_POINT_GROUP} entry points of the installed packages; after pulling a "
+            "change that declares one, pip install again)"
         )
 
     def open(self, name: str, **options: Any) -> Transport:
