@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+import signal
 import socket
 from pathlib import Path
 
@@ -125,14 +126,15 @@ def test_parse_assignments() -> None:
 
 
 @pytest.mark.slow
-def test_fly_runs_until_ctrl_c_and_stops_cleanly(tmp_path: Path) -> None:
+@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["int", "term"])
+def test_fly_runs_until_ctrl_c_or_sigterm_and_stops_cleanly(stop_signal: signal.Signals) -> None:
     command = Command("launch", "fly", "map_file:=gap.yaml", "safe_distance:=2", "--no-bridge")
     command.wait_for("press Ctrl-C to stop")
-    status, out, err = command.interrupt()
+    status, out, err = command.interrupt(sig=stop_signal)
     assert status == 0, err
     assert "Read a 20 X 20 map @ 1.000 m/cell" in err
     assert "started 5 node(s): " + ", ".join(FLY_NODES) in err
-    assert "dronenav launch: SIGINT: stopped 5 node(s)" in err
+    assert f"dronenav launch: {stop_signal.name}: stopped 5 node(s)" in err
     assert "Traceback" not in err + out
 
 

@@ -30,7 +30,6 @@ from dronenav.stack import (
     run_until_stopped,
 )
 from dronenav.web import port_is_free
-from tests.launch.helpers import Command
 
 STOP_STEPS = [
     "stack: stopped the page",
@@ -351,13 +350,3 @@ def test_a_failed_start_is_raised_with_the_handlers_back(busy_port: int) -> None
         run_until_stopped(stack, ready=lambda s: pytest.fail("ready after a failed start"))
     assert {s: signal.getsignal(s) for s in before} == before
     assert stack.graph.node_names() == []
-
-
-@pytest.mark.slow
-def test_sigterm_stops_dronenav_launch_cleanly() -> None:
-    command = Command("launch", "fly", "map_file:=gap.yaml", "--no-bridge")
-    command.wait_for("press Ctrl-C to stop")
-    status, out, err = command.interrupt(sig=signal.SIGTERM)
-    assert status == 0, err
-    assert "dronenav launch: SIGTERM: stopped 5 node(s)" in err
-    assert "Traceback" not in err + out
