@@ -293,7 +293,13 @@ class BridgeTransport(Transport):
     def _send_text(self, text: str) -> None:
         if self._lost is not None:
             raise BridgeError(self._lost)
-        self._wire.send_text(text)
+        try:
+            self._wire.send_text(text)
+        except BridgeError as exc:
+            # A send that fails has lost the connection, whether or not the reader has seen
+            # it yet: later calls (sync among them) must say so, not race the reader.
+            self._lose(str(exc))
+            raise
 
     def _withdraw(self, op: dict[str, Any]) -> None:
         """Send an unadvertise or unsubscribe; on a lost connection the server did it already."""
