@@ -9,6 +9,7 @@ each with the reason; the suite skips exactly those, saying why.
 from __future__ import annotations
 
 import abc
+import os
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -162,6 +163,56 @@ class Rosbridge(Harness):
         assert wait_for(lambda: bridge.now() >= end, seconds + 5.0), "the clock stood still"
 
 
+#: The master the ros1 harness runs against; tests/ros1/test_conformance.py starts a roscore
+#: and runs this suite over ros1 in a child pytest process with it set (rospy allows one node
+#: per process and changes process-wide state: environment, threads).
+ROS1_MASTER_ENV = "DRONENAV_TEST_ROS1_MASTER"
+
+
+class Ros1(Harness):
+    """The ros1 transport over Debian's rospy, against the roscore that
+    tests/ros1/test_conformance.py starts for the child pytest process it runs this suite in."""
+
+    transport = "ros1"
+    id = "ros1"
+    marks = (
+        pytest.mark.skipif(
+            not os.environ.get(ROS1_MASTER_ENV),
+            reason="run by tests/ros1/test_conformance.py in a pytest process of its own, "
+            "against a roscore of its own",
+        ),
+    )
+    missed_ticks = 0.5  # timers run on this process's wall clock, as LocalWall's
+    limits = MappingProxyType(
+        {
+            "exact_queue_drop": (
+                "a burst published in one callback reaches the subscriber as rospy reads it "
+                "from the TCPROS connection, so which ones a full queue drops depends on "
+                "timing, not on the burst"
+            ),
+        }
+    )
+
+    def __init__(self) -> None:
+        self.transport_: Transport | None = None
+
+    @contextmanager
+    def open(self) -> Iterator[Transport]:
+        master = os.environ[ROS1_MASTER_ENV]
+        with open_transport("ros1", master_uri=master, timeout=10.0) as transport:
+            self.transport_ = transport
+            yield transport
+
+    def settle(self, until: Callable[[], bool], timeout: float = 5.0) -> bool:
+        return wait_for(until, timeout)
+
+    def let_time_pass(self, seconds: float) -> None:
+        assert self.transport_ is not None
+        transport = self.transport_
+        end = transport.now() + seconds
+        assert wait_for(lambda: transport.now() >= end, seconds + 5.0), "the clock stood still"
+
+
 def wait_for(until: Callable[[], bool], timeout: float) -> bool:
     """Poll ``until`` on the monotonic clock for at most ``timeout`` seconds."""
     deadline = time.monotonic() + timeout
@@ -177,5 +228,6 @@ HARNESSES: Mapping[str, tuple[type[Harness], ...]] = MappingProxyType(
     {
         "local": (LocalSim, LocalWall),
         "rosbridge": (Rosbridge,),
+        "ros1": (Ros1,),
     }
 )
