@@ -199,7 +199,9 @@ class Ros1(Harness):
     @contextmanager
     def open(self) -> Iterator[Transport]:
         master = os.environ[ROS1_MASTER_ENV]
-        with open_transport("ros1", master_uri=master, timeout=10.0) as transport:
+        with open_transport(
+            "ros1", master_uri=master, timeout=10.0, use_sim_time=False
+        ) as transport:
             self.transport_ = transport
             yield transport
 
