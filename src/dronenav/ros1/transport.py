@@ -186,7 +186,6 @@ class Ros1Transport(Transport):
         self._ready: deque[_Subscription] = deque()
         self._timers: list[tuple[float, int, _Timer]] = []
         self._ids = itertools.count(1)
-        self._calls = concurrent.futures.ThreadPoolExecutor(4, thread_name_prefix="ros1-call")
         self._closing = False
         self._sim_time: float | None = None
         self._clock_sub: Any = None
@@ -238,7 +237,6 @@ class Ros1Transport(Transport):
         if self._clock_sub is not None:
             self._clock_sub.unregister()
         self._executor.join(timeout=5.0)
-        self._calls.shutdown(wait=False, cancel_futures=True)
 
     # --- time ---------------------------------------------------------------------------------
 
@@ -613,7 +611,15 @@ class Ros1Transport(Transport):
             )
         proxy = self._ros.rospy.ServiceProxy(name, self._convert.ros_service_class(srv))
         ros_request = self._convert.to_ros(request)
-        future = self._calls.submit(proxy.call, ros_request)
+        future: concurrent.futures.Future[Any] = concurrent.futures.Future()
+
+        def call() -> None:  # rospy's call has no timeout: a daemon thread waits instead
+            try:
+                future.set_result(proxy.call(ros_request))
+            except BaseException as exc:
+                future.set_exception(exc)
+
+        threading.Thread(target=call, name=f"ros1-call {name}", daemon=True).start()
         try:
             ros_response = future.result(timeout=self.options.timeout)
         except concurrent.futures.TimeoutError:
