@@ -163,9 +163,11 @@ class Rosbridge(Harness):
         assert wait_for(lambda: bridge.now() >= end, seconds + 5.0), "the clock stood still"
 
 
-#: The master the ros1 harness runs against; tests/ros1/test_conformance.py starts a roscore
-#: and runs this suite over ros1 in a child pytest process with it set (rospy allows one node
-#: per process and changes process-wide state: environment, threads).
+#: The master the ros1 harness runs against. rospy allows one node per process and changes
+#: process-wide state when it starts (ROS_MASTER_URI, its threads), so this suite runs over ros1
+#: in a pytest process of its own: tests/ros1/test_conformance.py starts a roscore and runs the
+#: suite's ros1 cases in a child process with this set (and fails when they fail). Elsewhere the
+#: ros1 harness is not listed, so its cases are not collected.
 ROS1_MASTER_ENV = "DRONENAV_TEST_ROS1_MASTER"
 
 
@@ -175,13 +177,6 @@ class Ros1(Harness):
 
     transport = "ros1"
     id = "ros1"
-    marks = (
-        pytest.mark.skipif(
-            not os.environ.get(ROS1_MASTER_ENV),
-            reason="run by tests/ros1/test_conformance.py in a pytest process of its own, "
-            "against a roscore of its own",
-        ),
-    )
     missed_ticks = 0.5  # timers run on this process's wall clock, as LocalWall's
     limits = MappingProxyType(
         {
@@ -230,6 +225,6 @@ HARNESSES: Mapping[str, tuple[type[Harness], ...]] = MappingProxyType(
     {
         "local": (LocalSim, LocalWall),
         "rosbridge": (Rosbridge,),
-        "ros1": (Ros1,),
+        "ros1": (Ros1,) if os.environ.get(ROS1_MASTER_ENV) else (),
     }
 )

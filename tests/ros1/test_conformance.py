@@ -1,8 +1,8 @@
 """The transport conformance suite over ros1, in a pytest process of its own.
 
 rospy allows one node per process and changes process-wide state when it starts (the
-environment's ROS_MASTER_URI, its threads, its logger class), so the suite's ros1 cases run in a
-child pytest process against this session's roscore; in this process they are skipped, saying so.
+environment's ROS_MASTER_URI, its threads, its node on the master), so the suite's ros1 cases run in a
+child pytest process against this session's roscore; this process does not collect them.
 """
 
 from __future__ import annotations

@@ -56,8 +56,35 @@ class Converter:
             debian = None
         if debian is not None and getattr(debian, "_md5sum", None) == cls.md5sum():
             return debian
-        generated = self._ros.genpy_dynamic.generate_dynamic(cls._type, cls.full_definition())
-        return generated[cls._type]
+        return self._generate(cls)
+
+    def _generate(self, cls: type[Message]) -> Any:
+        """genpy's class for ``cls`` generated from dronenav's definition, as
+        ``genpy.dynamic.generate_dynamic`` does, but compiled in memory: that one writes a
+        temporary module, adds its folder to ``sys.path`` for good and leaves the file open."""
+        dynamic, genmsg = self._ros.genpy_dynamic, self._ros.genmsg
+        context = genmsg.MsgContext.create_default()
+        core, *dependencies = cls.full_definition().split("\n" + "=" * 80 + "\n")
+        specs = {cls._type: genmsg.msg_loader.load_msg_from_string(context, core, cls._type)}
+        for text in dependencies:
+            name, spec = dynamic._generate_dynamic_specs(context, specs, text)
+            specs[name] = spec
+        context = genmsg.MsgContext.create_default()
+        for name, spec in specs.items():
+            context.register(name, spec)
+        lines = []
+        for name, spec in specs.items():
+            for line in dynamic.msg_generator(context, spec, {}):
+                lines.append(dynamic._gen_dyn_modify_references(line, name, list(specs)))
+        namespace: dict[str, Any] = {"__name__": f"dronenav_ros1_{cls._type.replace('/', '_')}"}
+        exec(compile("\n".join(lines), f"<genpy {cls._type}>", "exec"), namespace)
+        found = {}
+        for name, spec in specs.items():
+            package, base = genmsg.package_resource_name(name)
+            generated = namespace[dynamic._gen_dyn_name(package, base)]
+            generated._spec = spec
+            found[name] = generated
+        return found[cls._type]
 
     def ros_service_class(self, srv: ServiceType) -> Any:
         """The rospy service class (``_request_class``, ``_response_class``, ``_md5sum``)."""
