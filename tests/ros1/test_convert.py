@@ -101,3 +101,16 @@ def test_a_1000_by_1000_grid_converts_fast_each_way(convert: Any) -> None:
     assert t1 - t0 < 0.5 and t2 - t1 < 0.5, f"to genpy {t1 - t0:.3f} s, back {t2 - t1:.3f} s"
     wire = _wire(convert, grid)
     assert wire.data[:5] == tuple(int(v) for v in grid.data[:5])
+
+
+def test_classes_generated_from_dronenav_definitions_match_debian(convert: Any) -> None:
+    # what a type Debian does not ship gets: genpy's class built from dronenav's definition
+    for name in message_types():
+        cls = get_message_class(name)
+        generated, debian = convert._generate(cls), convert.ros_class(cls)
+        assert generated is not debian and generated._md5sum == debian._md5sum, name
+        buffer = io.BytesIO()
+        convert.to_ros(cls()).serialize(buffer)
+        back = generated()
+        back.deserialize(buffer.getvalue())
+        assert convert.from_ros(cls, back) == cls(), name

@@ -54,6 +54,14 @@ class Converter:
             debian = self._ros.roslib_message.get_message_class(cls._type)
         except Exception:  # a package that is not installed, or broken: generate instead
             debian = None
+        if debian is None:  # a service's request or response lives in its package's srv
+            for part, attribute in (("Request", "_request_class"), ("Response", "_response_class")):
+                if cls._type.endswith(part):
+                    try:
+                        srv = self._ros.roslib_message.get_service_class(cls._type[: -len(part)])
+                    except Exception:
+                        srv = None
+                    debian = getattr(srv, attribute, None)
         if debian is not None and getattr(debian, "_md5sum", None) == cls.md5sum():
             return debian
         return self._generate(cls)
