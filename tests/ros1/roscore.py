@@ -29,12 +29,12 @@ def require_ros1() -> None:
 
 
 def _answers(uri: str) -> bool:
-    proxy = xmlrpc.client.ServerProxy(uri)
-    try:
-        code, _, _ = proxy.getPid("/dronenav_test")
-        return bool(code == 1)
-    except OSError:
-        return False
+    with xmlrpc.client.ServerProxy(uri) as proxy:
+        try:
+            code, _, _ = proxy.getPid("/dronenav_test")
+            return bool(code == 1)
+        except OSError:
+            return False
 
 
 @contextmanager
