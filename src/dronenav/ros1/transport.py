@@ -756,6 +756,11 @@ class Ros1Transport(Transport):
             infos.append(ServiceInfo(name, kind, srv_table[name][0]))
         return infos
 
+    def service_names(self) -> list[str]:
+        _, _, srv_table = self._master.system_state()
+        with self._lock:
+            return sorted(set(srv_table) | set(self._services))
+
     def latched_message(self, topic: str) -> Message | None:
         with self._lock:
             known = self._topics.get(normalize(topic))
