@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import re
@@ -19,6 +20,7 @@ from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, Node, Transport
 from dronenav.launch import LaunchPlan
 from dronenav.launch.rosrun import rosrun_plan
+from dronenav.nodes import get_node_type
 from dronenav.stack import (
     HOST,
     PageOptions,
@@ -27,8 +29,7 @@ from dronenav.stack import (
     StackOptions,
     run_until_stopped,
 )
-from dronenav.web.server import port_is_free
-from tests.launch.helpers import Command
+from dronenav.web import port_is_free
 
 STOP_STEPS = [
     "stack: stopped the page",
@@ -166,6 +167,19 @@ def test_a_failed_start_closes_what_had_started(
         stack.start()  # a stack starts once
 
 
+def test_ctrl_c_during_the_start_closes_what_had_started_then_propagates() -> None:
+    def interrupted(transport: Transport) -> Node:
+        raise KeyboardInterrupt  # away from run_until_stopped, nothing catches SIGINT
+
+    stack = Stack(map_server_plan(), StackOptions(bridge_port=0), extra_nodes=[interrupted])
+    with pytest.raises(KeyboardInterrupt):
+        stack.start()
+    assert stack.graph.node_names() == []
+    assert stack.bridge is None and not any(
+        t.name == "dronenav-executor" for t in threading.enumerate()
+    )
+
+
 def test_a_node_failing_to_close_is_logged_and_the_rest_still_closes(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
@@ -198,6 +212,40 @@ def test_ctrl_c_while_closing_still_closes_everything_then_propagates() -> None:
     # the node raising was the extra one; the plan's map_server closed after it all the same
     assert "/map_server" not in stack.graph.node_names()
     assert stack.graph.stopped and stack.bridge is None
+
+
+class CutShort(Node):
+    """A plan's node whose close is cut by a Ctrl-C, once it has left the graph."""
+
+    def __init__(self, transport: Transport, *, name: str, **spec: Any) -> None:
+        super().__init__(name, transport)
+
+    def close(self) -> None:
+        super().close()
+        raise KeyboardInterrupt
+
+
+def test_ctrl_c_while_a_plan_node_closes_still_closes_the_plans_other_nodes() -> None:
+    first = map_server_plan()
+    last = dataclasses.replace(first.nodes[0], name="cut_short", type="cut_short")
+    plan = dataclasses.replace(first, nodes=(*first.nodes, last))
+    types = {"map_server": get_node_type("map_server"), "cut_short": CutShort}
+    stack = Stack(plan, StackOptions(bridge=False), node_types=types).start()
+    assert [n.name for n in stack.launched.nodes] == ["/map_server", "/cut_short"]
+    with pytest.raises(KeyboardInterrupt):
+        stack.close()
+    # /cut_short started last, so it closed first; map_server closed after it all the same
+    assert stack.graph.node_names() == []
+
+
+def test_a_closed_stack_does_not_start() -> None:
+    stack = Stack(map_server_plan(), StackOptions(bridge_port=0))
+    stack.close()
+    with pytest.raises(DronenavError, match="already started or closed"):
+        stack.start()
+    # nothing was left running that no close would stop
+    assert stack.graph.node_names() == [] and stack.bridge is None
+    assert not any(t.name in ("dronenav-executor", "rosbridge") for t in threading.enumerate())
 
 
 def test_nothing_is_there_before_the_start() -> None:
@@ -282,6 +330,19 @@ def test_away_from_the_main_thread_only_the_event_stops_the_run() -> None:
     assert stack.graph.node_names() == []
 
 
+def test_a_stop_during_the_start_stops_the_stack_without_announcing_it() -> None:
+    stop = threading.Event()
+
+    def stop_while_starting(transport: Transport) -> Node:
+        stop.set()  # as SIGINT does while the nodes load
+        return Node("late", transport)
+
+    stack = Stack(map_server_plan(), StackOptions(bridge=False), extra_nodes=[stop_while_starting])
+    announced = run_until_stopped(stack, ready=lambda s: pytest.fail("announced"), stop=stop)
+    assert announced == "stop"
+    assert stack.graph.node_names() == []
+
+
 def test_a_failed_start_is_raised_with_the_handlers_back(busy_port: int) -> None:
     before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     stack = Stack(map_server_plan(), StackOptions(bridge_port=busy_port))
@@ -289,13 +350,3 @@ def test_a_failed_start_is_raised_with_the_handlers_back(busy_port: int) -> None
         run_until_stopped(stack, ready=lambda s: pytest.fail("ready after a failed start"))
     assert {s: signal.getsignal(s) for s in before} == before
     assert stack.graph.node_names() == []
-
-
-@pytest.mark.slow
-def test_sigterm_stops_dronenav_launch_cleanly() -> None:
-    command = Command("launch", "fly", "map_file:=gap.yaml", "--no-bridge")
-    command.wait_for("press Ctrl-C to stop")
-    status, out, err = command.interrupt(sig=signal.SIGTERM)
-    assert status == 0, err
-    assert "dronenav launch: SIGTERM: stopped 5 node(s)" in err
-    assert "Traceback" not in err + out

@@ -43,6 +43,7 @@ from typing import Any
 
 from dronenav.errors import DronenavError
 from dronenav.web.access import Access, Offered, shown, url_host
+from dronenav.web.bridge.protocol import DEFAULT_HOST
 from dronenav.web.maps_api import (
     MAP_FILE_SUFFIXES,
     PACKAGED,
@@ -59,6 +60,8 @@ from dronenav.web.maps_api import (
 
 _log = logging.getLogger("dronenav.web")
 
+#: The page's usual HTTP port (beside rosbridge's 9090, on the same host).
+DEFAULT_HTTP_PORT = 8080
 #: Largest request body, bytes (a 4000 x 4000 map in base64 with room to spare).
 MAX_BODY = 32 * 1024 * 1024
 
@@ -102,8 +105,8 @@ class WebConfig:
 
     bridge_port: int
     maps_dir: Path
-    host: str = "127.0.0.1"
-    port: int = 8080
+    host: str = DEFAULT_HOST
+    port: int = DEFAULT_HTTP_PORT
     packaged_dir: Path = field(default_factory=packaged_maps_dir)
     planners: tuple[str, ...] = ("astar",)
     safe_distance: int = 1
@@ -339,13 +342,19 @@ class WebServer:
         if self._server is None:
             self.bind()
         assert self._server is not None
-        self._thread = threading.Thread(
+        thread = threading.Thread(
             target=self._server.serve_forever,
             kwargs={"poll_interval": 0.2},
             name="dronenav-web",
             daemon=True,
         )
-        self._thread.start()
+        try:
+            thread.start()
+        except BaseException:  # no thread: nothing will serve, so the socket goes at once
+            self._server.server_close()
+            self._server = None
+            raise
+        self._thread = thread
 
     @property
     def port(self) -> int:
@@ -363,7 +372,8 @@ class WebServer:
         """Stop serving and close the socket."""
         if self._server is None:
             return
-        if self._thread is not None:  # shutdown() would wait forever for a loop never run
+        if self._thread is not None:
+            # shutdown() waits for serve_forever to end: only a started thread ever ends it
             self._server.shutdown()
         self._server.server_close()
         if self._thread is not None:
