@@ -463,7 +463,7 @@ def test_in_a_browser_another_sites_page_cannot_open_the_bridge(
     context = chromium.new_context()
     try:
         page = context.new_page()
-        with caplog.at_level(logging.WARNING), evil_site(bridge_port(put.session)) as url:
+        with caplog.at_level(logging.WARNING), evil_site(bridge_port(put.stack)) as url:
             page.goto(url)
             page.wait_for_function("() => document.title !== ''", timeout=10_000)
             assert page.title() == "refused"
@@ -476,7 +476,7 @@ def test_in_a_browser_another_sites_page_cannot_open_the_bridge(
 @pytest.mark.slow
 def test_in_a_browser_the_page_opened_with_its_token_flies(fly_page: Any) -> None:
     put = fly_page("gap.yaml", host="0.0.0.0")
-    assert "/?token=" in put.session.url
+    assert "/?token=" in put.stack.url
     # fly_page waited for the bridge connection and the map: the token reached both servers
     assert put.js("() => window.dronenav.ros.connected") is True
     assert put.js("() => window.dronenav.view.map.width") > 0
