@@ -12,6 +12,7 @@ from dronenav.errors import DronenavError
 from dronenav.launch import LaunchPlan, packages
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
 from dronenav.web.access import TOKEN_ENV, given_token
+from dronenav.web.bridge import DEFAULT_HOST
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
@@ -28,16 +29,16 @@ def add_access_options(parser: argparse.ArgumentParser) -> None:
     """Where the servers listen and who may connect: shared by ``fly``, ``launch``, ``run``."""
     parser.add_argument(
         "--host",
-        default="127.0.0.1",
+        default=DEFAULT_HOST,
         metavar="ADDR",
-        help="address to listen on (default 127.0.0.1, this machine only; any other needs a "
-        "token, made and printed unless given)",
+        help=f"address to listen on (default {DEFAULT_HOST}, this machine only; any other "
+        "needs a token, made and printed unless given)",
     )
     parser.add_argument(
         "--token",
         default=None,
         help=f"the secret clients must give as ?token= or 'Authorization: token ...' "
-        f"(default ${TOKEN_ENV}; none needed on 127.0.0.1 without one)",
+        f"(default ${TOKEN_ENV}; none needed on {DEFAULT_HOST} without one)",
     )
     parser.add_argument(
         "--allow-host",
