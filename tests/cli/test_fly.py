@@ -21,7 +21,7 @@ from dronenav.cli.fly import has_display
 from dronenav.errors import DronenavError
 from dronenav.maps import data_dir
 from dronenav.stack import FlyOptions, fly_stack, map_argument, pick_port
-from tests.support import ROOT, Lines, can_listen
+from tests.support import ROOT, Lines, can_listen, free_port
 
 
 @pytest.fixture
@@ -152,6 +152,35 @@ def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
     assert proc.returncode == 0, stderr
     assert "dronenav fly: stopped" in stdout
     assert "Traceback" not in stderr
+
+
+@pytest.mark.slow
+def test_a_port_given_with_port_is_not_called_taken(tmp_path: Path) -> None:
+    # the "9090 was taken" hint is for a port picked in place of the default, not one asked for
+    port = free_port()
+    env = dict(os.environ, HOME=str(tmp_path), PYTHONUNBUFFERED="1")
+    env.pop("DISPLAY", None)
+    args = ["fly", "--no-browser", "--port", str(port), "--http-port", "0"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dronenav", *args],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    out, err = Lines(proc.stdout, "stdout"), Lines(proc.stderr, "stderr")
+    try:
+        bridge_line = out.wait_for("rosbridge on ", timeout_s=60)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+    err.rest()
+    assert bridge_line == f"rosbridge on ws://127.0.0.1:{port}\n"
+    assert proc.returncode == 0
 
 
 def test_a_broken_map_file_is_named_before_anything_starts(

@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
             f"planner {options.planner}"
         )
         hint = ""
-        if not stack.bridge_url.endswith(f":{DEFAULT_BRIDGE_PORT}"):
+        # Only a port picked in place of the default was "taken"; one given with --port was asked for.
+        if options.bridge_port is None and not stack.bridge_url.endswith(f":{DEFAULT_BRIDGE_PORT}"):
             port = stack.bridge_url.rsplit(":", 1)[1]
             hint = f"  ({DEFAULT_BRIDGE_PORT} was taken: give --port {port} to dronenav topic, param, ...)"
         print(f"rosbridge on {stack.access.with_token(stack.bridge_url)}{hint}")
