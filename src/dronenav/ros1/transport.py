@@ -18,16 +18,12 @@ master's XML-RPC API. Time is the wall clock, or /clock when ``/use_sim_time`` i
 from __future__ import annotations
 
 import concurrent.futures
-import heapq
-import itertools
 import logging
 import os
 import threading
 import time
-import traceback
-from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
@@ -39,9 +35,15 @@ from dronenav.graph import (
     ServiceError,
     ServiceInfo,
     TopicInfo,
-    TopicTypeError,
-    Transport,
     TransportError,
+)
+from dronenav.graph.hosted import (
+    POLL,
+    HostedPublisher,
+    HostedService,
+    HostedSubscription,
+    HostedTopic,
+    HostedTransport,
 )
 from dronenav.graph.names import check_name, normalize
 from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
@@ -54,47 +56,20 @@ __all__ = ["Ros1Transport"]
 
 _log = logging.getLogger("dronenav.ros1")
 
-ErrorReporter = Callable[[str], None]
-_POLL = 0.1  # seconds the executor waits before looking whether the transport closed
 _DEFAULT_MASTER = "http://localhost:11311"
 
 
-@dataclass(eq=False)
-class _LocalNode:
-    name: str
-    report_error: ErrorReporter | None
-    handles: list[Handle] = field(default_factory=list)
+class _Publisher(HostedPublisher):
+    _owner: Ros1Transport
 
-
-@dataclass(eq=False)
-class _Topic:
-    name: str
-    msg_type: type[Message]
-    publishers: list[_Publisher] = field(default_factory=list)
-    subscriptions: list[_Subscription] = field(default_factory=list)
-    latched: Message | None = None  # the last message a local latched publisher sent
-
-    def in_use(self) -> bool:
-        return bool(self.publishers or self.subscriptions)
-
-
-class _Publisher(PublisherHandle):
     def __init__(
-        self, owner: Ros1Transport, node: str, topic: _Topic, latch: bool, ros_pub: Any
+        self, owner: Ros1Transport, node: str, topic: HostedTopic, latch: bool, ros_pub: Any
     ) -> None:
-        self._owner, self.node, self.topic, self.latch = owner, node, topic, latch
+        super().__init__(owner, node, topic, latch)
         self.ros_pub = ros_pub
-        self.closed = False
 
     def publish(self, msg: Message) -> None:
-        if self.closed:
-            raise GraphError(f"publisher of {self.node} on {self.topic.name} is closed")
-        expected = self.topic.msg_type
-        if not isinstance(msg, expected):
-            raise TopicTypeError(
-                f"{self.node} published a {type(msg).__name__} on {self.topic.name}, "
-                f"which carries {expected._type}"
-            )
+        self._check(msg)
         ros_msg = self._owner._convert.to_ros(msg)
         if self.latch:
             self.topic.latched = msg
@@ -103,63 +78,21 @@ class _Publisher(PublisherHandle):
         except Exception as exc:  # rospy's serialization and closed-publisher errors
             raise GraphError(f"cannot publish on {self.topic.name}: {exc}") from None
 
-    def subscriber_count(self) -> int:
-        return self._owner._subscriber_count(self.topic)
 
-    def close(self) -> None:
-        self._owner._close_publisher(self)
-
-
-class _Subscription(Handle):
-    def __init__(
-        self,
-        owner: Ros1Transport,
-        node: str,
-        topic: _Topic,
-        callback: Callable[[Any], None],
-        queue_size: int,
-    ) -> None:
-        self._owner, self.node, self.topic, self.callback = owner, node, topic, callback
-        self.queue: deque[Message] = deque(maxlen=queue_size if queue_size > 0 else None)
-        self.ros_sub: Any = None
-        self.closed = False
-
-    def close(self) -> None:
-        self._owner._close_subscription(self)
+class _Subscription(HostedSubscription):
+    ros_sub: Any = None
 
 
 @dataclass(eq=False)
-class _Service(Handle):
-    owner: Ros1Transport
-    node: str
-    name: str
-    srv_type: ServiceType
-    handler: Callable[[Any], Message]
+class _Service(HostedService):
     ros_srv: Any = None
-    closed: bool = False
-
-    def close(self) -> None:
-        self.owner._close_service(self)
 
 
-@dataclass(eq=False)
-class _Timer(Handle):
-    owner: Ros1Transport
-    node: str
-    period: float
-    callback: Callable[[], None]
-    oneshot: bool
-    cancelled: bool = False
-
-    def close(self) -> None:
-        with self.owner._running:  # a callback under way finishes first, and none follows
-            self.cancelled = True
-
-
-class Ros1Transport(Transport):
+class Ros1Transport(HostedTransport):
     """dronenav's nodes as guests of this process's rospy node, on the graph of a ROS master."""
 
     def __init__(self, options: Ros1Options | None = None) -> None:
+        super().__init__(_log)
         options = options or Ros1Options()
         self.options = options
         self._ros: RosModules = load()
@@ -175,18 +108,7 @@ class Ros1Transport(Transport):
         self.host = self._join_ros(options)
         self._master = Master(self.master_uri, self.host, options.timeout)
         self._convert = Converter(self._ros)
-        self._epoch = time.time() - time.monotonic()
-        self._lock = threading.RLock()  # the tables below; never held while waiting
-        self._wake = threading.Condition(self._lock)
-        self._running = threading.RLock()  # held by the executor while a callback runs
         self._serving = threading.Lock()  # service handlers run one at a time
-        self._nodes: dict[str, _LocalNode] = {}
-        self._topics: dict[str, _Topic] = {}
-        self._services: dict[str, _Service] = {}
-        self._ready: deque[_Subscription] = deque()
-        self._timers: list[tuple[float, int, _Timer]] = []
-        self._ids = itertools.count(1)
-        self._closing = False
         self._sim_time: float | None = None
         self._clock_sub: Any = None
         use_sim = options.use_sim_time
@@ -231,9 +153,7 @@ class Ros1Transport(Transport):
             nodes = list(self._nodes)
         for name in nodes:
             self.unregister_node(name)
-        with self._lock:
-            self._closing = True
-            self._wake.notify_all()
+        self._stop_executor()
         if self._clock_sub is not None:
             self._clock_sub.unregister()
         self._executor.join(timeout=5.0)
@@ -243,7 +163,11 @@ class Ros1Transport(Transport):
     def now(self) -> float:
         if self._sim_time is not None:
             return self._sim_time
-        return self._epoch + time.monotonic()
+        return super().now()
+
+    def _wait_for(self, due: float) -> float:
+        # /clock may jump past ``due`` at any moment: look again at each poll
+        return POLL if self._sim_time is not None else super()._wait_for(due)
 
     def _on_clock(self, msg: Any) -> None:
         stamp = msg.clock.secs + msg.clock.nsecs * 1e-9
@@ -274,115 +198,15 @@ class Ros1Transport(Transport):
         with self._lock:
             if sub.closed:
                 return
-            sub.queue.append(msg)  # a full deque drops its oldest message, as ROS queues do
-            self._ready.append(sub)
-            self._wake.notify_all()
-
-    def _execute(self) -> None:
-        while True:
-            with self._lock:
-                if self._closing:
-                    return
-                due = self._next_due()
-                if not self._ready and (due is None or due > self.now()):
-                    wait = _POLL
-                    if due is not None and self._sim_time is None:
-                        wait = min(_POLL, due - self.now())
-                    self._wake.wait(timeout=max(wait, 0.0))
-                    continue
-            with self._running:
-                self._run_one()
-
-    def _next_due(self) -> float | None:
-        while self._timers and self._timers[0][2].cancelled:
-            heapq.heappop(self._timers)
-        return self._timers[0][0] if self._timers else None
-
-    def _run_one(self) -> None:
-        """Deliver one message, or else fire the timer that is due (holding ``_running``)."""
-        with self._lock:
-            if self._ready:
-                sub = self._ready.popleft()
-                if sub.closed or not sub.queue:
-                    return
-                work: Callable[[], None] = partial(sub.callback, sub.queue.popleft())
-                node, where = sub.node, f"callback on {sub.topic.name} raised"
-            else:
-                due = self._next_due()
-                if due is None or due > self.now():
-                    return
-                _, _, timer = heapq.heappop(self._timers)
-                if not timer.oneshot:  # after a stall, skip the missed ticks
-                    following = max(due + timer.period, self.now())
-                    heapq.heappush(self._timers, (following, next(self._ids), timer))
-                work, node, where = timer.callback, timer.node, "timer callback raised"
-        try:
-            work()
-        except Exception as exc:
-            self._report(node, where, exc)
-
-    def _report(self, node: str, where: str, exc: BaseException) -> None:
-        text = f"{where}: {type(exc).__name__}: {exc}"
-        _log.error("[%s] %s\n%s", node, text, "".join(traceback.format_exception(exc)))
-        with self._lock:
-            local = self._nodes.get(node)
-        if local is not None and local.report_error is not None:
-            try:
-                local.report_error(text)
-            except Exception:  # a failing reporter must not take the executor down
-                _log.exception("[%s] could not report an error", node)
-
-    # --- nodes --------------------------------------------------------------------------------
-
-    def register_node(self, name: str, report_error: ErrorReporter | None = None) -> None:
-        check_name(name)
-        name = normalize(name)
-        with self._lock:
-            taken = name in self._nodes
-        if taken or name in self._remote_nodes():
-            raise GraphError(f"a node named {name} is already running")
-        with self._lock:
-            self._nodes[name] = _LocalNode(name, report_error)
-
-    def unregister_node(self, name: str) -> None:
-        with self._lock:
-            node = self._nodes.pop(normalize(name), None)
-        for handle in list(node.handles) if node else []:
-            handle.close()
-
-    def _keep(self, node: str, handle: Handle) -> None:
-        local = self._nodes.get(node)
-        if local is not None:
-            local.handles.append(handle)
-
-    def _forget(self, node: str, handle: Handle) -> None:
-        local = self._nodes.get(node)
-        if local is not None and handle in local.handles:
-            local.handles.remove(handle)
+            self._enqueue(sub, msg)
 
     # --- topics -------------------------------------------------------------------------------
 
-    def _check_type(self, topic: str, msg_type: type[Message]) -> None:
-        with self._lock:
-            known = self._topics.get(topic)
-        if known is not None:
-            carried = known.msg_type._type
-        else:
-            pubs, subs, _ = self._master.system_state()
-            live = bool(pubs.get(topic) or subs.get(topic))  # the master keeps old types
-            carried = self._master.topic_types().get(topic, "") if live else ""
-        if carried and carried != "*" and carried != msg_type._type:
-            raise TopicTypeError(f"topic {topic} carries {carried}, not {msg_type._type}")
-
-    def _topic(self, name: str, msg_type: type[Message]) -> _Topic:
-        topic = self._topics.get(name)
-        if topic is None:
-            topic = self._topics[name] = _Topic(name, msg_type)
-        elif topic.msg_type is not msg_type:  # another thread declared it meanwhile
-            raise TopicTypeError(
-                f"topic {name} carries {topic.msg_type._type}, not {msg_type._type}"
-            )
-        return topic
+    def _remote_topic_type(self, topic: str) -> str:
+        pubs, subs, _ = self._master.system_state()
+        live = bool(pubs.get(topic) or subs.get(topic))  # the master keeps old types
+        carried = self._master.topic_types().get(topic, "") if live else ""
+        return "" if carried == "*" else carried
 
     def _await_connections(self, impl: Any, peers: Callable[[], int], what: str) -> None:
         """Wait (at most ``connect_timeout``) until rospy holds a connection to each peer the
@@ -416,9 +240,7 @@ class Ros1Transport(Transport):
         latch: bool = False,
         queue_size: int = 10,
     ) -> PublisherHandle:
-        check_name(topic)
-        name, node = normalize(topic), normalize(node)
-        self._check_type(name, msg_type)
+        name, node = self._declare(node, topic, msg_type)
         ros_class = self._convert.ros_class(msg_type)
         ros_pub = self._ros.rospy.Publisher(
             name, ros_class, latch=latch, queue_size=max(queue_size, 0)
@@ -427,8 +249,7 @@ class Ros1Transport(Transport):
             t = self._topic(name, msg_type)
             first = not t.publishers
             pub = _Publisher(self, node, t, latch, ros_pub)
-            t.publishers.append(pub)
-            self._keep(node, pub)
+            self._host(pub)
             mine = bool(t.subscriptions)
         if first:
             self._await_connections(
@@ -438,17 +259,12 @@ class Ros1Transport(Transport):
             )
         return pub
 
-    def _close_publisher(self, pub: _Publisher) -> None:
+    def _close_publisher(self, pub: HostedPublisher) -> None:
+        assert isinstance(pub, _Publisher)  # the only kind this transport hands out
         with self._lock:
             if pub.closed:
                 return
-            pub.closed = True
-            topic = pub.topic
-            topic.publishers.remove(pub)
-            self._forget(pub.node, pub)
-            if not topic.publishers:
-                topic.latched = None
-            self._drop_unused(topic)
+            self._release_publisher(pub)
         pub.ros_pub.unregister()
 
     def subscribe(
@@ -460,15 +276,12 @@ class Ros1Transport(Transport):
         *,
         queue_size: int = 10,
     ) -> Handle:
-        check_name(topic)
-        name, node = normalize(topic), normalize(node)
-        self._check_type(name, msg_type)
+        name, node = self._declare(node, topic, msg_type)
         ros_class = self._convert.ros_class(msg_type)
         with self._lock:
             t = self._topic(name, msg_type)
-            sub = _Subscription(self, node, t, callback, queue_size)
-            t.subscriptions.append(sub)
-            self._keep(node, sub)
+            sub = _Subscription(self._close_subscription, node, t, callback, queue_size)
+            self._host(sub)
             first = len(t.subscriptions) == 1
             mine = bool(t.publishers)
         sub.ros_sub = self._ros.rospy.Subscriber(
@@ -487,7 +300,7 @@ class Ros1Transport(Transport):
                 # once the handshake is done, the subscriber as soon as it starts one
                 with self._lock:
                     local_pub = t.publishers[0] if t.publishers else None
-                if local_pub is not None:
+                if isinstance(local_pub, _Publisher):
                     self._await_connections(
                         local_pub.ros_pub.impl,
                         lambda: self._peer_nodes(self._master.system_state()[1], name, True),
@@ -499,20 +312,11 @@ class Ros1Transport(Transport):
         with self._running, self._lock:
             if sub.closed:
                 return
-            sub.closed = True
-            sub.queue.clear()
-            topic = sub.topic
-            topic.subscriptions.remove(sub)
-            self._forget(sub.node, sub)
-            self._drop_unused(topic)
+            self._release_subscription(sub)
         if sub.ros_sub is not None:
             sub.ros_sub.unregister()
 
-    def _drop_unused(self, topic: _Topic) -> None:
-        if not topic.in_use() and self._topics.get(topic.name) is topic:
-            del self._topics[topic.name]
-
-    def _subscriber_count(self, topic: _Topic) -> int:
+    def _subscriber_count(self, topic: HostedTopic) -> int:
         others = self._peer_nodes(self._master.system_state()[1], topic.name, mine=False)
         with self._lock:
             return len(topic.subscriptions) + others
@@ -561,14 +365,12 @@ class Ros1Transport(Transport):
                 )
             return self._convert.to_ros(response)
 
-    def _close_service(self, srv: _Service) -> None:
+    def _close_service(self, srv: HostedService) -> None:
+        assert isinstance(srv, _Service)  # the only kind this transport hands out
         with self._lock:
             if srv.closed:
                 return
-            srv.closed = True
-            if self._services.get(srv.name) is srv:
-                del self._services[srv.name]
-            self._forget(srv.node, srv)
+            self._release_service(srv)
         if srv.ros_srv is not None:
             srv.ros_srv.shutdown()
 
@@ -635,21 +437,6 @@ class Ros1Transport(Transport):
                 f"service {name} answered what is not a {srv.name} response: {exc}"
             ) from None
 
-    # --- timers -------------------------------------------------------------------------------
-
-    def create_timer(
-        self, node: str, period: float, callback: Callable[[], None], *, oneshot: bool = False
-    ) -> Handle:
-        if not (period > 0 and period < float("inf")):
-            raise GraphError(f"timer period must be positive seconds, got {period!r}")
-        node = normalize(node)
-        with self._lock:
-            timer = _Timer(self, node, period, callback, oneshot)
-            heapq.heappush(self._timers, (self.now() + period, next(self._ids), timer))
-            self._keep(node, timer)
-            self._wake.notify_all()
-        return timer
-
     # --- parameters: the master's parameter server --------------------------------------------
 
     def get_param(self, name: str) -> Any:
@@ -691,15 +478,9 @@ class Ros1Transport(Transport):
 
     def node_info(self, name: str) -> NodeInfo:
         wanted = normalize(name)
-        with self._lock:
-            local = self._nodes.get(wanted)
-            if local is not None:
-                pubs = {h.topic.name for h in local.handles if isinstance(h, _Publisher)}
-                subs = {h.topic.name for h in local.handles if isinstance(h, _Subscription)}
-                srvs = {h.name for h in local.handles if isinstance(h, _Service)}
-                return NodeInfo(
-                    wanted, tuple(sorted(pubs)), tuple(sorted(subs)), tuple(sorted(srvs))
-                )
+        local = self._local_node_info(wanted)
+        if local is not None:
+            return local
         pub_table, sub_table, srv_table = self._master.system_state()
         every = self._remote_nodes() | set(self._nodes)
         if wanted not in every:
@@ -760,8 +541,3 @@ class Ros1Transport(Transport):
         _, _, srv_table = self._master.system_state()
         with self._lock:
             return sorted(set(srv_table) | set(self._services))
-
-    def latched_message(self, topic: str) -> Message | None:
-        with self._lock:
-            known = self._topics.get(normalize(topic))
-            return known.latched if known is not None else None

@@ -33,20 +33,15 @@ infinities as ``null``: they arrive as NaN.
 from __future__ import annotations
 
 import concurrent.futures
-import heapq
 import itertools
 import json
 import logging
 import math
 import queue
 import threading
-import time
-import traceback
-from collections import deque
 from collections.abc import Callable
 from contextlib import suppress
-from dataclasses import dataclass, field
-from functools import partial
+from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
@@ -59,9 +54,15 @@ from dronenav.graph import (
     ServiceError,
     ServiceInfo,
     TopicInfo,
-    TopicTypeError,
-    Transport,
     TransportFactory,
+)
+from dronenav.graph.hosted import (
+    POLL,
+    HostedPublisher,
+    HostedService,
+    HostedSubscription,
+    HostedTopic,
+    HostedTransport,
 )
 from dronenav.graph.names import check_name, normalize
 from dronenav.msgs import Message, MessageError, ServiceType, get_message_class, get_service_type
@@ -72,9 +73,6 @@ from dronenav.web.bridge.errors import BridgeError, RemoteError
 __all__ = ["ROSBRIDGE_TRANSPORT", "BridgeTransport", "BridgeTransportOptions"]
 
 _log = logging.getLogger("dronenav.web.bridge")
-
-ErrorReporter = Callable[[str], None]
-_POLL = 0.1  # seconds a thread waits before looking whether the transport closed
 
 
 _FLOATS = ("float32", "float64")
@@ -135,96 +133,17 @@ def _outgoing_json(msg: Message) -> str:
     return json.dumps(_nonfinite_kept(msg, msg.to_dict()))
 
 
-@dataclass(eq=False)
-class _LocalNode:
-    name: str
-    report_error: ErrorReporter | None
-    handles: list[Handle] = field(default_factory=list)
-
-
-@dataclass(eq=False)
-class _Topic:
-    name: str
-    msg_type: type[Message]
-    publishers: list[_Publisher] = field(default_factory=list)
-    subscriptions: list[_Subscription] = field(default_factory=list)
-    sid: str | None = None  # the wire subscription, while any local one exists
-    latched: Message | None = None  # the last message a local latched publisher sent
-
-    def in_use(self) -> bool:
-        return bool(self.publishers or self.subscriptions)
-
-
-class _Publisher(PublisherHandle):
-    def __init__(self, bridge: BridgeTransport, node: str, topic: _Topic, latch: bool) -> None:
-        self._bridge, self.node, self.topic, self.latch = bridge, node, topic, latch
-        self.closed = False
+class _Publisher(HostedPublisher):
+    _owner: BridgeTransport
 
     def publish(self, msg: Message) -> None:
-        if self.closed:
-            raise GraphError(f"publisher of {self.node} on {self.topic.name} is closed")
-        expected = self.topic.msg_type
-        if not isinstance(msg, expected):
-            raise TopicTypeError(
-                f"{self.node} published a {type(msg).__name__} on {self.topic.name}, "
-                f"which carries {expected._type}"
-            )
+        self._check(msg)
         if self.latch:
             self.topic.latched = msg
-        self._bridge._send_text(
+        self._owner._send_text(
             f'{{"op": "publish", "topic": {json.dumps(self.topic.name)}, '
             f'"msg": {_outgoing_json(msg)}}}'
         )
-
-    def subscriber_count(self) -> int:
-        return self._bridge._subscriber_count(self.topic)
-
-    def close(self) -> None:
-        self._bridge._close_publisher(self)
-
-
-class _Subscription(Handle):
-    def __init__(
-        self,
-        bridge: BridgeTransport,
-        node: str,
-        topic: _Topic,
-        callback: Callable[[Any], None],
-        queue_size: int,
-    ) -> None:
-        self._bridge, self.node, self.topic, self.callback = bridge, node, topic, callback
-        self.queue: deque[Message] = deque(maxlen=queue_size if queue_size > 0 else None)
-        self.closed = False
-
-    def close(self) -> None:
-        self._bridge._close_subscription(self)
-
-
-@dataclass(eq=False)
-class _Service(Handle):
-    bridge: BridgeTransport
-    node: str
-    name: str
-    srv_type: ServiceType
-    handler: Callable[[Any], Message]
-    closed: bool = False
-
-    def close(self) -> None:
-        self.bridge._close_service(self)
-
-
-@dataclass(eq=False)
-class _Timer(Handle):
-    bridge: BridgeTransport
-    node: str
-    period: float
-    callback: Callable[[], None]
-    oneshot: bool
-    cancelled: bool = False
-
-    def close(self) -> None:
-        with self.bridge._running:  # a callback under way finishes first, and none follows
-            self.cancelled = True
 
 
 @dataclass(frozen=True)
@@ -247,7 +166,7 @@ class BridgeTransportOptions:
             raise ValueError("host must not be empty")
 
 
-class BridgeTransport(Transport):
+class BridgeTransport(HostedTransport):
     """The graph of a stack reached through its rosbridge server at ``host:port``."""
 
     def __init__(
@@ -258,23 +177,15 @@ class BridgeTransport(Transport):
         timeout: float = 5.0,
         bridge_node: str = "/rosbridge_websocket",
     ) -> None:
+        super().__init__(_log)
         self.timeout = timeout
         self.bridge_node = normalize(bridge_node)
         self._wire = BridgeClient(host, port, timeout=timeout)
         self.where = f"{host}:{port}"
-        self._epoch = time.time() - time.monotonic()
-        self._lock = threading.RLock()  # the tables below; never held while waiting
-        self._wake = threading.Condition(self._lock)
-        self._running = threading.RLock()  # held by the executor while a callback runs
-        self._nodes: dict[str, _LocalNode] = {}
-        self._topics: dict[str, _Topic] = {}
-        self._services: dict[str, _Service] = {}
+        self._sids: dict[str, str] = {}  # topic -> its wire subscription, while one is local
         self._pending: dict[str, concurrent.futures.Future[Any]] = {}
-        self._ready: deque[_Subscription] = deque()
-        self._timers: list[tuple[float, int, _Timer]] = []
         self._jobs: queue.Queue[dict[str, Any] | None] = queue.Queue()
         self._ids = itertools.count(1)
-        self._closing = False
         self._lost: str | None = None
         self._failures: list[str] = []  # errors the server reported since the last sync()
         self._threads = [
@@ -339,7 +250,7 @@ class BridgeTransport(Transport):
     def _read(self) -> None:
         while not self._closing:
             try:
-                op = self._wire.receive(_POLL)
+                op = self._wire.receive(POLL)
             except BridgeError as exc:
                 self._lose(str(exc))
                 return
@@ -414,67 +325,12 @@ class BridgeTransport(Transport):
             for sub in topic.subscriptions:
                 self._enqueue(sub, msg)
 
-    def _enqueue(self, sub: _Subscription, msg: Message) -> None:
-        sub.queue.append(msg)  # a full deque drops its oldest message, as ROS queues do
-        self._ready.append(sub)
-        self._wake.notify_all()
-
-    def _execute(self) -> None:
-        while not self._closing:
-            with self._lock:
-                due = self._next_due()
-                if not self._ready and (due is None or due > self.now()):
-                    wait = _POLL if due is None else min(_POLL, due - self.now())
-                    self._wake.wait(timeout=max(wait, 0.0))
-                    continue
-            with self._running:
-                self._run_one()
-
-    def _next_due(self) -> float | None:
-        while self._timers and self._timers[0][2].cancelled:
-            heapq.heappop(self._timers)
-        return self._timers[0][0] if self._timers else None
-
-    def _run_one(self) -> None:
-        """Deliver one message, or else fire the timer that is due (holding ``_running``)."""
-        with self._lock:
-            if self._ready:
-                sub = self._ready.popleft()
-                if sub.closed or not sub.queue:
-                    return
-                work: Callable[[], None] = partial(sub.callback, sub.queue.popleft())
-                node, where = sub.node, f"callback on {sub.topic.name} raised"
-            else:
-                due = self._next_due()
-                if due is None or due > self.now():
-                    return
-                _, _, timer = heapq.heappop(self._timers)
-                if not timer.oneshot:  # after a stall, skip the missed ticks
-                    following = max(due + timer.period, self.now())
-                    heapq.heappush(self._timers, (following, next(self._ids), timer))
-                work, node, where = timer.callback, timer.node, "timer callback raised"
-        try:
-            work()
-        except Exception as exc:
-            self._report(node, where, exc)
-
-    def _report(self, node: str, where: str, exc: BaseException) -> None:
-        text = f"{where}: {type(exc).__name__}: {exc}"
-        _log.error("[%s] %s\n%s", node, text, "".join(traceback.format_exception(exc)))
-        with self._lock:
-            local = self._nodes.get(node)
-        if local is not None and local.report_error is not None:
-            try:
-                local.report_error(text)
-            except Exception:  # a failing reporter must not take the executor down
-                _log.exception("[%s] could not report an error", node)
-
     # --- the service thread: the services this transport provides ---------------------------
 
     def _serve(self) -> None:
         while not self._closing:
             try:
-                op = self._jobs.get(timeout=_POLL)
+                op = self._jobs.get(timeout=POLL)
             except queue.Empty:
                 continue
             if op is None:
@@ -514,9 +370,6 @@ class BridgeTransport(Transport):
 
     # --- nodes ------------------------------------------------------------------------------
 
-    def now(self) -> float:
-        return self._epoch + time.monotonic()
-
     def graph_time(self) -> float:
         """The remote graph's clock, asked through ``/rosapi/get_time`` (:meth:`now` is this
         process's clock, which the timers here run on)."""
@@ -540,53 +393,10 @@ class BridgeTransport(Transport):
             more = f" (and {len(failures) - 1} more)" if len(failures) > 1 else ""
             raise RemoteError(failures[0] + more)
 
-    def register_node(self, name: str, report_error: ErrorReporter | None = None) -> None:
-        check_name(name)
-        name = normalize(name)
-        with self._lock:
-            taken = name in self._nodes
-        if taken or name in self._remote_nodes():
-            raise GraphError(f"a node named {name} is already running")
-        with self._lock:
-            self._nodes[name] = _LocalNode(name, report_error)
-
-    def unregister_node(self, name: str) -> None:
-        with self._lock:
-            node = self._nodes.pop(normalize(name), None)
-        for handle in node.handles if node else []:
-            handle.close()
-
-    def _keep(self, node: str, handle: Handle) -> None:
-        local = self._nodes.get(node)
-        if local is not None:
-            local.handles.append(handle)
-
-    def _forget(self, node: str, handle: Handle) -> None:
-        local = self._nodes.get(node)
-        if local is not None and handle in local.handles:
-            local.handles.remove(handle)
-
     # --- topics -----------------------------------------------------------------------------
 
-    def _check_type(self, topic: str, msg_type: type[Message]) -> None:
-        with self._lock:
-            known = self._topics.get(topic)
-        if known is not None:
-            carried = known.msg_type._type
-        else:
-            carried = str(self._rosapi("topic_type", topic=topic).get("type") or "")
-        if carried and carried != msg_type._type:
-            raise TopicTypeError(f"topic {topic} carries {carried}, not {msg_type._type}")
-
-    def _topic(self, name: str, msg_type: type[Message]) -> _Topic:
-        topic = self._topics.get(name)
-        if topic is None:
-            topic = self._topics[name] = _Topic(name, msg_type)
-        elif topic.msg_type is not msg_type:  # another thread declared it meanwhile
-            raise TopicTypeError(
-                f"topic {name} carries {topic.msg_type._type}, not {msg_type._type}"
-            )
-        return topic
+    def _remote_topic_type(self, topic: str) -> str:
+        return str(self._rosapi("topic_type", topic=topic).get("type") or "")
 
     def advertise(
         self,
@@ -597,35 +407,25 @@ class BridgeTransport(Transport):
         latch: bool = False,
         queue_size: int = 10,
     ) -> PublisherHandle:
-        check_name(topic)
-        name, node = normalize(topic), normalize(node)
-        self._check_type(name, msg_type)
+        name, node = self._declare(node, topic, msg_type)
         with self._lock:
             t = self._topic(name, msg_type)
             first = not t.publishers
             pub = _Publisher(self, node, t, latch)
-            t.publishers.append(pub)
-            self._keep(node, pub)
+            self._host(pub)
         if first:
             op: dict[str, Any] = {"op": "advertise", "id": self._next_id(f"advertise:{name}")}
             op |= {"topic": name, "type": msg_type._type, "latch": latch}
             self._send_text(json.dumps(op | {"queue_size": max(queue_size, 1)}))
         return pub
 
-    def _close_publisher(self, pub: _Publisher) -> None:
+    def _close_publisher(self, pub: HostedPublisher) -> None:
         with self._lock:
             if pub.closed:
                 return
-            pub.closed = True
-            topic = pub.topic
-            topic.publishers.remove(pub)
-            self._forget(pub.node, pub)
-            last = not topic.publishers
-            if last:
-                topic.latched = None
-            self._drop_unused(topic)
+            last = self._release_publisher(pub)
         if last:
-            self._withdraw({"op": "unadvertise", "topic": topic.name})
+            self._withdraw({"op": "unadvertise", "topic": pub.topic.name})
 
     def subscribe(
         self,
@@ -636,17 +436,14 @@ class BridgeTransport(Transport):
         *,
         queue_size: int = 10,
     ) -> Handle:
-        check_name(topic)
-        name, node = normalize(topic), normalize(node)
-        self._check_type(name, msg_type)
+        name, node = self._declare(node, topic, msg_type)
         with self._lock:
             t = self._topic(name, msg_type)
-            sub = _Subscription(self, node, t, callback, queue_size)
-            t.subscriptions.append(sub)
-            self._keep(node, sub)
+            sub = HostedSubscription(self._close_subscription, node, t, callback, queue_size)
+            self._host(sub)
             sid = None
-            if t.sid is None:
-                sid = t.sid = self._next_id(f"subscribe:{name}")
+            if name not in self._sids:
+                sid = self._sids[name] = self._next_id(f"subscribe:{name}")
             elif t.latched is not None:  # the wire subscription got it long ago
                 self._enqueue(sub, t.latched)
         if sid is not None:
@@ -654,27 +451,16 @@ class BridgeTransport(Transport):
             self._send_text(json.dumps(op | {"queue_length": 0, "throttle_rate": 0}))
         return sub
 
-    def _close_subscription(self, sub: _Subscription) -> None:
+    def _close_subscription(self, sub: HostedSubscription) -> None:
         with self._running, self._lock:
             if sub.closed:
                 return
-            sub.closed = True
-            sub.queue.clear()
-            topic = sub.topic
-            topic.subscriptions.remove(sub)
-            self._forget(sub.node, sub)
-            sid = None
-            if not topic.subscriptions:
-                sid, topic.sid = topic.sid, None
-            self._drop_unused(topic)
+            last = self._release_subscription(sub)
+            sid = self._sids.pop(sub.topic.name, None) if last else None
         if sid is not None:
-            self._withdraw({"op": "unsubscribe", "topic": topic.name, "id": sid})
+            self._withdraw({"op": "unsubscribe", "topic": sub.topic.name, "id": sid})
 
-    def _drop_unused(self, topic: _Topic) -> None:
-        if not topic.in_use() and self._topics.get(topic.name) is topic:
-            del self._topics[topic.name]
-
-    def _subscriber_count(self, topic: _Topic) -> int:
+    def _subscriber_count(self, topic: HostedTopic) -> int:
         remote = self._rosapi("subscribers", topic=topic.name).get("subscribers") or []
         with self._lock:
             local = len(topic.subscriptions)
@@ -695,7 +481,7 @@ class BridgeTransport(Transport):
         if provider:
             raise GraphError(f"service {name} is already provided by {provider}")
         with self._lock:
-            srv = self._services[name] = _Service(self, node, name, srv_type, handler)
+            srv = self._services[name] = HostedService(self, node, name, srv_type, handler)
             self._keep(node, srv)
         op = {"op": "advertise_service", "service": name, "type": srv_type.name}
         self._send_text(json.dumps(op))
@@ -706,14 +492,11 @@ class BridgeTransport(Transport):
             raise GraphError(f"the stack on {self.where} did not take service {name}")
         return srv
 
-    def _close_service(self, srv: _Service) -> None:
+    def _close_service(self, srv: HostedService) -> None:
         with self._lock:
             if srv.closed:
                 return
-            srv.closed = True
-            if self._services.get(srv.name) is srv:
-                del self._services[srv.name]
-            self._forget(srv.node, srv)
+            self._release_service(srv)
         self._withdraw({"op": "unadvertise_service", "service": srv.name})
 
     def call_service(
@@ -744,21 +527,6 @@ class BridgeTransport(Transport):
                 f"service {name} answered what is not a {srv.name} response: {exc}"
             ) from None
         return response
-
-    # --- timers -----------------------------------------------------------------------------
-
-    def create_timer(
-        self, node: str, period: float, callback: Callable[[], None], *, oneshot: bool = False
-    ) -> Handle:
-        if not (period > 0 and period < float("inf")):
-            raise GraphError(f"timer period must be positive seconds, got {period!r}")
-        node = normalize(node)
-        with self._lock:
-            timer = _Timer(self, node, period, callback, oneshot)
-            heapq.heappush(self._timers, (self.now() + period, next(self._ids), timer))
-            self._keep(node, timer)
-            self._wake.notify_all()
-        return timer
 
     # --- parameters (through rosapi, whose values are JSON text) ----------------------------
 
@@ -798,21 +566,9 @@ class BridgeTransport(Transport):
 
     def node_info(self, name: str) -> NodeInfo:
         name = normalize(name)
-        with self._lock:
-            if name in self._nodes:
-                topics = list(self._topics.values())
-                return NodeInfo(
-                    name=name,
-                    publications=tuple(
-                        sorted(t.name for t in topics if any(p.node == name for p in t.publishers))
-                    ),
-                    subscriptions=tuple(
-                        sorted(
-                            t.name for t in topics if any(s.node == name for s in t.subscriptions)
-                        )
-                    ),
-                    services=tuple(sorted(n for n, s in self._services.items() if s.node == name)),
-                )
+        local = self._local_node_info(name)
+        if local is not None:
+            return local
         names = self.node_names()
         if name not in names:
             raise GraphError(f"unknown node {name}; nodes: {', '.join(names) or 'none'}")
@@ -882,22 +638,12 @@ class BridgeTransport(Transport):
             for name in sorted(self._remote_services())
         }
 
-    def latched_message(self, topic: str) -> Message | None:
-        """The last message one of this transport's latched publishers sent on ``topic``
-        (rosapi cannot tell what a remote publisher latched)."""
-        with self._lock:
-            known = self._topics.get(normalize(topic))
-            return known.latched if known is not None else None
-
     # --- life cycle -------------------------------------------------------------------------
 
     def close(self) -> None:
         """Leave the stack: the server withdraws everything this transport registered."""
-        with self._lock:
-            if self._closing:
-                return
-            self._closing = True
-            self._wake.notify_all()
+        if not self._stop_executor():
+            return
         self._jobs.put(None)
         self._wire.close()
         for thread in self._threads:
