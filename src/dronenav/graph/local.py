@@ -21,7 +21,15 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from dronenav.graph.clock import Clock, ClockMode
-from dronenav.graph.errors import GraphError, ServiceError, TopicTypeError
+from dronenav.graph.errors import GraphError, ServiceError
+from dronenav.graph.hosted import (
+    ErrorReporter,
+    Subscription,
+    Timer,
+    check_period,
+    check_publish,
+    wrong_type,
+)
 from dronenav.graph.names import check_name, normalize
 from dronenav.graph.params import ParameterServer
 from dronenav.graph.transport import (
@@ -37,8 +45,6 @@ from dronenav.msgs import Message, ServiceType
 
 _log = logging.getLogger("dronenav.graph")
 
-ErrorReporter = Callable[[str], None]
-
 
 @dataclass(eq=False)
 class _Topic:
@@ -49,9 +55,7 @@ class _Topic:
 
     def check_type(self, msg_type: type[Message]) -> None:
         if self.msg_type is not None and self.msg_type is not msg_type:
-            raise TopicTypeError(
-                f"topic {self.name} carries {self.msg_type._type}, not {msg_type._type}"
-            )
+            raise wrong_type(self.name, self.msg_type._type, msg_type)
         self.msg_type = msg_type
 
     def in_use(self) -> bool:
@@ -75,21 +79,7 @@ class _Publisher(PublisherHandle):
         self._graph._close_publisher(self)
 
 
-class _Subscription(Handle):
-    def __init__(
-        self,
-        graph: LocalGraph,
-        node: str,
-        topic: _Topic,
-        callback: Callable[[Any], None],
-        queue_size: int,
-    ) -> None:
-        self._graph, self.node, self.topic, self.callback = graph, node, topic, callback
-        self.queue: deque[Message] = deque(maxlen=queue_size if queue_size > 0 else None)
-        self.closed = False
-
-    def close(self) -> None:
-        self._graph._close_subscription(self)
+_Subscription = Subscription[_Topic]
 
 
 @dataclass(eq=False)
@@ -106,21 +96,6 @@ class _Service(Handle):
                 del self.graph._services[self.name]
 
 
-@dataclass(eq=False)
-class _Timer(Handle):
-    graph: LocalGraph
-    node: str
-    period: float
-    callback: Callable[[], None]
-    oneshot: bool
-    cancelled: bool = False
-
-    def close(self) -> None:
-        # Under the lock: a callback the executor is running finishes first, and none follows.
-        with self.graph._lock:
-            self.cancelled = True
-
-
 class LocalGraph(Transport):
     """Topics and services between nodes of one process, run by one executor."""
 
@@ -133,7 +108,7 @@ class LocalGraph(Transport):
         self._services: dict[str, _Service] = {}
         self._nodes: dict[str, ErrorReporter | None] = {}
         self._ready: deque[_Subscription] = deque()
-        self._timers: list[tuple[float, int, _Timer]] = []
+        self._timers: list[tuple[float, int, Timer]] = []
         self._seq = itertools.count()
         self._stop = False
         self._thread: threading.Thread | None = None
@@ -204,7 +179,7 @@ class LocalGraph(Transport):
         with self._lock:
             t = self._topic(topic)
             t.check_type(msg_type)
-            sub = _Subscription(self, normalize(node), t, callback, queue_size)
+            sub = _Subscription(self._close_subscription, normalize(node), t, callback, queue_size)
             t.subscriptions.append(sub)
             for pub in t.publishers:
                 if pub.latch and pub.last is not None:
@@ -213,14 +188,7 @@ class LocalGraph(Transport):
 
     def _publish(self, pub: _Publisher, msg: Message) -> None:
         with self._lock:
-            if pub.closed:
-                raise GraphError(f"publisher of {pub.node} on {pub.topic.name} is closed")
-            expected = pub.topic.msg_type
-            if expected is not None and not isinstance(msg, expected):
-                raise TopicTypeError(
-                    f"{pub.node} published a {type(msg).__name__} on {pub.topic.name}, "
-                    f"which carries {expected._type}"
-                )
+            check_publish(pub.closed, pub.node, pub.topic.name, pub.topic.msg_type, msg)
             if pub.latch:
                 pub.last = msg
             for sub in pub.topic.subscriptions:
@@ -300,10 +268,9 @@ class LocalGraph(Transport):
     def create_timer(
         self, node: str, period: float, callback: Callable[[], None], *, oneshot: bool = False
     ) -> Handle:
-        if not (period > 0 and period < float("inf")):
-            raise GraphError(f"timer period must be positive seconds, got {period!r}")
+        check_period(period)
         with self._lock:
-            timer = _Timer(self, normalize(node), period, callback, oneshot)
+            timer = Timer(self._lock, normalize(node), period, callback, oneshot)
             heapq.heappush(self._timers, (self.now() + period, next(self._seq), timer))
             self._wake.notify_all()
             return timer
