@@ -22,16 +22,16 @@ import threading
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Collection
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any, Generic, Protocol, Self, TypeVar
 
-from dronenav.graph.errors import GraphError, TopicTypeError
+from dronenav.graph.errors import GraphError, ServiceError, TopicTypeError
 from dronenav.graph.names import check_name, normalize
 from dronenav.graph.transport import Handle, NodeInfo, PublisherHandle, Transport
-from dronenav.msgs import Message, ServiceType
+from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
 
 ErrorReporter = Callable[[str], None]
 POLL = 0.1  # seconds the executor waits before looking whether the transport closed
@@ -58,6 +58,62 @@ def check_period(period: float) -> None:
     """Refuse a timer period (seconds) that is not positive and finite."""
     if not (period > 0 and period < float("inf")):
         raise GraphError(f"timer period must be positive seconds, got {period!r}")
+
+
+def service_request(
+    name: str,
+    offered: str,
+    known: Callable[[], Iterable[str]],
+    srv_type: ServiceType | None,
+    request: Message | None,
+) -> tuple[ServiceType, Message]:
+    """The service type and request for calling ``name``, whose provider offers the type
+    named ``offered`` ("" when no one provides it; then ``known()`` names the services):
+    :class:`ServiceError` when the call cannot be made."""
+    if not offered:
+        raise ServiceError(f"no service {name}; services: {', '.join(sorted(known())) or 'none'}")
+    if srv_type is not None and srv_type.name != offered:
+        raise ServiceError(f"service {name} is a {offered}, not {srv_type.name}")
+    try:
+        srv = srv_type or get_service_type(offered)
+    except MessageError as exc:
+        raise ServiceError(f"service {name}: {exc}") from None
+    if request is None:
+        request = srv.request()
+    if not isinstance(request, srv.request):
+        raise ServiceError(
+            f"service {name} takes a {srv.request._type}, not a {type(request).__name__}"
+        )
+    return srv, request
+
+
+class _Endpoint(Protocol):
+    @property
+    def node(self) -> str: ...
+
+
+class _Table(Protocol):
+    @property
+    def name(self) -> str: ...
+    @property
+    def publishers(self) -> Sequence[_Endpoint]: ...
+    @property
+    def subscriptions(self) -> Sequence[_Endpoint]: ...
+
+
+def node_info(name: str, topics: Iterable[_Table], services: Mapping[str, _Endpoint]) -> NodeInfo:
+    """What node ``name`` uses among ``topics`` and ``services`` (service name -> provider)."""
+    topics = list(topics)
+    return NodeInfo(
+        name=name,
+        publications=tuple(
+            sorted(t.name for t in topics if any(p.node == name for p in t.publishers))
+        ),
+        subscriptions=tuple(
+            sorted(t.name for t in topics if any(s.node == name for s in t.subscriptions))
+        ),
+        services=tuple(sorted(n for n, s in services.items() if s.node == name)),
+    )
 
 
 class _Named(Protocol):
@@ -245,17 +301,7 @@ class HostedTransport(Transport):
         with self._lock:
             if name not in self._nodes:
                 return None
-            topics = list(self._topics.values())
-            return NodeInfo(
-                name=name,
-                publications=tuple(
-                    sorted(t.name for t in topics if any(p.node == name for p in t.publishers))
-                ),
-                subscriptions=tuple(
-                    sorted(t.name for t in topics if any(s.node == name for s in t.subscriptions))
-                ),
-                services=tuple(sorted(n for n, s in self._services.items() if s.node == name)),
-            )
+            return node_info(name, self._topics.values(), self._services)
 
     # --- topics -------------------------------------------------------------------------------
 
@@ -330,6 +376,21 @@ class HostedTransport(Transport):
         if self._services.get(srv.name) is srv:
             del self._services[srv.name]
         self._forget(srv.node, srv)
+
+    def _serve_request(self, srv: HostedService, request: Message) -> Message:
+        """``srv``'s handler's response to ``request``: :class:`ServiceError` when the handler
+        raises (reported to its node) or answers another type."""
+        try:
+            response = srv.handler(request)
+        except Exception as exc:
+            self._report(srv.node, f"service {srv.name} failed", exc)
+            raise ServiceError(f"{type(exc).__name__}: {exc}") from exc
+        if not isinstance(response, srv.srv_type.response):
+            raise ServiceError(
+                f"service {srv.name} answered a {type(response).__name__}, "
+                f"not a {srv.srv_type.response._type}"
+            )
+        return response
 
     # --- timers -------------------------------------------------------------------------------
 

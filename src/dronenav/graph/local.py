@@ -28,6 +28,7 @@ from dronenav.graph.hosted import (
     Timer,
     check_period,
     check_publish,
+    node_info,
     wrong_type,
 )
 from dronenav.graph.names import check_name, normalize
@@ -325,17 +326,7 @@ class LocalGraph(Transport):
             if name not in self._nodes:
                 known = ", ".join(sorted(self._nodes)) or "none"
                 raise GraphError(f"unknown node {name}; nodes: {known}")
-            topics = self._topics.values()
-            return NodeInfo(
-                name=name,
-                publications=tuple(
-                    sorted(t.name for t in topics if any(p.node == name for p in t.publishers))
-                ),
-                subscriptions=tuple(
-                    sorted(t.name for t in topics if any(s.node == name for s in t.subscriptions))
-                ),
-                services=tuple(sorted(n for n, s in self._services.items() if s.node == name)),
-            )
+            return node_info(name, self._topics.values(), self._services)
 
     def latched_message(self, topic: str) -> Message | None:
         """The last message a latched publisher sent on ``topic``, if any."""

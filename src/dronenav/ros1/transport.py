@@ -44,9 +44,10 @@ from dronenav.graph.hosted import (
     HostedSubscription,
     HostedTopic,
     HostedTransport,
+    service_request,
 )
 from dronenav.graph.names import check_name, normalize
-from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
+from dronenav.msgs import Message, MessageError, ServiceType
 from dronenav.ros1 import Ros1Options
 from dronenav.ros1._convert import Converter
 from dronenav.ros1._master import Master, MasterError
@@ -354,15 +355,9 @@ class Ros1Transport(HostedTransport):
                 raise self._ros.rospy.ServiceException(f"{srv.name} is no longer provided")
             request = self._convert.from_ros(srv.srv_type.request, ros_request)
             try:
-                response = srv.handler(request)
-            except Exception as exc:
-                self._report(srv.node, f"service {srv.name} failed", exc)
-                raise self._ros.rospy.ServiceException(f"{type(exc).__name__}: {exc}") from exc
-            if not isinstance(response, srv.srv_type.response):
-                raise self._ros.rospy.ServiceException(
-                    f"service {srv.name} answered a {type(response).__name__}, "
-                    f"not a {srv.srv_type.response._type}"
-                )
+                response = self._serve_request(srv, request)
+            except ServiceError as exc:
+                raise self._ros.rospy.ServiceException(str(exc)) from exc.__cause__
             return self._convert.to_ros(response)
 
     def _close_service(self, srv: HostedService) -> None:
@@ -396,21 +391,9 @@ class Ros1Transport(HostedTransport):
     ) -> Message:
         name = normalize(name)
         offered = self._offered_type(name)
-        if not offered:
-            known = ", ".join(sorted(self._master.system_state()[2])) or "none"
-            raise ServiceError(f"no service {name}; services: {known}")
-        if srv_type is not None and srv_type.name != offered:
-            raise ServiceError(f"service {name} is a {offered}, not {srv_type.name}")
-        try:
-            srv = srv_type or get_service_type(offered)
-        except MessageError as exc:
-            raise ServiceError(f"service {name}: {exc}") from None
-        if request is None:
-            request = srv.request()
-        if not isinstance(request, srv.request):
-            raise ServiceError(
-                f"service {name} takes a {srv.request._type}, not a {type(request).__name__}"
-            )
+        srv, request = service_request(
+            name, offered, lambda: self._master.system_state()[2], srv_type, request
+        )
         proxy = self._ros.rospy.ServiceProxy(name, self._convert.ros_service_class(srv))
         ros_request = self._convert.to_ros(request)
         future: concurrent.futures.Future[Any] = concurrent.futures.Future()

@@ -63,9 +63,10 @@ from dronenav.graph.hosted import (
     HostedSubscription,
     HostedTopic,
     HostedTransport,
+    service_request,
 )
 from dronenav.graph.names import check_name, normalize
-from dronenav.msgs import Message, MessageError, ServiceType, get_message_class, get_service_type
+from dronenav.msgs import Message, MessageError, ServiceType, get_message_class
 from dronenav.web.bridge.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
 from dronenav.web.bridge.codec import message_json
 from dronenav.web.bridge.errors import BridgeError, RemoteError
@@ -353,16 +354,7 @@ class BridgeTransport(HostedTransport):
             if srv is None or srv.closed:
                 raise ServiceError(f"this client no longer provides {name}")
             request = _incoming(srv.srv_type.request, op.get("args") or {})
-            try:
-                response = srv.handler(request)
-            except Exception as exc:
-                self._report(srv.node, f"service {name} failed", exc)
-                raise ServiceError(f"{type(exc).__name__}: {exc}") from exc
-            if not isinstance(response, srv.srv_type.response):
-                raise ServiceError(
-                    f"service {name} answered a {type(response).__name__}, "
-                    f"not a {srv.srv_type.response._type}"
-                )
+            response = self._serve_request(srv, request)
         except Exception as exc:
             self._send_text(out + f', "values": {json.dumps(str(exc))}, "result": false}}')
             return
@@ -504,21 +496,7 @@ class BridgeTransport(HostedTransport):
     ) -> Message:
         name = normalize(name)
         offered = str(self._rosapi("service_type", service=name).get("type") or "")
-        if not offered:
-            known = ", ".join(sorted(self._remote_services())) or "none"
-            raise ServiceError(f"no service {name}; services: {known}")
-        if srv_type is not None and srv_type.name != offered:
-            raise ServiceError(f"service {name} is a {offered}, not {srv_type.name}")
-        try:
-            srv = srv_type or get_service_type(offered)
-        except MessageError as exc:
-            raise ServiceError(f"service {name}: {exc}") from None
-        if request is None:
-            request = srv.request()
-        if not isinstance(request, srv.request):
-            raise ServiceError(
-                f"service {name} takes a {srv.request._type}, not a {type(request).__name__}"
-            )
+        srv, request = service_request(name, offered, self._remote_services, srv_type, request)
         values = self._call(name, _outgoing_json(request))
         try:
             response: Message = _incoming(srv.response, values)
