@@ -87,6 +87,40 @@ def service_request(
     return srv, request
 
 
+class HandlerError(ServiceError):
+    """A service's handler raised (the handler's exception is the cause)."""
+
+
+class _Provided(Protocol):
+    @property
+    def node(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def srv_type(self) -> ServiceType: ...
+    @property
+    def handler(self) -> Callable[[Any], Message]: ...
+
+
+def answer(
+    srv: _Provided, request: Message, report: Callable[[str, str, BaseException], None]
+) -> Message:
+    """``srv``'s handler's response to ``request``. :class:`HandlerError` when the handler
+    raises (first reported as ``report(node, where, exc)``), :class:`ServiceError` when it
+    answers another type."""
+    try:
+        response = srv.handler(request)
+    except Exception as exc:
+        report(srv.node, f"service {srv.name} failed", exc)
+        raise HandlerError(f"{type(exc).__name__}: {exc}") from exc
+    if not isinstance(response, srv.srv_type.response):
+        raise ServiceError(
+            f"service {srv.name} answered a {type(response).__name__}, "
+            f"not a {srv.srv_type.response._type}"
+        )
+    return response
+
+
 class _Endpoint(Protocol):
     @property
     def node(self) -> str: ...
@@ -376,21 +410,6 @@ class HostedTransport(Transport):
         if self._services.get(srv.name) is srv:
             del self._services[srv.name]
         self._forget(srv.node, srv)
-
-    def _serve_request(self, srv: HostedService, request: Message) -> Message:
-        """``srv``'s handler's response to ``request``: :class:`ServiceError` when the handler
-        raises (reported to its node) or answers another type."""
-        try:
-            response = srv.handler(request)
-        except Exception as exc:
-            self._report(srv.node, f"service {srv.name} failed", exc)
-            raise ServiceError(f"{type(exc).__name__}: {exc}") from exc
-        if not isinstance(response, srv.srv_type.response):
-            raise ServiceError(
-                f"service {srv.name} answered a {type(response).__name__}, "
-                f"not a {srv.srv_type.response._type}"
-            )
-        return response
 
     # --- timers -------------------------------------------------------------------------------
 

@@ -24,8 +24,10 @@ from dronenav.graph.clock import Clock, ClockMode
 from dronenav.graph.errors import GraphError, ServiceError
 from dronenav.graph.hosted import (
     ErrorReporter,
+    HandlerError,
     Subscription,
     Timer,
+    answer,
     check_period,
     check_publish,
     node_info,
@@ -253,16 +255,10 @@ class LocalGraph(Transport):
                     f"not a {type(request).__name__}"
                 )
             try:
-                response = srv.handler(request)
-            except Exception as exc:
-                self._report(srv.node, f"service {name} failed", exc)
-                raise ServiceError(f"service {name} failed: {exc}") from exc
-            if not isinstance(response, srv.srv_type.response):
-                raise ServiceError(
-                    f"service {name} answered a {type(response).__name__}, "
-                    f"not a {srv.srv_type.response._type}"
-                )
-            return response
+                return answer(srv, request, self._report)
+            except HandlerError as exc:
+                cause = exc.__cause__
+                raise ServiceError(f"service {name} failed: {cause}") from cause
 
     # --- timers -----------------------------------------------------------------------------
 

@@ -44,6 +44,7 @@ from dronenav.graph.hosted import (
     HostedSubscription,
     HostedTopic,
     HostedTransport,
+    answer,
     service_request,
 )
 from dronenav.graph.names import check_name, normalize
@@ -355,7 +356,7 @@ class Ros1Transport(HostedTransport):
                 raise self._ros.rospy.ServiceException(f"{srv.name} is no longer provided")
             request = self._convert.from_ros(srv.srv_type.request, ros_request)
             try:
-                response = self._serve_request(srv, request)
+                response = answer(srv, request, self._report)
             except ServiceError as exc:
                 raise self._ros.rospy.ServiceException(str(exc)) from exc.__cause__
             return self._convert.to_ros(response)

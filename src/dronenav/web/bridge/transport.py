@@ -63,6 +63,7 @@ from dronenav.graph.hosted import (
     HostedSubscription,
     HostedTopic,
     HostedTransport,
+    answer,
     service_request,
 )
 from dronenav.graph.names import check_name, normalize
@@ -354,7 +355,7 @@ class BridgeTransport(HostedTransport):
             if srv is None or srv.closed:
                 raise ServiceError(f"this client no longer provides {name}")
             request = _incoming(srv.srv_type.request, op.get("args") or {})
-            response = self._serve_request(srv, request)
+            response = answer(srv, request, self._report)
         except Exception as exc:
             self._send_text(out + f', "values": {json.dumps(str(exc))}, "result": false}}')
             return
