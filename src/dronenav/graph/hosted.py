@@ -284,6 +284,33 @@ class HostedTransport(Transport):
         """The type the graph knows ``topic`` to carry; "" when none."""
 
     @abc.abstractmethod
+    def _advertise(
+        self, node: str, name: str, msg_type: type[Message], latch: bool, queue_size: int
+    ) -> PublisherHandle:
+        """:meth:`advertise` on the wire, with the names global and the type checked."""
+
+    @abc.abstractmethod
+    def _subscribe(
+        self,
+        node: str,
+        name: str,
+        msg_type: type[Message],
+        callback: Callable[[Any], None],
+        queue_size: int,
+    ) -> Handle:
+        """:meth:`subscribe` on the wire, with the names global and the type checked."""
+
+    @abc.abstractmethod
+    def _remote_provider(self, name: str) -> str:
+        """The node the graph knows to provide service ``name``; "" when none."""
+
+    @abc.abstractmethod
+    def _offer(
+        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+    ) -> Handle:
+        """:meth:`advertise_service` on the wire, once no one provides ``name`` (global)."""
+
+    @abc.abstractmethod
     def _subscriber_count(self, topic: HostedTopic) -> int: ...
 
     @abc.abstractmethod
@@ -338,6 +365,30 @@ class HostedTransport(Transport):
             return node_info(name, self._topics.values(), self._services)
 
     # --- topics -------------------------------------------------------------------------------
+
+    def advertise(
+        self,
+        node: str,
+        topic: str,
+        msg_type: type[Message],
+        *,
+        latch: bool = False,
+        queue_size: int = 10,
+    ) -> PublisherHandle:
+        name, node = self._declare(node, topic, msg_type)
+        return self._advertise(node, name, msg_type, latch, queue_size)
+
+    def subscribe(
+        self,
+        node: str,
+        topic: str,
+        msg_type: type[Message],
+        callback: Callable[[Any], None],
+        *,
+        queue_size: int = 10,
+    ) -> Handle:
+        name, node = self._declare(node, topic, msg_type)
+        return self._subscribe(node, name, msg_type, callback, queue_size)
 
     def _declare(self, node: str, topic: str, msg_type: type[Message]) -> tuple[str, str]:
         """The global names of ``node`` and ``topic``, once ``topic`` may carry ``msg_type``
@@ -403,6 +454,29 @@ class HostedTransport(Transport):
             return known.latched if known is not None else None
 
     # --- services -----------------------------------------------------------------------------
+
+    def advertise_service(
+        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+    ) -> Handle:
+        check_name(name)
+        name, node = normalize(name), normalize(node)
+        provider = self._provider(name)
+        if provider:
+            raise GraphError(f"service {name} is already provided by {provider}")
+        return self._offer(node, name, srv_type, handler)
+
+    def _provider(self, name: str) -> str:
+        """The node providing service ``name`` (global): a hosted one, or else the one the
+        graph knows; "" when none."""
+        with self._lock:
+            mine = self._services.get(name)
+        return mine.node if mine is not None else self._remote_provider(name)
+
+    def _host_service(self, srv: HostedService) -> None:
+        """Add a new service to the tables and its node."""
+        with self._lock:
+            self._services[srv.name] = srv
+            self._keep(srv.node, srv)
 
     def _release_service(self, srv: HostedService) -> None:
         """Mark ``srv`` closed and drop it from the tables (under ``_lock``)."""

@@ -47,7 +47,7 @@ from dronenav.graph.hosted import (
     answer,
     service_request,
 )
-from dronenav.graph.names import check_name, normalize
+from dronenav.graph.names import normalize
 from dronenav.msgs import Message, MessageError, ServiceType
 from dronenav.ros1 import Ros1Options
 from dronenav.ros1._convert import Converter
@@ -233,16 +233,9 @@ class Ros1Transport(HostedTransport):
         others = [n for n in table.get(topic, []) if n != self.host]
         return len(others) + (1 if mine else 0)
 
-    def advertise(
-        self,
-        node: str,
-        topic: str,
-        msg_type: type[Message],
-        *,
-        latch: bool = False,
-        queue_size: int = 10,
+    def _advertise(
+        self, node: str, name: str, msg_type: type[Message], latch: bool, queue_size: int
     ) -> PublisherHandle:
-        name, node = self._declare(node, topic, msg_type)
         ros_class = self._convert.ros_class(msg_type)
         ros_pub = self._ros.rospy.Publisher(
             name, ros_class, latch=latch, queue_size=max(queue_size, 0)
@@ -269,16 +262,14 @@ class Ros1Transport(HostedTransport):
             self._release_publisher(pub)
         pub.ros_pub.unregister()
 
-    def subscribe(
+    def _subscribe(
         self,
         node: str,
-        topic: str,
+        name: str,
         msg_type: type[Message],
         callback: Callable[[Any], None],
-        *,
-        queue_size: int = 10,
+        queue_size: int,
     ) -> Handle:
-        name, node = self._declare(node, topic, msg_type)
         ros_class = self._convert.ros_class(msg_type)
         with self._lock:
             t = self._topic(name, msg_type)
@@ -325,23 +316,16 @@ class Ros1Transport(HostedTransport):
 
     # --- services -----------------------------------------------------------------------------
 
-    def advertise_service(
+    def _remote_provider(self, name: str) -> str:
+        providers = self._master.system_state()[2].get(name)
+        return providers[0] if providers else ""
+
+    def _offer(
         self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
     ) -> Handle:
-        check_name(name)
-        name, node = normalize(name), normalize(node)
-        with self._lock:
-            mine = self._services.get(name)
-        if mine is not None:
-            raise GraphError(f"service {name} is already provided by {mine.node}")
-        _, _, services = self._master.system_state()
-        if services.get(name):
-            raise GraphError(f"service {name} is already provided by {services[name][0]}")
         ros_class = self._convert.ros_service_class(srv_type)
         srv = _Service(self, node, name, srv_type, handler)
-        with self._lock:
-            self._services[name] = srv
-            self._keep(node, srv)
+        self._host_service(srv)
         try:
             srv.ros_srv = self._ros.rospy.Service(name, ros_class, partial(self._answer, srv))
         except Exception as exc:

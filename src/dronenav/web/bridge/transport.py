@@ -66,7 +66,7 @@ from dronenav.graph.hosted import (
     answer,
     service_request,
 )
-from dronenav.graph.names import check_name, normalize
+from dronenav.graph.names import normalize
 from dronenav.msgs import Message, MessageError, ServiceType, get_message_class
 from dronenav.web.bridge.client import DEFAULT_HOST, DEFAULT_PORT, BridgeClient
 from dronenav.web.bridge.codec import message_json
@@ -391,16 +391,9 @@ class BridgeTransport(HostedTransport):
     def _remote_topic_type(self, topic: str) -> str:
         return str(self._rosapi("topic_type", topic=topic).get("type") or "")
 
-    def advertise(
-        self,
-        node: str,
-        topic: str,
-        msg_type: type[Message],
-        *,
-        latch: bool = False,
-        queue_size: int = 10,
+    def _advertise(
+        self, node: str, name: str, msg_type: type[Message], latch: bool, queue_size: int
     ) -> PublisherHandle:
-        name, node = self._declare(node, topic, msg_type)
         with self._lock:
             t = self._topic(name, msg_type)
             first = not t.publishers
@@ -420,16 +413,14 @@ class BridgeTransport(HostedTransport):
         if last:
             self._withdraw({"op": "unadvertise", "topic": pub.topic.name})
 
-    def subscribe(
+    def _subscribe(
         self,
         node: str,
-        topic: str,
+        name: str,
         msg_type: type[Message],
         callback: Callable[[Any], None],
-        *,
-        queue_size: int = 10,
+        queue_size: int,
     ) -> Handle:
-        name, node = self._declare(node, topic, msg_type)
         with self._lock:
             t = self._topic(name, msg_type)
             sub = HostedSubscription(self._close_subscription, node, t, callback, queue_size)
@@ -463,19 +454,14 @@ class BridgeTransport(HostedTransport):
 
     # --- services ---------------------------------------------------------------------------
 
-    def advertise_service(
+    def _remote_provider(self, name: str) -> str:
+        return str(self._rosapi("service_node", service=name)["node"])
+
+    def _offer(
         self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
     ) -> Handle:
-        check_name(name)
-        name, node = normalize(name), normalize(node)
-        with self._lock:
-            mine = self._services.get(name)
-        provider = mine.node if mine else str(self._rosapi("service_node", service=name)["node"])
-        if provider:
-            raise GraphError(f"service {name} is already provided by {provider}")
-        with self._lock:
-            srv = self._services[name] = HostedService(self, node, name, srv_type, handler)
-            self._keep(node, srv)
+        srv = HostedService(self, node, name, srv_type, handler)
+        self._host_service(srv)
         op = {"op": "advertise_service", "service": name, "type": srv_type.name}
         self._send_text(json.dumps(op))
         # Applied in order, so this answers once the service is offered: from here on the
@@ -592,10 +578,7 @@ class BridgeTransport(HostedTransport):
 
     def _service_info(self, name: str) -> ServiceInfo:
         type_name = str(self._rosapi("service_type", service=name).get("type") or "")
-        with self._lock:
-            mine = self._services.get(name)
-        provider = mine.node if mine else str(self._rosapi("service_node", service=name)["node"])
-        return ServiceInfo(name, type_name, provider)
+        return ServiceInfo(name, type_name, self._provider(name))
 
     def service_infos(self) -> list[ServiceInfo]:
         return [self._service_info(name) for name in sorted(self._remote_services())]
