@@ -34,6 +34,7 @@ from dronenav.graph.transport import Handle, NodeInfo, PublisherHandle, Transpor
 from dronenav.msgs import Message, MessageError, ServiceType, get_service_type
 
 ErrorReporter = Callable[[str], None]
+Callback = Callable[[Any], None]  # a subscription's: called with each message
 POLL = 0.1  # seconds the executor waits before looking whether the transport closed
 
 
@@ -291,12 +292,7 @@ class HostedTransport(Transport):
 
     @abc.abstractmethod
     def _subscribe(
-        self,
-        node: str,
-        name: str,
-        msg_type: type[Message],
-        callback: Callable[[Any], None],
-        queue_size: int,
+        self, node: str, name: str, msg_type: type[Message], callback: Callback, queue_size: int
     ) -> Handle:
         """:meth:`subscribe` on the wire, with the names global and the type checked."""
 

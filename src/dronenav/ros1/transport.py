@@ -39,6 +39,7 @@ from dronenav.graph import (
 )
 from dronenav.graph.hosted import (
     POLL,
+    Callback,
     HostedPublisher,
     HostedService,
     HostedSubscription,
@@ -263,12 +264,7 @@ class Ros1Transport(HostedTransport):
         pub.ros_pub.unregister()
 
     def _subscribe(
-        self,
-        node: str,
-        name: str,
-        msg_type: type[Message],
-        callback: Callable[[Any], None],
-        queue_size: int,
+        self, node: str, name: str, msg_type: type[Message], callback: Callback, queue_size: int
     ) -> Handle:
         ros_class = self._convert.ros_class(msg_type)
         with self._lock:

@@ -58,6 +58,7 @@ from dronenav.graph import (
 )
 from dronenav.graph.hosted import (
     POLL,
+    Callback,
     HostedPublisher,
     HostedService,
     HostedSubscription,
@@ -414,12 +415,7 @@ class BridgeTransport(HostedTransport):
             self._withdraw({"op": "unadvertise", "topic": pub.topic.name})
 
     def _subscribe(
-        self,
-        node: str,
-        name: str,
-        msg_type: type[Message],
-        callback: Callable[[Any], None],
-        queue_size: int,
+        self, node: str, name: str, msg_type: type[Message], callback: Callback, queue_size: int
     ) -> Handle:
         with self._lock:
             t = self._topic(name, msg_type)
