@@ -9,7 +9,9 @@ thread that runs subscription callbacks (in arrival order, each subscription que
 clock unless a transport says otherwise), one at a time, reporting what raises to the node's
 reporter. A transport adds only its wire: how to declare, send, withdraw and ask the graph.
 
-:class:`Subscription`, :class:`Timer` and :func:`check_publish` are also the in-process graph's.
+The in-process graph shares the pieces that are the same rule everywhere: :class:`Subscription`
+(the drop-oldest queue), :class:`Timer`, :func:`check_publish`, :func:`check_period`,
+:func:`wrong_type`, :func:`answer` (running a service's handler) and :func:`node_info`.
 """
 
 from __future__ import annotations
