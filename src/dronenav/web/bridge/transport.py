@@ -41,7 +41,7 @@ import queue
 import threading
 from collections.abc import Callable
 from contextlib import suppress
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import numpy as np
@@ -159,6 +159,8 @@ class BridgeTransportOptions:
     """Seconds to wait for connecting and for each answer of the server."""
     bridge_node: str = "/rosbridge_websocket"
     """The node the server joins the graph as (it stands for every client's topics)."""
+    token: str | None = field(default=None, repr=False)
+    """The stack's token, when it has one (see :mod:`dronenav.web.access`)."""
 
     def __post_init__(self) -> None:
         if not 0 < self.port <= 65535:
@@ -179,11 +181,12 @@ class BridgeTransport(HostedTransport):
         *,
         timeout: float = 5.0,
         bridge_node: str = "/rosbridge_websocket",
+        token: str | None = None,
     ) -> None:
         super().__init__(_log)
         self.timeout = timeout
         self.bridge_node = normalize(bridge_node)
-        self._wire = BridgeClient(host, port, timeout=timeout)
+        self._wire = BridgeClient(host, port, timeout=timeout, token=token)
         self.where = f"{host}:{port}"
         self._sids: dict[str, str] = {}  # topic -> its wire subscription, while one is local
         self._pending: dict[str, concurrent.futures.Future[Any]] = {}
@@ -616,7 +619,11 @@ class BridgeTransport(HostedTransport):
 
 def _open_bridge(options: BridgeTransportOptions) -> BridgeTransport:
     return BridgeTransport(
-        options.host, options.port, timeout=options.timeout, bridge_node=options.bridge_node
+        options.host,
+        options.port,
+        timeout=options.timeout,
+        bridge_node=options.bridge_node,
+        token=options.token,
     )
 
 
