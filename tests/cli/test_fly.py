@@ -99,6 +99,23 @@ def test_display_detection(monkeypatch: pytest.MonkeyPatch) -> None:
     assert has_display()
 
 
+def start_fly(home: Path, *args: str) -> tuple[subprocess.Popen[str], Lines, Lines]:
+    """``dronenav fly ARGS`` as a fresh install runs it: ``home`` as its home folder, no display;
+    its output read with deadlines."""
+    env = dict(os.environ, HOME=str(home), PYTHONUNBUFFERED="1")
+    env.pop("DISPLAY", None)
+    env.pop("WAYLAND_DISPLAY", None)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dronenav", "fly", *args],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    return proc, Lines(proc.stdout, "stdout"), Lines(proc.stderr, "stderr")
+
+
 @pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["int", "term"])
 @pytest.mark.slow
 def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
@@ -108,18 +125,7 @@ def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
     # are held (by the suite's guard, or by a `dronenav fly` of one's own), so it moves to free
     # ports and says which
     assert not can_listen(9090) and not can_listen(8080)
-    env = dict(os.environ, HOME=str(tmp_path), PYTHONUNBUFFERED="1")
-    env.pop("DISPLAY", None)
-    env.pop("WAYLAND_DISPLAY", None)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "dronenav", "fly"],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    out, err = Lines(proc.stdout, "stdout"), Lines(proc.stderr, "stderr")
+    proc, out, err = start_fly(tmp_path)
     try:
         bridge_line = out.wait_for("rosbridge on ", timeout_s=60)
         url = out.wait_for("open http://", timeout_s=10).split()[1]
@@ -158,18 +164,7 @@ def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
 def test_a_port_given_with_port_is_not_called_taken(tmp_path: Path) -> None:
     # the "9090 was taken" hint is for a port picked in place of the default, not one asked for
     port = free_port()
-    env = dict(os.environ, HOME=str(tmp_path), PYTHONUNBUFFERED="1")
-    env.pop("DISPLAY", None)
-    args = ["fly", "--no-browser", "--port", str(port), "--http-port", "0"]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "dronenav", *args],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    out, err = Lines(proc.stdout, "stdout"), Lines(proc.stderr, "stderr")
+    proc, out, err = start_fly(tmp_path, "--no-browser", "--port", str(port), "--http-port", "0")
     try:
         bridge_line = out.wait_for("rosbridge on ", timeout_s=60)
         proc.send_signal(signal.SIGINT)
