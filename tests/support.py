@@ -75,6 +75,7 @@ class Lines:
             for line in stream:
                 self._queue.put(line)
         finally:
+            stream.close()  # read to its end: the pipe is this reader's to close
             self._queue.put(None)
 
     def _take(self, timeout_s: float) -> str | None:

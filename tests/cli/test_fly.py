@@ -173,7 +173,7 @@ def test_a_port_given_with_port_is_not_called_taken(tmp_path: Path) -> None:
         if proc.poll() is None:
             proc.kill()
             proc.wait(timeout=10)
-    err.rest()
+    out.rest(), err.rest()
     assert bridge_line == f"rosbridge on ws://127.0.0.1:{port}\n"
     assert proc.returncode == 0
 
