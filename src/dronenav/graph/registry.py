@@ -44,13 +44,15 @@ class TransportRegistry:
         self._broken: dict[str, str] = {}
 
     @classmethod
-    def discover(cls) -> TransportRegistry:
+    def discover(cls, only: str | None = None) -> TransportRegistry:
         """``local`` plus every transport declared in ``dronenav.transports`` (dronenav's own
-        ``rosbridge`` among them: it lives on a floor above the graph)."""
+        ``rosbridge`` among them: it lives on a floor above the graph). With ``only``, just the
+        entry points of that name are loaded: opening one transport imports no other's code."""
         registry = cls()
         registry.register("local", LOCAL_TRANSPORT)
         for entry in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
-            registry.load(entry)
+            if only is None or (entry.name == only and only != "local"):
+                registry.load(entry)
         return registry
 
     def register(self, name: str, factory: TransportFactory[Any]) -> None:
@@ -120,9 +122,13 @@ def transport_names() -> list[str]:
 
 def get_transport_factory(name: str) -> TransportFactory[Any]:
     """The factory registered as ``name``; :class:`UnknownTransportError` listing the names."""
-    return TransportRegistry.discover().factory(name)
+    registry = TransportRegistry.discover(only=name)
+    if name in registry.names() or registry.problems():
+        return registry.factory(name)
+    return TransportRegistry.discover().factory(name)  # unknown: the error lists every name
 
 
 def open_transport(name: str, **options: Any) -> Transport:
     """Open the transport registered as ``name`` with typed, validated ``options``."""
-    return TransportRegistry.discover().open(name, **options)
+    factory = get_transport_factory(name)
+    return factory.open(factory.parse(name, options))
