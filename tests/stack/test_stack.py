@@ -29,7 +29,7 @@ from dronenav.stack import (
     StackOptions,
     run_until_stopped,
 )
-from dronenav.web import port_is_free
+from dronenav.web.server import port_is_free
 
 STOP_STEPS = [
     "stack: stopped the page",

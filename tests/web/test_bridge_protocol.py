@@ -32,7 +32,6 @@ from dronenav.msgs import (
     Vector3,
     message,
 )
-from dronenav.web import port_is_free
 from dronenav.web.bridge import (
     BridgeClient,
     BridgeError,
@@ -41,6 +40,7 @@ from dronenav.web.bridge import (
     RosbridgeServer,
 )
 from dronenav.web.bridge.codec import message_json
+from dronenav.web.server import port_is_free
 from tests.support import free_port
 from tests.web.bridge_stack import RawClient, Stack, running_stack, wait_for
 

@@ -42,7 +42,7 @@ from dronenav.stack.options import (
     StackOptions,
 )
 from dronenav.stack.running import configure_logging, run_until_stopped
-from dronenav.web import DEFAULT_HTTP_PORT
+from dronenav.web.server import DEFAULT_HTTP_PORT
 
 __all__ = [
     "DEFAULT_ALTITUDE",

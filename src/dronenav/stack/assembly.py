@@ -21,9 +21,9 @@ from dronenav.launch import (
 from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
 from dronenav.stack.options import DEFAULT_BRIDGE_PORT, HOST, StackOptions
-from dronenav.web import DEFAULT_HTTP_PORT, WebConfig, WebServer, port_is_free
 from dronenav.web.access import Access, url_host
 from dronenav.web.bridge import RosbridgeServer
+from dronenav.web.server import DEFAULT_HTTP_PORT, WebConfig, WebServer, port_is_free
 
 _log = logging.getLogger(__name__)
 

@@ -402,6 +402,7 @@ def port_is_free(host: str, port: int) -> bool:
 
 
 __all__ = [
+    "DEFAULT_HTTP_PORT",
     "MAX_BODY",
     "WebConfig",
     "WebServer",
