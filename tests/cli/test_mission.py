@@ -20,7 +20,7 @@ def test_json_report_and_success(capsys: pytest.CaptureFixture[str]) -> None:
     assert all(g["reached"] and g["reason"] == "" for g in doc["goals"])
     assert doc["collisions"] == 0 and doc["cage_violations"] == 0
     first = doc["goals"][0]
-    assert first["path"][0] == [0.5, 0.5] and first["path"][-1] == [-4.0, 0.0]
+    assert first["path"][0] == [0.0, 0.0] and first["path"][-1] == [-4.0, 0.0]
     assert first["sim_time_s"] > 0 and first["flown_m"] > 4.0 and first["min_clearance_m"] > 0.3
 
 

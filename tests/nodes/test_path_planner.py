@@ -95,11 +95,14 @@ def test_plans_around_the_wall_and_feeds_waypoints_one_at_a_time() -> None:
     rig.probe.send("/uav/sensors/at_waypoint", Bool(data=True))
     rig.graph.spin(0.01)
     assert len(rig.requests) == 1
+    planned = rig.path_xy()
     while rig.status()["state"] == "following":
         rig.reach(rig.requests[-1])
-    assert [(r.x, r.y) for r in rig.requests] == rig.path_xy()[1:]
+    assert [(r.x, r.y) for r in rig.requests] == planned[1:]
     assert rig.status()["state"] == "reached"
     assert "goal (7.5, 0.5, 5) reached" in rig.probe.log_text("/path_planner")
+    # nothing is left to fly: the path drawn until now is withdrawn
+    assert rig.paths[-1].poses == []
 
 
 def test_the_exact_goal_is_flown_when_its_cell_is_clear_else_the_cell_centre() -> None:
@@ -156,11 +159,18 @@ def test_an_unreachable_goal_is_logged_and_the_drone_holds() -> None:
     assert rig.paths[-1].poses == []  # no old path is left on show
 
 
-def test_a_goal_on_an_obstacle_names_the_world_point() -> None:
+def test_a_goal_on_an_obstacle_is_said_once_in_metres_and_map_cells() -> None:
     rig = Rig()
     rig.probe.send("/uav/input/goal", Vector3(x=4.5, y=0.5, z=5.0))  # on the wall itself
     rig.graph.spin(0.01)
-    assert rig.status()["reason"].startswith("the goal (4.5, 0.5) m lies in an occupied map cell")
+    reason = rig.status()["reason"]
+    assert reason == (
+        "the goal lies in map cell (x=4, y=0), which is occupied (100): no path can end there"
+    )
+    line = rig.probe.log_text("/path_planner").splitlines()[-1]
+    assert line == f"cannot reach goal (4.5, 0.5, 5): {reason}; holding position"
+    # the planner's own indices (i=..., j=...) and a second wording stay out of it
+    assert "i=" not in line and line.count("occupied") == 1
 
 
 @pytest.mark.parametrize(
@@ -202,7 +212,7 @@ def test_a_new_goal_in_flight_replans_from_where_the_drone_is() -> None:
     rig.goal(7.5, 0.5, 5.0)
     rig.at(2.2, 3.7, 5.0)  # on its way
     rig.goal(0.5, 5.5, 5.0)
-    assert rig.path_xy()[0] == (2.5, 3.5)
+    assert rig.path_xy()[0] == (2.2, 3.7)  # drawn from the drone, which stands in cell (2, 3)
     assert rig.requests[-1] == Vector3(x=0.5, y=5.5, z=5.0)
     assert rig.node.plans == 2
 
@@ -315,3 +325,86 @@ def test_a_waypoint_near_an_obstacle_must_be_approached_closer() -> None:
     assert rig.status()["state"] == "following"
     rig.reach(last)
     assert rig.status()["state"] == "reached"
+
+
+def test_the_log_and_the_status_count_the_same_waypoints() -> None:
+    rig = Rig()
+    rig.goal(7.5, 0.5, 5.0)
+    line = next(
+        t for t in rig.probe.log_text("/path_planner").splitlines() if t.startswith("planned ")
+    )
+    assert line.startswith(f"planned {rig.status()['waypoints']} waypoints ")
+    assert rig.status()["waypoints"] == len(rig.path_xy()) - 1 == 3
+
+
+def test_the_path_is_drawn_from_where_the_drone_is() -> None:
+    rig = Rig()
+    rig.at(0.1, 0.2, 0.0)  # inside cell (0, 0), away from its centre (0.5, 0.5)
+    rig.goal(0.5, 5.5, 3.0)
+    assert rig.path_xy()[0] == (0.1, 0.2)
+    assert rig.path_xy()[-1] == (0.5, 5.5)
+
+
+def test_a_new_map_withdraws_the_path_of_the_old_one() -> None:
+    rig = Rig()
+    rig.goal(0.5, 5.5, 3.0)
+    while rig.status()["state"] == "following":
+        rig.reach(rig.requests[-1])
+    rig.paths.clear()
+    rig.probe.send("/map", grid_from_rows(["........"] * 6))
+    rig.graph.spin(0.01)
+    assert [p.poses for p in rig.paths] == [[]]
+
+
+def test_the_status_says_planning_before_following() -> None:
+    rig = Rig()
+    rig.goal(7.5, 0.5, 5.0)
+    states = [json.loads(s.data)["state"] for s in rig.statuses]
+    assert states[-3:] == ["planning", "following", "following"] or states[-2:] == [
+        "planning",
+        "following",
+    ]
+    assert "planning" in states and states.index("planning") < states.index("following")
+
+
+def test_a_goal_within_the_safe_distance_says_where_the_drone_stopped_and_why() -> None:
+    rig = Rig()
+    rig.goal(5.1, 0.2, 3.0)  # cell (5, 0): next to the wall, inside the safe distance
+    assert rig.status()["stop"] == [5.5, 0.5, 3.0]
+    assert rig.status()["reason"].startswith("the path ends at (5.50, 0.50, 3), 0.50 m from")
+    while rig.status()["state"] == "following":
+        rig.reach(rig.requests[-1])
+    status = rig.status()
+    assert status["state"] == "reached"
+    assert status["reason"] == (
+        "stopped at (5.50, 0.50, 3), 0.50 m from the goal (5.1, 0.2, 3): the goal is within "
+        "the safe distance (1 cell) of an obstacle, so the path ends at the centre of its cell"
+    )
+    assert f"goal (5.1, 0.2, 3) reached; {status['reason']}" in rig.probe.log_text()
+
+
+def test_a_goal_reached_exactly_has_no_reason() -> None:
+    rig = Rig()
+    rig.goal(0.5, 5.5, 3.0)
+    while rig.status()["state"] == "following":
+        rig.reach(rig.requests[-1])
+    assert rig.status()["state"] == "reached"
+    assert rig.status()["reason"] == "" and rig.status()["stop"] == [0.5, 5.5, 3.0]
+
+
+def test_a_refused_reconfigure_sets_the_parameters_back() -> None:
+    rig = Rig()
+    rig.graph.set_param("/path_planner/safe_distance", -1)
+    response = rig.graph.call_service("/path_planner/reconfigure", Trigger, TriggerRequest())
+    assert not response.success  # type: ignore[attr-defined]
+    assert "kept safe_distance=1 planner=astar" in response.message  # type: ignore[attr-defined]
+    # the parameter server says what the node uses, as fly.launch set it (not -1)
+    assert rig.node.params.safe_distance == 1
+    assert not rig.graph.has_param("/path_planner/safe_distance")
+    rig.graph.set_param("/path_planner/safe_distance", 2)
+    assert rig.graph.call_service("/path_planner/reconfigure", Trigger, TriggerRequest()).success  # type: ignore[attr-defined]
+    rig.graph.set_param("/path_planner/safe_distance", -1)
+    rig.graph.set_param("/path_planner/planner", "teleport")
+    rig.graph.call_service("/path_planner/reconfigure", Trigger, TriggerRequest())
+    assert rig.graph.get_param("/path_planner/safe_distance") == 2
+    assert not rig.graph.has_param("/path_planner/planner")

@@ -44,7 +44,8 @@ def test_medium0_goal() -> None:
     report = fly("medium0", (-2.0, -1.0, 5.0))
     assert_clean(report)
     (goal,) = report.goals
-    assert goal.path[0] == [0.5, 0.5] and goal.path[-1] == [-2.0, -1.0]
+    # drawn from where the drone sits, (0, 0), not from its cell's centre (0.5, 0.5)
+    assert goal.path[0] == [0.0, 0.0] and goal.path[-1] == [-2.0, -1.0]
     assert 3.0 < goal.sim_time_s < 15.0
     # The drone climbs to 5 m while it flies: it covers at least the straight-line distance.
     assert goal.flown_m >= math.dist((0, 0, 0), (-2, -1, 5)) - 0.6

@@ -4,22 +4,27 @@ Subscribes ``/map`` (nav_msgs/OccupancyGrid), ``/uav/sensors/gps``, ``/uav/input
 (geometry_msgs/Vector3, metres), ``/uav/sensors/at_waypoint`` (std_msgs/Bool) and
 ``/uav/safety/refused`` (geometry_msgs/Vector3). Publishes:
 
-* ``/uav/path`` (nav_msgs/Path, frame "map"): the waypoints to fly, at the goal's altitude:
-  cell centres, then the goal point itself when it lies in a cell clear of the inflated zone;
+* ``/uav/path`` (nav_msgs/Path, frame "map", latched): from where the drone is, the waypoints
+  to fly, at the goal's altitude: cell centres, then the goal point itself when it lies in a
+  cell clear of the inflated zone (else its cell's centre); empty once the goal is reached or
+  given up, and when a new map comes while no goal is flown;
 * ``/uav/input/position_request`` (geometry_msgs/Vector3): the current waypoint;
 * ``/uav/planner/inflated`` (nav_msgs/OccupancyGrid, latched): 100 obstacle, 1..99 inflated
   (higher nearer an obstacle), 0 free, -1 unknown;
 * ``/uav/planner/search`` (std_msgs/Int32MultiArray): the expanded cells in order, then the
   open set, as ``x + width * y`` indices, after each plan;
 * ``/uav/planner/status`` (std_msgs/String, latched): JSON ``{"state": "idle" | "waiting" |
-  "following" | "reached" | "failed", "goal": [x, y, z] | null, "reason": str, "waypoint": k,
-  "waypoints": n}``.
+  "planning" | "following" | "reached" | "failed", "goal": [x, y, z] | null, "reason": str,
+  "waypoint": k, "waypoints": n, "plans": p, "stop": [x, y, z] | null}``: ``waypoints`` counts
+  the waypoints sent one by one (as the log's "planned n waypoints"); ``stop`` is where the
+  path ends, and when that is not the goal itself ``reason`` says where and why.
 
 A goal plans at once (or when the map and the first pose are known); a new map or a new goal in
 flight replans from where the drone is. The next waypoint is sent when ``at_waypoint`` reports the
 current one reached and the drone's pose agrees. A goal that cannot be reached is logged with the
 reason, the status says "failed", and the drone is told to hold where it is. Service
-``~reconfigure`` (std_srvs/Trigger) re-reads the private parameters.
+``~reconfigure`` (std_srvs/Trigger) re-reads the private parameters; refused, it sets the ones
+it refused back to the values still in use, so that the parameter server says what runs.
 """
 
 from __future__ import annotations
@@ -295,6 +300,9 @@ class PathPlanner(StackNode):
         self.index = 0
         self.status = "idle"
         self.plans = 0
+        self.stop: Vec | None = None
+        self.stop_why = ""
+        self.applied = self._private_params()
         self.path_pub = self.create_publisher("/uav/path", Path, latch=True, queue_size=1)
         self.request = self.create_publisher("/uav/input/position_request", Vector3, queue_size=10)
         self.inflated = self.create_publisher(
@@ -325,13 +333,14 @@ class PathPlanner(StackNode):
             "waypoint": self.index,
             "waypoints": len(self.waypoints),
             "plans": self.plans,
+            "stop": list(self.stop) if self.stop is not None else None,
         }
         self.status_pub.publish(String(data=json.dumps(doc)))
 
     @property
     def flying(self) -> bool:
         """Whether a goal is being followed (or waits for a map or a pose)."""
-        return self.goal is not None and self.status in ("following", "waiting")
+        return self.goal is not None and self.status in ("following", "waiting", "planning")
 
     def _fail(self, reason: str, *, hold: bool = True) -> None:
         goal = self.goal
@@ -339,6 +348,7 @@ class PathPlanner(StackNode):
         self.log.error(f"cannot reach {where}: {reason}; holding position")
         self.waypoints = []
         self.index = 0
+        self.stop, self.stop_why = None, ""
         self.path_pub.publish(Path(header=self.header("map")))  # no path is being flown now
         if hold and self.position is not None:
             x, y, z = self.position
@@ -362,6 +372,8 @@ class PathPlanner(StackNode):
         self._publish_inflated()
         if self.flying:
             self._plan()
+        else:  # a path drawn over the old map is no path over this one
+            self.path_pub.publish(Path(header=self.header("map")))
 
     def _publish_inflated(self) -> None:
         if self.grid is None or self.cost is None or self.occupancy is None:
@@ -384,6 +396,7 @@ class PathPlanner(StackNode):
         problem = vector_problem(msg)
         self.goal = (float(msg.x), float(msg.y), float(msg.z))
         self.waypoints, self.index = [], 0
+        self.stop, self.stop_why = None, ""
         if problem is not None:
             self._fail(f"the goal is not usable: {problem}")
             return
@@ -401,8 +414,11 @@ class PathPlanner(StackNode):
         self.index += 1
         if self.index >= len(self.waypoints):
             goal = self.goal or self.waypoints[-1]
-            self.log.info(f"goal ({goal[0]:g}, {goal[1]:g}, {goal[2]:g}) reached")
-            self._publish_status("reached", "")
+            where = f"goal ({goal[0]:g}, {goal[1]:g}, {goal[2]:g})"
+            stopped = self._stop_note("stopped at")
+            self.log.info(f"{where} reached; {stopped}" if stopped else f"{where} reached")
+            self.path_pub.publish(Path(header=self.header("map")))  # nothing left to fly
+            self._publish_status("reached", stopped)
             return
         self._send_waypoint()
 
@@ -416,12 +432,35 @@ class PathPlanner(StackNode):
                 hold=False,
             )
 
+    def _private_params(self) -> dict[str, object]:
+        """This node's private parameters as the parameter server holds them, by full name."""
+        prefix = self.name + "/"
+        names = [n for n in self.transport.param_names() if n.startswith(prefix)]
+        return {n: self.transport.get_param(n) for n in names}
+
+    def _restore_params(self) -> None:
+        """Set the private parameters back to those of the last accepted configuration (a
+        parameter that was not set then is removed): a refused value must not stay on the
+        parameter server while the node runs with another."""
+        now = self._private_params()
+        for name, value in self.applied.items():
+            if name not in now or now[name] != value:
+                self.transport.set_param(name, value)
+        for name in set(now) - set(self.applied):
+            self.transport.delete_param(name)
+
     def _on_reconfigure(self, request: TriggerRequest) -> TriggerResponse:
         try:
             params = self.load_params(PathPlannerParams)
         except ParameterError as exc:
-            return TriggerResponse(success=False, message=str(exc))
+            self._restore_params()
+            p = self.params
+            kept = f"safe_distance={p.safe_distance} planner={p.planner}"
+            return TriggerResponse(
+                success=False, message=f"{exc}; kept {kept} (the parameters are set back)"
+            )
         self.params = params
+        self.applied = self._private_params()
         if self.occupancy is not None:
             self.cost = build_cost_grid(self.occupancy, params.options())
             self._publish_inflated()
@@ -458,6 +497,7 @@ class PathPlanner(StackNode):
             self._fail(f"the goal is off the map: {exc}")
             return
         self.plans += 1
+        self._publish_status("planning", f"planning with {self.params.planner}")
         try:
             result = plan_on_cost_grid(
                 cost,
@@ -472,15 +512,16 @@ class PathPlanner(StackNode):
             self.search.publish(search_message(exc.result, grid.info.width))
             self._fail(str(exc))
             return
-        except GoalOccupiedError as exc:
+        except GoalOccupiedError:
             self._fail(
-                f"the goal ({goal[0]:g}, {goal[1]:g}) m lies in an occupied map cell "
-                f"(x={gx}, y={gy}): {exc}"
+                f"the goal lies in map cell (x={gx}, y={gy}), which is "
+                f"{self._cell_note(gx, gy)}: no path can end there"
             )
             return
-        except StartOccupiedError as exc:
+        except StartOccupiedError:
             self._fail(
-                f"the drone at ({x:g}, {y:g}) m is in an occupied map cell (x={sx}, y={sy}): {exc}"
+                f"the drone at ({x:g}, {y:g}) m is in map cell (x={sx}, y={sy}), "
+                f"which is {self._cell_note(sx, sy)}: no path can start there"
             )
             return
         except PlanningError as exc:
@@ -496,6 +537,13 @@ class PathPlanner(StackNode):
         self.search.publish(search_message(result, grid.info.width))
         self._follow(result, goal, (gy, gx))
 
+    def _cell_note(self, x: int, y: int) -> str:
+        """What map cell (x, y) holds, in the map's terms: "occupied (100)", "unknown (-1)"."""
+        if self.occupancy is None:
+            return "an obstacle"
+        value = int(self.occupancy[y, x])
+        return "unknown (-1)" if value < 0 else f"occupied ({value})"
+
     def _follow(self, result: PlanResult, goal: Vec, goal_cell: tuple[int, int]) -> None:
         if self.grid is None or self.cost is None:
             return
@@ -510,7 +558,8 @@ class PathPlanner(StackNode):
         # segment toward it keeps its clearance; otherwise the goal cell's centre.
         exact = world_to_cell_coordinates(self.grid, goal[0], goal[1])
         previous = cells[-2] if len(cells) > 1 else cells[-1]
-        if self.cost.classes[goal_cell] == FREE and (
+        in_zone = self.cost.classes[goal_cell] != FREE
+        if not in_zone and (
             segment_clearance(self.cost.blocked, previous, exact, reach) >= reach
         ):
             head = cells[:-1] if len(cells) > 1 else cells  # a one-cell path keeps its start
@@ -529,19 +578,52 @@ class PathPlanner(StackNode):
                 flown = points
         self.waypoints, self.index = flown, 0
         self.radii = [self._advance_radius(w) for w in flown]
+        self.stop = flown[-1]
+        self.stop_why = self._stop_why(goal, flown[-1], in_zone)
         header = self.header("map")
-        shown = points
+        # Drawn from where the drone is, not from its cell's centre.
+        shown = flown
+        if self.position is not None:
+            shown = [(self.position[0], self.position[1], goal[2]), *flown]
         poses = [
             PoseStamped(header=header, pose=Pose(position=Point(x=px, y=py, z=pz)))
             for px, py, pz in shown
         ]
         self.path_pub.publish(Path(header=header, poses=poses))
         self.log.info(
-            f"planned {len(cells)} waypoints ({result.cost:.1f} cells, {result.expanded} "
+            f"planned {len(flown)} waypoints ({result.cost:.1f} cells, {result.expanded} "
             f"expanded, {result.planner}) to ({goal[0]:g}, {goal[1]:g}, {goal[2]:g})"
         )
-        self._publish_status("following", "")
+        if self.stop_why:
+            self.log.info(self._stop_note("the path ends at"))
         self._send_waypoint()
+
+    def _stop_why(self, goal: Vec, stop: Vec, in_zone: bool) -> str:
+        """Why the path ends at ``stop`` and not at the goal point; "" when it ends there."""
+        if math.dist(goal[:2], stop[:2]) < 1e-6:
+            return ""
+        if in_zone:
+            n = self.params.safe_distance
+            return (
+                f"the goal is within the safe distance ({n} cell{'s' * (n != 1)}) of an "
+                "obstacle, so the path ends at the centre of its cell"
+            )
+        return (
+            f"the last stretch to the goal would pass nearer than {self.params.min_clearance:g} "
+            "m to an obstacle, so the path ends at the centre of its cell"
+        )
+
+    def _stop_note(self, lead: str) -> str:
+        """``lead`` and where the path ends, how far from the goal, and why; "" when it ends
+        at the goal point itself."""
+        goal, stop = self.goal, self.stop
+        if not self.stop_why or goal is None or stop is None:
+            return ""
+        return (
+            f"{lead} ({stop[0]:.2f}, {stop[1]:.2f}, {stop[2]:g}), "
+            f"{math.dist(goal[:2], stop[:2]):.2f} m from the goal ({goal[0]:g}, {goal[1]:g}, "
+            f"{goal[2]:g}): {self.stop_why}"
+        )
 
     def _advance_radius(self, waypoint: Vec) -> float:
         """How near the drone must come to ``waypoint`` before the next one is sent, metres:
@@ -559,4 +641,4 @@ class PathPlanner(StackNode):
     def _send_waypoint(self) -> None:
         x, y, z = self.waypoints[self.index]
         self.request.publish(Vector3(x=x, y=y, z=z))
-        self._publish_status("following", "")
+        self._publish_status("following", self._stop_note("the path ends at"))

@@ -156,7 +156,10 @@ class _Commander:
         self.statuses.append(json.loads(msg.data))
 
     def _on_path(self, msg: Path) -> None:
-        self.path = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
+        # The planner withdraws its path (an empty one) once the goal is reached or given up:
+        # the report keeps the last plan.
+        if msg.poses:
+            self.path = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
 
     def plans(self) -> int:
         """How many plans the planner has made so far (its status counts them)."""
