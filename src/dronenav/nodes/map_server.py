@@ -4,8 +4,9 @@ The map is the launch file's ``args`` (``args="medium0.yaml"``: a path, or the b
 packaged map) or the ``~map_file`` parameter. It is published latched on ``/map``
 (nav_msgs/OccupancyGrid) and ``/map_metadata`` (nav_msgs/MapMetaData), logging
 ``Read a 20 X 20 map @ 1.000 m/cell``. Services: ``change_map`` (nav_msgs/LoadMap, in the
-node's namespace, so ``/change_map``) loads another map at run time; a map that cannot be read
-is answered with LoadMap's result code and logged, and the old map stays; ``static_map``
+node's namespace, so ``/change_map``) loads another map at run time and sets ``~map_file`` to
+it, so the parameter names the map flown; a map that cannot be read is answered with LoadMap's
+result code and logged, and the old map (and the parameter) stays; ``static_map``
 (nav_msgs/GetMap) returns the current map.
 """
 
@@ -109,6 +110,7 @@ class MapServer(StackNode):
             return LoadMapResponse(result=exc.code)
         self.log.info(f"change_map: loading {request.map_url}")
         self.map_file = request.map_url
+        self.set_param("~map_file", request.map_url)
         self._publish(grid)
         return LoadMapResponse(map=grid, result=LoadMapResponse.RESULT_SUCCESS)
 

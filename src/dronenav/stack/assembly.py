@@ -176,7 +176,17 @@ class Stack:
             planner=page.planner,
             map_file=page.map_file,
             access=self.access,
+            current_map=lambda: self._current_map(page.map_file),
         )
+
+    def _current_map(self, started: str) -> str:
+        """The map map_server flies now: its ``~map_file`` (``/change_map`` sets it), else
+        ``started``."""
+        try:
+            value = self._graph.get_param("/map_server/map_file")
+        except KeyError:
+            return started
+        return value if isinstance(value, str) and value else started
 
     def close(self) -> None:
         """Stop the page, the bridge, the executor and the nodes, in that order (idempotent).

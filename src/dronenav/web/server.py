@@ -99,6 +99,8 @@ class WebConfig:
         altitude: default goal altitude, metres.
         map_file: the map the stack started with, as map_server was given it (for the page's
             map list; "" when unknown).
+        current_map: the map flown now (map_server's ``~map_file``, which ``/change_map``
+            changes), asked at each ``/config.json``; None: ``map_file``.
         access: who may send requests (the page's own origin is added once bound); a ``host``
             beyond loopback needs its token.
     """
@@ -114,6 +116,7 @@ class WebConfig:
     altitude: float = 5.0
     map_file: str = ""
     access: Access = field(default_factory=Access)
+    current_map: Callable[[], str] | None = None
 
     def __post_init__(self) -> None:
         for name in ("bridge_port", "port"):
@@ -138,7 +141,7 @@ class WebConfig:
             "planner": self.planner,
             "altitude": self.altitude,
             "maps_dir": str(self.maps_dir),
-            "map_file": self.map_file,
+            "map_file": self.map_file if self.current_map is None else self.current_map(),
         }
 
 

@@ -92,6 +92,9 @@ async function main() {
     view.setMap(msg);
     editor.currentMap = msg;
     loadCage();
+    // whoever changed the map (this page, another one, `dronenav service call /change_map`),
+    // the list shows the one map_server flies
+    getParam(ros, "/map_server/map_file", null).then((file) => { if (file) selectMap(file); });
   });
   ros.subscribe("/uav/planner/inflated", "nav_msgs/OccupancyGrid", (msg) => view.setInflated(msg));
   ros.subscribe("/uav/planner/search", "std_msgs/Int32MultiArray", (msg) => view.setSearch(msg));
@@ -139,8 +142,25 @@ async function main() {
   ros.subscribe("/uav/sensors/collision", "std_msgs/Bool", (msg) => {
     if (msg.data) say("collision!", true);
   });
-  // a refused goal is said in full on the message line: the status line's last /rosout entry
-  // is cut to the window's width, and the message line would still say the goal was sent
+  // The planner's state beside the drone's: a goal sent from this page shows "planning..." at
+  // once (the first plan may take seconds while the planners compile), until the planner's
+  // status speaks of that goal. A refused goal, or one the drone stops short of, is said in
+  // full on the message line: the status line's last /rosout entry is cut to the window's width.
+  let pendingGoal = null;
+  const sameGoal = (a, b) =>
+    Array.isArray(a) && b && Math.abs(a[0] - b.x) < 1e-6 && Math.abs(a[1] - b.y) < 1e-6 && Math.abs(a[2] - b.z) < 1e-6;
+  const showPlanner = (state, text) => {
+    const el = $("st-planner");
+    el.textContent = text;
+    el.className = state;
+    window.dronenav.planner = { state, text };
+  };
+  window.dronenav.planner = { state: "?", text: "?" };
+  const plannerText = (st) => {
+    if (st.state === "following") return `following waypoint ${st.waypoint + 1} of ${st.waypoints}`;
+    if (st.state === "waiting" || st.state === "planning") return st.reason || st.state;
+    return st.state;
+  };
   ros.subscribe("/uav/planner/status", "std_msgs/String", (msg) => {
     let st;
     try {
@@ -148,9 +168,14 @@ async function main() {
     } catch (err) {
       return;
     }
-    if (st.state !== "failed") return;
+    if (pendingGoal && !sameGoal(st.goal, pendingGoal)) return; // news of an earlier goal
+    const fresh = pendingGoal !== null;
+    pendingGoal = null;
+    showPlanner(st.state, plannerText(st));
     const g = Array.isArray(st.goal) ? ` (${st.goal.join(", ")})` : "";
-    say(`no plan to the goal${g}: ${st.reason}`, true);
+    if (st.state === "failed") say(`no plan to the goal${g}: ${st.reason}`, true);
+    else if (st.state === "reached") say(st.reason ? `goal${g} reached: ${st.reason}` : `goal${g} reached`);
+    else if (st.state === "following" && st.reason && fresh) say(st.reason);
   });
   ros.subscribe("/rosout", "rosgraph_msgs/Log", (msg) => {
     log.add(msg);
@@ -178,7 +203,13 @@ async function main() {
     ros.publish("/uav/input/goal", "geometry_msgs/Vector3", goal);
     $("goal-x").value = goal.x;
     $("goal-y").value = goal.y;
-    say(`goal (${goal.x}, ${goal.y}, ${goal.z}) sent on /uav/input/goal`);
+    // shown at once, not when the bridge echoes it back (after the planner's first plan)
+    view.setGoal(goal);
+    status.goal = goal;
+    showStatus();
+    pendingGoal = goal;
+    showPlanner("planning", "planning...");
+    say(`goal (${goal.x}, ${goal.y}, ${goal.z}) sent on /uav/input/goal; planning...`);
   };
   view.onClickWorld = (w) => sendGoal(w.x, w.y);
   $("send-goal").addEventListener("click", () => sendGoal(parseFloat($("goal-x").value), parseFloat($("goal-y").value)));
@@ -231,7 +262,15 @@ async function main() {
   }
 
   $("apply-planning").addEventListener("click", async () => {
-    const sd = Number($("safe-distance").value);
+    const field = $("safe-distance");
+    const text = field.value.trim();
+    // an empty field is no number (Number("") is 0): say so rather than apply 0
+    if (text === "") {
+      const what = field.validity.badInput ? "is not a number" : "is empty";
+      say(`safe distance ${what}: give a whole number of cells >= 0 (e.g. 1)`, true);
+      return;
+    }
+    const sd = Number(text);
     if (!Number.isInteger(sd) || sd < 0) {
       say(`safe distance must be a whole number of cells >= 0, got ${$("safe-distance").value}`, true);
       return;
@@ -241,6 +280,8 @@ async function main() {
       await setParam(ros, "/path_planner/planner", $("planner").value);
       const res = await ros.callService("/path_planner/reconfigure", {});
       say(res.success ? `planner: ${res.message || "reconfigured"}` : `planner refused: ${res.message}`, !res.success);
+      // refused, the planner set its parameters back: the fields show what it runs with
+      if (!res.success) await loadSettings();
     } catch (err) {
       say(String(err.message || err), true);
     }
@@ -307,11 +348,19 @@ async function main() {
   window.dronenav.changeMap = changeMap;
   window.dronenav.loadMapList = loadMapList;
 
-  // the map the stack started with, packaged ("gap", "gap.yaml") or a path
-  const started = config.map_file.endsWith(".yaml") ? config.map_file : `${config.map_file}.yaml`;
-  const maps = await loadMapList();
-  const current = maps.find((m) => m.map_url === config.map_file || m.map_url === started);
-  if (current) $("map-select").value = current.map_url;
+  /** Select the entry of map `file` (packaged "gap" or "gap.yaml", or a path) in the list. */
+  function selectMap(file) {
+    const named = file.endsWith(".yaml") ? file : `${file}.yaml`;
+    const maps = window.dronenav.maps || [];
+    const entry = maps.find((m) => m.map_url === file || m.map_url === named);
+    if (entry) $("map-select").value = entry.map_url;
+    return Boolean(entry);
+  }
+  window.dronenav.selectMap = selectMap;
+
+  // the map flown now (config.json asks map_server's ~map_file), packaged or a path
+  await loadMapList();
+  selectMap(config.map_file);
   ros.connect();
 }
 
