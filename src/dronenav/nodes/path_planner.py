@@ -559,9 +559,7 @@ class PathPlanner(StackNode):
         exact = world_to_cell_coordinates(self.grid, goal[0], goal[1])
         previous = cells[-2] if len(cells) > 1 else cells[-1]
         in_zone = self.cost.classes[goal_cell] != FREE
-        if not in_zone and (
-            segment_clearance(self.cost.blocked, previous, exact, reach) >= reach
-        ):
+        if not in_zone and (segment_clearance(self.cost.blocked, previous, exact, reach) >= reach):
             head = cells[:-1] if len(cells) > 1 else cells  # a one-cell path keeps its start
             cells = np.concatenate([head, [exact]])
         # cells are (row = y index, col = x index); cells_to_world takes (x index, y index).

@@ -1,0 +1,128 @@
+"""The page tells the truth about what runs, in a real Chromium against a real `dronenav fly`:
+the map flown after a switch and a reload, the planner's state from the click on, the path
+drawn from the drone and withdrawn once flown, a goal the drone stops short of, an empty field."""
+
+from __future__ import annotations
+
+import json
+import math
+import urllib.request
+from collections.abc import Callable
+
+import pytest
+
+from dronenav.msgs import LoadMap, LoadMapRequest, String
+from tests.web.conftest import PageUnderTest
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+FlyPage = Callable[..., PageUnderTest]
+
+
+def config_json(put: PageUnderTest) -> dict[str, object]:
+    with urllib.request.urlopen(put.stack.url.split("?")[0] + "config.json", timeout=10) as r:
+        doc: dict[str, object] = json.load(r)
+    return doc
+
+
+def message(put: PageUnderTest) -> str:
+    return str(put.page.locator("#message").inner_text())
+
+
+def test_after_switching_maps_and_reloading_everything_names_the_map_flown(
+    fly_page: FlyPage,
+) -> None:
+    put = fly_page("medium0.yaml")
+    put.page.select_option("#map-select", "small0.yaml")
+    put.wait_for("() => document.getElementById('message').textContent.includes('loaded')", 20)
+    graph = put.stack.graph
+    assert graph.get_param("/map_server/map_file") == "small0.yaml"
+    assert config_json(put)["map_file"] == "small0.yaml"
+    put.page.reload()
+    put.wait_for("() => window.dronenav && window.dronenav.ros.connected")
+    put.wait_for("() => window.dronenav.view.map !== null")
+    assert put.page.locator("#map-select").input_value() == "small0.yaml"
+    # a change made elsewhere (the ROS way, from a terminal) moves the list too
+    graph.call_service("/change_map", LoadMap, LoadMapRequest(map_url="gap.yaml"))
+    put.wait_for("() => document.getElementById('map-select').value === 'gap.yaml'", 20)
+    assert put.problems == []
+
+
+def test_an_empty_safe_distance_is_refused_with_a_word(fly_page: FlyPage) -> None:
+    put = fly_page("gap.yaml")
+    graph = put.stack.graph
+    put.page.fill("#safe-distance", "")
+    put.page.click("#apply-planning")
+    put.wait_for("() => document.getElementById('message').classList.contains('error')", 10)
+    assert message(put).startswith("safe distance is empty: give a whole number of cells")
+    assert graph.get_param("/path_planner/safe_distance") == 1  # nothing was applied
+
+
+def test_a_refused_reconfigure_leaves_the_value_in_use_on_the_server_and_the_page(
+    fly_page: FlyPage,
+) -> None:
+    put = fly_page("gap.yaml")
+    graph = put.stack.graph
+    # what `dronenav param set /path_planner/safe_distance -1` does, then the page's Apply
+    put.js(
+        "() => window.dronenav.ros.callService('/rosapi/set_param', "
+        "{name: '/path_planner/planner', value: JSON.stringify('teleport')})"
+    )
+    put.js("() => window.dronenav.ros.callService('/path_planner/reconfigure', {})")
+    assert graph.get_param("/path_planner/planner") == "astar"
+    put.page.fill("#safe-distance", "-1")
+    put.page.click("#apply-planning")
+    put.wait_for("() => document.getElementById('message').classList.contains('error')", 10)
+    assert graph.get_param("/path_planner/safe_distance") == 1
+
+
+def test_the_goal_and_the_planner_state_show_at_once_and_the_path_runs_from_the_drone(
+    fly_page: FlyPage,
+) -> None:
+    put = fly_page("medium0.yaml")
+    put.wait_for("() => window.dronenav.view.drone !== null")
+    put.js(
+        "() => { window.seen = []; new MutationObserver(() => window.seen.push("
+        "document.getElementById('st-planner').textContent)).observe("
+        "document.getElementById('st-planner'), {childList: true, characterData: true, "
+        "subtree: true}); }"
+    )
+    target = (-3.5, 0.5)
+    put.page.mouse.click(*put.to_page(*target))
+    # in the same task as the click: no waiting for the bridge or the planner
+    now = put.js("() => [window.dronenav.view.goal, window.dronenav.planner.text]")
+    assert now[0] is not None and (now[0]["x"], now[0]["y"]) == pytest.approx(target)
+    assert now[1] == "planning..."
+    assert message(put).endswith("planning...")
+    put.wait_for("() => window.dronenav.view.path.length >= 2", 30)
+    start = put.js("() => window.dronenav.view.path[0]")
+    # the path starts where the drone stood (0, 0), not at its cell's centre (0.5, 0.5)
+    assert math.hypot(start["x"], start["y"]) < 0.1
+    put.wait_for("() => window.dronenav.planner.state === 'reached'", 60)
+    seen = put.js("() => window.seen")
+    assert "planning..." in seen and any(s.startswith("following waypoint 1 of ") for s in seen)
+    # flown: the old path is no longer drawn, and the message says the goal was reached
+    put.wait_for("() => window.dronenav.view.path.length === 0", 10)
+    assert message(put) == "goal (-3.5, 0.5, 5) reached"
+    assert put.problems == []
+
+
+def test_a_goal_within_the_safe_distance_says_where_the_drone_stopped(
+    fly_page: FlyPage,
+) -> None:
+    put = fly_page("gap.yaml")
+    put.wait_for("() => window.dronenav.view.drone !== null")
+    put.page.fill("#goal-x", "-5")
+    put.page.fill("#goal-y", "5")  # just above the long wall, inside the safe distance
+    put.page.click("#send-goal")
+    put.wait_for("() => window.dronenav.planner.state === 'reached'", 60)
+    latched = put.stack.graph.latched_message("/uav/planner/status")
+    assert isinstance(latched, String)
+    status = json.loads(latched.data)
+    assert status["stop"] == [-4.5, 5.5, 5]
+    assert message(put) == (
+        "goal (-5, 5, 5) reached: stopped at (-4.50, 5.50, 5), 0.71 m from the goal (-5, 5, 5): "
+        "the goal is within the safe distance (1 cell) of an obstacle, so the path ends at the "
+        "centre of its cell"
+    )
+    assert put.problems == []
