@@ -191,3 +191,48 @@ def test_a_broken_map_file_is_named_before_anything_starts(
     err = capsys.readouterr().err
     assert err.startswith(f"dronenav fly: error: {bad}")
     assert "fly.launch" not in err and err.count("\n") == 1
+
+
+def fly_args(*words: str) -> FlyOptions:
+    from dronenav.cli import build_parser
+    from dronenav.cli.fly import options_from_args
+
+    return options_from_args(build_parser("fly").parse_args(["fly", *words]))
+
+
+def test_fly_takes_fly_launchs_args_as_roslaunch_does(tmp_path: Path) -> None:
+    # the lab's terminal: `roslaunch flightcontroller fly.launch map_file:=...`
+    options = fly_args("map_file:=gap.yaml", "--no-browser", "safe_distance:=2", "planner:=jps")
+    assert (options.map_file, options.safe_distance, options.planner) == ("gap.yaml", 2, "jps")
+    assert fly_args("--map", "gap", "--safe-distance", "3").safe_distance == 3
+    assert fly_args().map_file == "medium0.yaml" and fly_args().safe_distance == 1
+
+
+@pytest.mark.parametrize(
+    ("words", "message"),
+    [
+        (["map_file:=gap.yaml", "--map", "small0"], "map_file:= and --map both given"),
+        (
+            ["speed:=2"],
+            "speed:= is not an arg of fly.launch; its args: map_file:=, safe_distance:=",
+        ),
+        (["safe_distance:=two"], "safe_distance:= must be a whole number of cells >= 0, got 'two'"),
+        (["gap.yaml"], "expected NAME:=VALUE for a launch arg, got 'gap.yaml'"),
+    ],
+)
+def test_fly_launch_args_mistakes_are_one_line(
+    capsys: pytest.CaptureFixture[str], words: list[str], message: str
+) -> None:
+    assert main(["fly", *words]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dronenav fly: error: ") and message in err and err.count("\n") == 1
+
+
+def test_a_map_saved_in_the_maps_folder_is_found_by_name(tmp_path: Path) -> None:
+    shutil.copy(data_dir() / "gap.yaml", tmp_path / "my_trap.yaml")
+    shutil.copy(data_dir() / "gap.pgm", tmp_path / "gap.pgm")  # the image its YAML names
+    assert map_argument("my_trap", tmp_path) == str((tmp_path / "my_trap.yaml").resolve())
+    with pytest.raises(DronenavError, match="did you mean my_trap"):
+        map_argument("my_trapp", tmp_path)
+    with pytest.raises(DronenavError, match="did you mean small0"):
+        map_argument("map_small0.yaml", tmp_path)

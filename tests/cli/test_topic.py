@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from collections.abc import Iterator
 
 import numpy as np
@@ -355,4 +356,55 @@ def test_unquoted_yaml_gets_a_hint(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as exit_info:
         main([*argv, "{x:", "-2,", "y:", "-1,", "z:", "5}"])
     assert exit_info.value.code == 2
-    assert "quote the message as one word: '{x: -2, y: -1, z: 5}'" in capsys.readouterr().err
+    assert "quote the message as one word, a space after each colon: '{x: -2, y: -1, z: 5}'" in (
+        capsys.readouterr().err
+    )
+
+
+@pytest.mark.parametrize(
+    "words",
+    [
+        ["{x:", "-2,", "y:", "-1,", "z:", "5}"],  # argparse takes "-1," for an option
+        ["{x:", "2,", "y:", "1,", "z:", "5}"],  # six words, "{x:" no YAML of its own
+        ["x:2", "y:1", "z:5"],  # {x:2,y:1,z:5}: bash's brace expansion
+        ["{x:2,y:1,z:5}"],  # quoted, but a colon with no space makes keys "x:2", ...
+    ],
+    ids=["negative", "positive", "brace-expanded", "no-spaces"],
+)
+def test_every_shape_of_unquoted_yaml_gets_the_same_hint(
+    capsys: pytest.CaptureFixture[str], words: list[str]
+) -> None:
+    # no stack is needed: the words are judged before anything connects
+    result = run_cli(
+        capsys, "topic", "pub", "-1", "/uav/input/goal", "geometry_msgs/Vector3", *words,
+        "--port", str(free_port()),
+    )  # fmt: skip
+    assert result.status == 2
+    last = result.err.strip().splitlines()[-1]
+    assert last.endswith(
+        "quote the message as one word, a space after each colon: '{x: -2, y: -1, z: 5}'"
+    ), result.err
+    assert "must be a number" not in result.err and "while parsing" not in result.err
+
+
+def test_echo_timeout_bounds_the_whole_wait_and_says_how_many_came(
+    capsys: pytest.CaptureFixture[str], stack: Stack, node: Node
+) -> None:
+    pub = node.create_publisher("/cli/few", String, latch=True)
+    pub.publish(String(data="only one"))
+    began = time.monotonic()
+    result = topic(capsys, stack, "echo", "-n", "3", "/cli/few", "--timeout", "1.5")
+    waited = time.monotonic() - began
+    assert result.status == 1
+    assert result.out == 'data: "only one"\n---\n'
+    assert result.err == (
+        "dronenav topic echo: 1 of 3 messages arrived on /cli/few within --timeout 1.5 s\n"
+    )
+    assert 1.4 < waited < 4.0
+    # without -n, --timeout is how long to listen; what came is counted, and that is no error
+    result = topic(capsys, stack, "echo", "/cli/few", "--timeout", "0.5")
+    assert result.status == 0
+    assert result.err.startswith("dronenav topic echo: 1 message arrived on /cli/few in 0.")
+    # enough messages: no word on stderr
+    result = topic(capsys, stack, "echo", "-n", "1", "/cli/few", "--timeout", "5")
+    assert (result.status, result.err) == (0, "")

@@ -94,6 +94,16 @@ def test_bad_yaml(folder: Path, text: str, pattern: str) -> None:
     assert "\n" not in str(info.value)
 
 
+def test_a_misspelt_key_is_named_with_the_key_it_was_meant_to_be(folder: Path) -> None:
+    text = _with(resolution=None) + "resolutoin: 1\n"
+    with pytest.raises(MapError) as info:
+        load_map(_yaml(folder, text))
+    assert str(info.value) == (
+        f"{folder / 'bad.yaml'}: unknown key 'resolutoin' (did you mean 'resolution'?); "
+        "missing key 'resolution'"
+    )
+
+
 def test_lenient_values_like_ros(folder: Path) -> None:
     # yaml-cpp reads "0.5" and 5e-1 as doubles; negate true/false is accepted; unknown keys
     # are ignored.

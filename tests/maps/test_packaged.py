@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -138,6 +139,28 @@ def test_resolve_map(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
         resolve_map("medium9")
     with pytest.raises(MapError, match="not found"):
         resolve_map("some/dir/medium0.yaml")
+
+
+def test_the_labs_map_names_and_saved_maps_are_suggested(tmp_path: Path) -> None:
+    # the lab's files are map_NAME.yaml: the packaged name is suggested
+    with pytest.raises(
+        MapError, match=r"map_small0\.yaml: map file not found .*did you mean small0\?$"
+    ):
+        resolve_map("map_small0.yaml")
+    # a map saved in the maps folder is found by its name, and near names are suggested
+    folder = tmp_path / "maps"
+    folder.mkdir()
+    for suffix in (".yaml", ".pgm"):
+        shutil.copy(data_dir() / f"gap{suffix}", folder / f"my_trap{suffix}")
+    assert resolve_map("my_trap", [folder]) == folder / "my_trap.yaml"
+    assert resolve_map("my_trap.yaml", [folder]) == folder / "my_trap.yaml"
+    with pytest.raises(MapError) as caught:
+        resolve_map("my_trapp", [folder])
+    assert str(caught.value).endswith(
+        f"; none saved as my_trapp.yaml in {folder}; did you mean my_trap or bug_trap?"
+    )
+    with pytest.raises(MapError, match=r"map file not found \(and not a packaged map: [^;]*\)$"):
+        resolve_map("zzz")  # nothing near: no guess
 
 
 REFERENCE = {

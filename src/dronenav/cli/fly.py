@@ -6,18 +6,22 @@ the sim_control node for the clock, the rosbridge WebSocket endpoint (``--port``
 page's HTTP server (``--http-port``, 8080) on 127.0.0.1 (``--host``; any other address needs a
 token); it prints the page's address (with ``?token=...`` when there is one) and opens it in a
 browser when there is a display. Ctrl-C (or SIGTERM) stops everything.
+
+fly.launch's own args are taken as ``roslaunch`` takes them, beside the options:
+``dronenav fly map_file:=gap.yaml safe_distance:=2 planner:=jps`` is ``--map gap.yaml
+--safe-distance 2 --planner jps``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import webbrowser
 from pathlib import Path
+from typing import Any
 
-from dronenav.cli._util import add_command
+from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
 from dronenav.cli.run import access_arguments, add_access_options
+from dronenav.errors import DronenavError
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
     DEFAULT_BRIDGE_PORT,
@@ -30,20 +34,44 @@ from dronenav.stack import (
     run_until_stopped,
 )
 
+#: fly.launch's args as ``NAME:=VALUE`` words, and the option each one is.
+LAUNCH_ARGS = {"map_file": "map", "safe_distance": "safe_distance", "planner": "planner"}
+_DEFAULTS: dict[str, Any] = {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar"}
 
-def has_display() -> bool:
-    """Whether a browser window could appear: always on macOS and Windows, and on other
-    systems when an X11 or Wayland display is set."""
-    if sys.platform in ("darwin", "win32"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def launch_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The map, safe distance and planner from the options and the ``NAME:=VALUE`` words
+    (each given once, either way), with the defaults for the rest."""
+    values = {dest: getattr(args, dest) for dest in _DEFAULTS}
+    for name, text in parse_assignments(getattr(args, "assignments", [])).items():
+        dest = LAUNCH_ARGS.get(name)
+        if dest is None:
+            known = ", ".join(f"{n}:=" for n in LAUNCH_ARGS)
+            raise DronenavError(f"{name}:= is not an arg of fly.launch; its args: {known}")
+        if values[dest] is not None:
+            raise DronenavError(f"{name}:= and {_flag(dest)} both given: give one of them")
+        if dest == "safe_distance":
+            try:
+                values[dest] = int(text)
+            except ValueError:
+                raise DronenavError(
+                    f"safe_distance:= must be a whole number of cells >= 0, got {text!r}"
+                ) from None
+        else:
+            values[dest] = text
+    return {dest: _DEFAULTS[dest] if v is None else v for dest, v in values.items()}
 
 
 def options_from_args(args: argparse.Namespace) -> FlyOptions:
+    given = launch_args(args)
     return FlyOptions(
-        map_file=args.map,
-        safe_distance=args.safe_distance,
-        planner=args.planner,
+        map_file=given["map"],
+        safe_distance=given["safe_distance"],
+        planner=given["planner"],
         bridge_port=args.port,
         http_port=args.http_port,
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
@@ -81,19 +109,33 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         subparsers,
         "fly",
         "Fly the simulated drone from a web page: the stack, a rosbridge endpoint and the page.",
-        "dronenav fly --map bug_trap --safe-distance 2 --no-browser",
+        "dronenav fly --map bug_trap --safe-distance 2 --no-browser\n"
+        "  dronenav fly map_file:=gap.yaml safe_distance:=2",
+    )
+    # fly.launch's NAME:=VALUE words may sit between the options, as with dronenav launch
+    parser.__class__ = IntermixedParser
+    parser.add_argument(
+        "assignments",
+        nargs="*",
+        metavar="NAME:=VALUE",
+        help="fly.launch's args instead of the options: map_file:=, safe_distance:=, planner:=",
     )
     parser.add_argument(
         "--map",
-        default=DEFAULT_MAP,
+        default=None,
         metavar="NAME|PATH",
-        help=f"a packaged map (medium0, gap, bug_trap, ...) or a map YAML file (default {DEFAULT_MAP})",
+        help=f"a packaged map (medium0, gap, bug_trap, ...), a map saved in --maps-dir, or a "
+        f"map YAML file (default {DEFAULT_MAP})",
     )
     parser.add_argument(
-        "--safe-distance", type=int, default=1, metavar="N", help="cells kept from obstacles (1)"
+        "--safe-distance",
+        type=int,
+        default=None,
+        metavar="N",
+        help="cells kept from obstacles (1)",
     )
     parser.add_argument(
-        "--planner", default="astar", help=f"one of {', '.join(planner_names())} (astar)"
+        "--planner", default=None, help=f"one of {', '.join(planner_names())} (astar)"
     )
     parser.add_argument(
         "--port",

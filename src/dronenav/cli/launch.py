@@ -3,35 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
 
-from dronenav.cli._util import add_command
-from dronenav.cli.run import add_run_options, run_plan
-from dronenav.errors import DronenavError
+from dronenav.cli._util import IntermixedParser, add_command, parse_assignments
+from dronenav.cli.run import add_page_options, add_run_options, run_plan
 from dronenav.launch import load_launch, packaged_launch_files
 from dronenav.launch.summary import dump_params, node_names, summary
-
-
-class _IntermixedParser(argparse.ArgumentParser):
-    """Lets options sit between the ``NAME:=VALUE`` words (``fly --print map_file:=gap.yaml``).
-
-    Plain argparse stops filling a ``nargs="*"`` positional at the first option, so words after
-    it would be rejected; intermixed parsing (which itself calls ``parse_known_args``) collects
-    them all.
-    """
-
-    _intermixing = False
-
-    def parse_known_args(  # type: ignore[override]
-        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
-    ) -> tuple[argparse.Namespace, list[str]]:
-        if self._intermixing:
-            return super().parse_known_args(args, namespace)
-        self._intermixing = True
-        try:
-            return self.parse_known_intermixed_args(args, namespace)
-        finally:
-            self._intermixing = False
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -40,14 +16,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         subparsers,
         "launch",
         "Start the nodes of a roslaunch XML file until Ctrl-C, on wall time, with the "
-        "rosbridge endpoint on 127.0.0.1:9090. FILE is a path or a packaged launch file "
-        f"({packaged}); name:=value sets the file's <arg>s.",
-        "dronenav launch fly.launch map_file:=gap.yaml safe_distance:=2\n"
+        "rosbridge endpoint on 127.0.0.1:9090 (and with --page, the web page on 8080). FILE "
+        f"is a path or a packaged launch file ({packaged}); name:=value sets the file's <arg>s.",
+        "dronenav launch fly.launch map_file:=gap.yaml safe_distance:=2 --page\n"
         "  dronenav launch fly --print\n"
         "  dronenav launch fly --speed 2 --port 9091",
     )
     # The sub-command parser is made by the shared helper; give it intermixed parsing.
-    parser.__class__ = _IntermixedParser
+    parser.__class__ = IntermixedParser
     parser.add_argument("file", metavar="FILE", help="a launch file path, or a packaged name")
     parser.add_argument(
         "assignments", nargs="*", metavar="NAME:=VALUE", help="values for the file's <arg>s"
@@ -76,18 +52,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="print the parameters as YAML (as roslaunch --dump-params), and start nothing",
     )
     add_run_options(parser)
+    add_page_options(parser)
     parser.set_defaults(func=run, show=None)
-
-
-def parse_assignments(words: list[str]) -> dict[str, str]:
-    """``["a:=1", "b:=x y"]`` -> ``{"a": "1", "b": "x y"}``; a later value for a name wins."""
-    values: dict[str, str] = {}
-    for word in words:
-        name, sep, value = word.partition(":=")
-        if not sep or not name:
-            raise DronenavError(f"expected NAME:=VALUE for a launch arg, got {word!r}")
-        values[name] = value
-    return values
 
 
 def run(args: argparse.Namespace) -> int:

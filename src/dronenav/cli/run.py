@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+import webbrowser
 from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dronenav.cli._util import add_command
+from dronenav.cli._util import add_command, has_display
 from dronenav.errors import DronenavError
 from dronenav.launch import LaunchPlan, packages
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
@@ -16,7 +18,7 @@ from dronenav.web.bridge import DEFAULT_HOST
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
-    from dronenav.stack import RunOptions, Stack
+    from dronenav.stack import PageOptions, RunOptions, Stack
 
 # The stack and the node classes are imported where a command starts them: they pull in the
 # planners, numba and scipy, which parsing options or printing a launch file does not need.
@@ -97,11 +99,63 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     add_access_options(parser)
 
 
-def run_options(args: argparse.Namespace) -> RunOptions:
+def add_page_options(parser: argparse.ArgumentParser) -> None:
+    """``--page`` and its options (``dronenav launch``): the page ``dronenav fly`` serves."""
+    group = parser.add_argument_group("the web page (as dronenav fly serves it)")
+    group.add_argument(
+        "--page",
+        action="store_true",
+        help="also serve the page (map, drone, goals by click, Pause/Speed), on 127.0.0.1:8080 "
+        "or a free port when it is taken, and open it in a browser when there is a display",
+    )
+    group.add_argument(
+        "--http-port",
+        type=int,
+        default=None,
+        metavar="P",
+        help="the page's port (default 8080, or a free one if taken)",
+    )
+    group.add_argument(
+        "--maps-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="where the page's map editor saves maps (default ~/dronenav-maps)",
+    )
+    group.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+
+
+def page_options(plan: LaunchPlan, args: argparse.Namespace) -> PageOptions | None:
+    """The page ``--page`` asks for, told the map, safe distance and planner the plan sets
+    (None without ``--page``)."""
+    if not getattr(args, "page", False):
+        if getattr(args, "http_port", None) is not None:
+            raise DronenavError("--http-port is the page's port: give --page too")
+        return None
+    if not args.bridge:
+        raise DronenavError("--page talks to the stack through the bridge: drop --no-bridge")
+    from dronenav.planning.planners.registry import planner_names
+    from dronenav.stack import PageOptions, default_maps_dir
+
+    def given(name: str, kind: type, default: Any) -> Any:
+        value = plan.params.get(name, default)
+        return value if isinstance(value, kind) and not isinstance(value, bool) else default
+
+    return PageOptions(
+        maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
+        http_port=args.http_port,
+        planners=tuple(planner_names()),
+        safe_distance=given("/path_planner/safe_distance", int, 1),
+        planner=given("/path_planner/planner", str, "astar"),
+        map_file=given("/map_server/map_file", str, ""),
+    )
+
+
+def run_options(args: argparse.Namespace, page: PageOptions | None = None) -> RunOptions:
     from dronenav.stack import RunOptions
 
     return RunOptions(
-        speed=args.speed, bridge=args.bridge, port=args.port, **access_arguments(args)
+        speed=args.speed, bridge=args.bridge, port=args.port, page=page, **access_arguments(args)
     )
 
 
@@ -111,7 +165,7 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
     from dronenav.nodes import get_node_type
     from dronenav.stack import Stack, configure_logging, run_until_stopped
 
-    options = run_options(args)
+    options = run_options(args, page_options(plan, args))
     configure_logging()
     stack = Stack(plan, options.stack_options(), node_types=get_node_type)
 
@@ -122,9 +176,13 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
         if stack.bridge is not None:
             url = stack.access.with_token(stack.bridge_url)
             print(f"{what}: rosbridge serving {url}", file=sys.stderr)
+        if stack.web is not None:
+            print(f"{what}: open {stack.url}", file=sys.stderr)
         speed = f" at {options.speed:g}x" if options.speed != 1.0 else ""
         print(f"{what}: running on wall time{speed}; press Ctrl-C to stop", file=sys.stderr)
         sys.stderr.flush()
+        if stack.web is not None and not args.no_browser and has_display():
+            webbrowser.open(stack.url)
 
     reason = run_until_stopped(stack, ready=ready)
     print(f"{what}: {reason}: stopped {len(stack.launched.nodes)} node(s)", file=sys.stderr)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 import time
 from collections import deque
@@ -134,6 +135,31 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
     for action in sub.choices.values():
         add_bridge_options(action)
+    # echo's --timeout, given, bounds the whole wait; unset, each request waits 5 s
+    echo = sub.choices["echo"]
+    echo.set_defaults(timeout=None)
+    for option in echo._actions:
+        if option.dest == "timeout":
+            option.help = (
+                "stop after SECONDS in all, saying how many messages arrived (with -n N, "
+                "fewer than N exit with status 1); default: wait until -n N came or Ctrl-C"
+            )
+            option.metavar = "SECONDS"
+
+
+#: The one fix for every shape of unquoted YAML on the command line.
+QUOTE_HINT = "quote the message as one word, a space after each colon: '{x: -2, y: -1, z: 5}'"
+# A word of a mapping the shell split or brace-expanded: "{x:", "5}", "x:2", "y:"
+_YAML_PIECE = re.compile(r"^\{|\}$|^\[|\]$|^[A-Za-z_][A-Za-z0-9_]*:(?!=)")
+
+
+def unquoted_yaml(words: list[str]) -> bool:
+    """Whether ``words`` look like a YAML mapping the shell took apart: ``{x: 2, y: 1, z: 5}``
+    unquoted arrives as ``{x:`` ``2,`` ... ``5}``, and ``{x:2,y:1,z:5}`` (brace expansion) as
+    ``x:2`` ``y:1`` ``z:5``; one word ``{x:2}`` is a mapping of a key ``x:2``."""
+    if len(words) == 1:
+        return bool(re.match(r"^\s*\{\s*[A-Za-z_]\w*:[^\s]", words[0]))
+    return any(_YAML_PIECE.search(w) for w in words)
 
 
 def _hint_unquoted_yaml(parser: argparse.ArgumentParser) -> None:
@@ -143,7 +169,7 @@ def _hint_unquoted_yaml(parser: argparse.ArgumentParser) -> None:
 
     def error(message: str) -> NoReturn:
         if "explicit argument ','" in message or "{" in message or "}" in message:
-            message += "; quote the message as one word: '{x: -2, y: -1, z: 5}'"
+            message += f"; {QUOTE_HINT}"
         complain(message)
 
     parser.error = error  # type: ignore[method-assign]
@@ -210,20 +236,37 @@ def run_find(args: argparse.Namespace) -> int:
 _IDLE = 1.0  # seconds without a message after which a command checks that the stack is there
 
 
+#: How long ``echo`` waits for each request's answer when no --timeout is given, seconds.
+_REQUEST_TIMEOUT = 5.0
+
+
 def run_echo(args: argparse.Namespace) -> int:
+    """Print messages until ``-n`` came (or Ctrl-C); with ``--timeout T``, for at most T
+    seconds in all (connecting included): then say how many arrived, and exit with 1 when
+    fewer than ``-n``."""
     topic = resolve(args.topic, "/")
     if args.n < 0:
         raise InputError(f"-n must be >= 0, got {args.n}")
-    with open_transport(args) as transport:
+    limit = args.timeout
+    if limit is not None and not (math.isfinite(limit) and limit > 0):
+        raise InputError(f"--timeout must be a positive number of seconds, got {limit}")
+    began = time.monotonic()
+    deadline = math.inf if limit is None else began + limit
+    request = _REQUEST_TIMEOUT if limit is None else min(limit, _REQUEST_TIMEOUT)
+    count = 0
+    with open_transport(argparse.Namespace(**{**vars(args), "timeout": request})) as transport:
         types = transport.topic_types()
         topic, path = split_field_path(types, topic)
         cls = get_message_class(topic_type(types, topic))
         field_spec(cls, path)  # a field the type does not have fails before subscribing
         inbox = Inbox(transport, join_graph(transport, "topic"), topic, cls)
-        count, shown_at = 0, -math.inf
+        shown_at = -math.inf
         try:
             while not args.n or count < args.n:
-                received = inbox.get(_IDLE)
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                received = inbox.get(min(_IDLE, left))
                 if received is None:
                     transport.sync()  # raises when the stack has gone away
                     continue
@@ -235,6 +278,23 @@ def run_echo(args: argparse.Namespace) -> int:
                 count += 1
         except BrokenPipeError:  # piped into head: stop quietly
             return 0
+    if limit is None:
+        return 0
+    waited = time.monotonic() - began
+    plural = "s" * (count != 1)
+    if args.n and count < args.n:
+        print(
+            f"dronenav topic echo: {count} of {args.n} message{'s' * (args.n != 1)} arrived "
+            f"on {topic} within --timeout {limit:g} s",
+            file=sys.stderr,
+        )
+        return 1
+    if not args.n:
+        print(
+            f"dronenav topic echo: {count} message{plural} arrived on {topic} in {waited:.1f} s "
+            f"(--timeout {limit:g})",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -284,6 +344,9 @@ def _message(transport: Transport, cls: type[Message], values: Any) -> Message:
 def run_pub(args: argparse.Namespace) -> int:
     topic = resolve(args.topic, "/")
     cls = get_message_class(args.type)
+    if unquoted_yaml(args.values):
+        shown = " ".join(args.values)
+        raise InputError(f"the message {shown!r} is YAML the shell took apart: {QUOTE_HINT}")
     values = fields_from_args(cls, parse_values(args.values, "the message"), "the message")
     if args.rate < 0 or not math.isfinite(args.rate):
         raise InputError(f"-r must be a positive rate in Hz, got {args.rate}")

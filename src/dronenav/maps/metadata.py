@@ -15,6 +15,7 @@ used: a non-finite or non-positive resolution, thresholds outside ``[0, 1]`` or
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Mapping
@@ -123,7 +124,15 @@ def parse_metadata(doc: Any, yaml_path: Path) -> MapMetadata:
         raise MapError(f"{where}: a map YAML file must be a mapping of keys, got {kind}")
     missing = [key for key in REQUIRED_KEYS if key not in doc]
     if missing:
-        raise MapError(f"{where}: missing key {', '.join(repr(k) for k in missing)}")
+        # a misspelt key is the likely cause: name it, with the key it was meant to be
+        unknown = [k for k in doc if isinstance(k, str) and k not in (*REQUIRED_KEYS, "mode")]
+        typos = [
+            f"unknown key {k!r} (did you mean {close[0]!r}?)"
+            for k in unknown
+            if (close := difflib.get_close_matches(k, missing, n=1, cutoff=0.6))
+        ]
+        lead = "; ".join(typos) + "; " if typos else ""
+        raise MapError(f"{where}: {lead}missing key {', '.join(repr(k) for k in missing)}")
 
     image = doc["image"]
     if not isinstance(image, str):

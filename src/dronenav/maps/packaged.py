@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
@@ -18,26 +20,52 @@ def packaged_maps() -> list[str]:
     return sorted(p.stem for p in data_dir().glob("*.yaml"))
 
 
-def resolve_map(name: str | Path) -> Path:
-    """The YAML file meant by ``name``: an existing path, else a packaged map's bare name.
+def resolve_map(name: str | Path, folders: Sequence[Path] = ()) -> Path:
+    """The YAML file meant by ``name``: an existing path, else a packaged map's bare name,
+    else a map saved under that name in one of ``folders`` (the maps folder).
 
     ``"maps/office.yaml"`` is used as it is when it exists; ``"medium0"`` and
-    ``"medium0.yaml"`` (no folder part) fall back to the packaged map of that name.
+    ``"medium0.yaml"`` (no folder part) fall back to the packaged map of that name, then to
+    ``FOLDER/medium0.yaml``.
 
     Raises:
-        MapError: neither a file nor a packaged map; the message lists the packaged names.
+        MapError: none of those; the message suggests the closest packaged or saved names
+            (the lab's ``map_small0.yaml`` is packaged as ``small0``) and lists the packaged
+            names.
     """
-    path = Path(name)
+    path = Path(name).expanduser()
     if path.is_file():
         return path
     text = str(name)
-    if path.name == text and text:
-        stem = text[:-5] if text.endswith(".yaml") else text
-        candidate = data_dir() / f"{stem}.yaml"
-        if candidate.is_file():
-            return candidate
+    stem = text[:-5] if text.endswith(".yaml") else text
+    bare = Path(text).name == text and bool(text)
+    if bare:
+        for folder in (data_dir(), *(Path(f).expanduser() for f in folders)):
+            candidate = folder / f"{stem}.yaml"
+            if candidate.is_file():
+                return candidate
     if path.is_dir():
         raise MapError(f"{path}: is a folder, not a map YAML file")
+    saved = sorted({p.stem for f in folders for p in Path(f).expanduser().glob("*.yaml")})
+    hint = _closest(Path(stem).name, [*packaged_maps(), *saved])
+    where = "".join(
+        f"; none saved as {stem}.yaml in {Path(f).expanduser()}" for f in folders if bare
+    )
     raise MapError(
         f"{text}: map file not found (and not a packaged map: {', '.join(packaged_maps())})"
+        f"{where}{hint}"
     )
+
+
+def _closest(stem: str, names: list[str]) -> str:
+    """``"; did you mean small0?"`` for the names nearest ``stem`` ("" when none is near).
+    The lab's files are called ``map_NAME``: the name without that prefix is tried too."""
+    wanted = [stem, stem.removeprefix("map_")]
+    found: list[str] = []
+    for word in wanted:
+        for match in difflib.get_close_matches(word, names, n=3, cutoff=0.6):
+            if match not in found:
+                found.append(match)
+    if not found:
+        return ""
+    return f"; did you mean {' or '.join(found[:3])}?"

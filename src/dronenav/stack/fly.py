@@ -15,7 +15,7 @@ from pathlib import Path
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
 from dronenav.launch import LaunchPlan, load_launch
-from dronenav.maps import load_map, resolve_map
+from dronenav.maps import data_dir, load_map, resolve_map
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack.assembly import Stack
 from dronenav.stack.options import HOST, PageOptions, StackOptions
@@ -77,12 +77,14 @@ class FlyOptions:
                 raise DronenavError(f"{flag} must be a TCP port 0..65535, got {port}")
 
 
-def map_argument(map_file: str) -> str:
-    """``map_file`` as fly.launch's map_server takes it: a packaged name as is, a path made
-    absolute (so the page's /change_map and the log show where it came from)."""
-    path = resolve_map(map_file)  # MapError names the file and lists the packaged maps
+def map_argument(map_file: str, maps_dir: Path | None = None) -> str:
+    """``map_file`` as fly.launch's map_server takes it: a packaged name as is, a path or a
+    map saved in ``maps_dir`` by name (``my_trap``) made absolute (so the page's /change_map
+    and the log show where it came from)."""
+    # MapError names the file, lists the packaged maps and suggests the nearest names
+    path = resolve_map(map_file, () if maps_dir is None else (maps_dir,))
     load_map(path)  # a bad map is its own one-line error here, not a node failing to start
-    if Path(map_file).expanduser().is_file():
+    if Path(map_file).expanduser().is_file() or path.parent.resolve() != data_dir().resolve():
         return str(path.resolve())
     return map_file
 
@@ -96,7 +98,7 @@ def fly_plan(map_file: str, safe_distance: int, planner: str) -> LaunchPlan:
 def fly_stack(options: FlyOptions) -> Stack:
     """The (not yet started) stack of ``dronenav fly`` for ``options``; the map is checked
     here, so a bad one is a one-line :class:`DronenavError` before anything starts."""
-    map_file = map_argument(options.map_file)
+    map_file = map_argument(options.map_file, options.maps_dir)
     page = PageOptions(
         maps_dir=options.maps_dir,
         http_port=options.http_port,

@@ -106,7 +106,9 @@ class RunOptions:
     """What ``dronenav launch`` and ``dronenav run`` ask for: ``speed`` times wall time, and
     the rosbridge endpoint on ``host:port`` unless ``bridge`` is false (``port=0``: any free
     port; a taken port is an error, not a silent move), open to the clients ``token``,
-    ``allow_hosts`` and ``allow_origins`` let in (as :class:`StackOptions`)."""
+    ``allow_hosts`` and ``allow_origins`` let in (as :class:`StackOptions`); with ``page``
+    (``dronenav launch --page``) the page too, and the sim_control node its Pause and Speed
+    need."""
 
     speed: float = 1.0
     bridge: bool = True
@@ -115,20 +117,26 @@ class RunOptions:
     token: str | None = field(default=None, repr=False)
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
+    page: PageOptions | None = None
 
     def __post_init__(self) -> None:
+        if self.page is not None and not self.bridge:
+            raise DronenavError("--page talks to the stack through the bridge: drop --no-bridge")
         if not (self.speed > 0 and self.speed < float("inf")):
             raise DronenavError(f"--speed must be a positive factor, got {self.speed!r}")
         if not 0 <= self.port <= 65535:
             raise DronenavError(f"--port must be 0..65535, got {self.port}")
 
     def stack_options(self) -> StackOptions:
-        """The wall-clock stack these options describe (no sim_control, no page)."""
+        """The wall-clock stack these options describe (sim_control and the page with
+        ``page``)."""
         return StackOptions(
             clock=ClockMode.WALL,
             speed=self.speed,
+            sim_control=self.page is not None,
             bridge=self.bridge,
             bridge_port=self.port,
+            page=self.page,
             host=self.host,
             token=self.token,
             allow_hosts=self.allow_hosts,
