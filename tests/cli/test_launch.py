@@ -6,6 +6,7 @@ import json
 import re
 import signal
 import socket
+import urllib.request
 from pathlib import Path
 
 import pytest
@@ -175,3 +176,65 @@ def test_a_busy_port_is_an_error_that_stops_the_nodes(capsys: pytest.CaptureFixt
     err = capsys.readouterr().err
     assert f"cannot serve rosbridge on 127.0.0.1:{port}: the port is in use" in err
     assert "started" not in err  # nothing reported as running
+
+
+def test_page_options_come_from_the_plan(tmp_path: Path) -> None:
+    from dronenav.cli import build_parser
+    from dronenav.cli.run import page_options
+    from dronenav.launch import load_launch
+
+    words = ["launch", "fly.launch", "map_file:=gap.yaml", "--page", "safe_distance:=2"]
+    args = build_parser("launch").parse_args([*words, "--maps-dir", str(tmp_path)])
+    page = page_options(
+        load_launch("fly.launch", {"map_file": "gap.yaml", "safe_distance": "2"}), args
+    )
+    assert page is not None
+    assert (page.map_file, page.safe_distance, page.planner) == ("gap.yaml", 2, "astar")
+    assert page.maps_dir == tmp_path and "jps" in page.planners
+    assert (
+        page_options(load_launch("fly.launch", {}), build_parser("launch").parse_args(words[:2]))
+        is None
+    )
+
+
+@pytest.mark.parametrize(
+    ("words", "message"),
+    [
+        (["--page", "--no-bridge"], "--page talks to the stack through the bridge"),
+        (["--http-port", "0"], "--http-port is the page's port: give --page too"),
+    ],
+)
+def test_page_mistakes_are_one_line(
+    capsys: pytest.CaptureFixture[str], words: list[str], message: str
+) -> None:
+    assert main(["launch", "fly.launch", *words]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dronenav launch: error: ") and message in err and err.count("\n") == 1
+
+
+@pytest.mark.slow
+@pytest.mark.bridge
+def test_launch_page_serves_the_page_of_the_launched_map(tmp_path: Path) -> None:
+    # the lab's first terminal, with the page: roslaunch ... fly.launch map_file:=gap.yaml
+    command = Command(
+        "launch", "fly.launch", "map_file:=gap.yaml", "--page", "safe_distance:=2",
+        "--port", "0", "--http-port", "0", "--no-browser", "--maps-dir", str(tmp_path),
+    )  # fmt: skip
+    try:
+        url = command.wait_for("dronenav launch: open http://127.0.0.1:").split()[-1]
+        with urllib.request.urlopen(url + "config.json", timeout=10) as resp:
+            config = json.load(resp)
+        assert (config["map_file"], config["safe_distance"]) == ("gap.yaml", 2)
+        assert config["maps_dir"] == str(tmp_path)
+        with urllib.request.urlopen(url, timeout=10) as resp:
+            assert b"dronenav" in resp.read()
+        # the page's Pause and Speed have the sim_control node to talk to
+        nodes = call_rosapi(config["bridge_port"], "/rosapi/nodes")["nodes"]
+        assert "/sim_control" in nodes and set(FLY_NODES) <= set(nodes)
+        command.wait_for("press Ctrl-C to stop")
+        status, _, err = command.interrupt()
+    except BaseException:
+        command.stop()
+        raise
+    assert status == 0, err
+    assert "Traceback" not in err

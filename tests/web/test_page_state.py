@@ -8,11 +8,13 @@ import json
 import math
 import urllib.request
 from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import pytest
 
 from dronenav.msgs import LoadMap, LoadMapRequest, String
-from tests.web.conftest import PageUnderTest
+from tests.web.conftest import TEST_SPEED, VIEWPORT, PageUnderTest
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -126,3 +128,42 @@ def test_a_goal_within_the_safe_distance_says_where_the_drone_stopped(
         "centre of its cell"
     )
     assert put.problems == []
+
+
+def test_the_labs_two_terminal_flow_with_the_page(chromium: Any, tmp_path: Path) -> None:
+    # terminal 1: dronenav launch fly.launch map_file:=gap.yaml --page (as run_plan builds it)
+    from dronenav.cli import build_parser, main
+    from dronenav.cli.run import page_options, run_options
+    from dronenav.launch import load_launch
+    from dronenav.stack import Stack
+
+    words = ["launch", "fly.launch", "map_file:=gap.yaml", "--page", "--port", "0"]
+    args = build_parser("launch").parse_args(
+        [*words, "--http-port", "0", "--maps-dir", str(tmp_path), "--speed", str(TEST_SPEED)]
+    )
+    plan = load_launch("fly.launch", {"map_file": "gap.yaml"})
+    with Stack(plan, run_options(args, page_options(plan, args)).stack_options()) as stack:
+        stack.start()
+        context = chromium.new_context(viewport=VIEWPORT)
+        try:
+            page = context.new_page()
+            put = PageUnderTest(page, stack)
+            page.on("pageerror", lambda e: put.problems.append(f"page error: {e}"))
+            page.goto(stack.url)
+            put.wait_for("() => window.dronenav && window.dronenav.ros.connected")
+            put.wait_for("() => window.dronenav.view.drone !== null")
+            assert page.locator("#map-select").input_value() == "gap.yaml"
+            # terminal 2: rostopic pub, the lab's way
+            port = str(stack.bridge.port) if stack.bridge is not None else ""
+            goal = ["/uav/input/goal", "geometry_msgs/Vector3", "{x: 0, y: 7, z: 5}"]
+            assert main(["topic", "pub", "-1", *goal, "--port", port]) == 0
+            put.wait_for("() => window.dronenav.view.goal !== null", 20)
+            assert put.js("() => window.dronenav.view.goal") == {"x": 0, "y": 7, "z": 5}
+            put.wait_for("() => window.dronenav.planner.state === 'reached'", 60)
+            assert message(put) == "goal (0, 7, 5) reached"
+            # and the sim_control node is there for the page's Pause
+            page.click("#pause")
+            put.wait_for("() => window.dronenav.state.sim && window.dronenav.state.sim.paused", 10)
+            assert put.problems == []
+        finally:
+            context.close()
