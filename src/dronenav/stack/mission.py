@@ -88,7 +88,7 @@ class GoalReport:
         reached: whether the planner reported the last waypoint reached.
         reason: why not ("" when reached).
         sim_time_s: simulated seconds from sending the goal to its outcome.
-        path: the planned waypoints [[x, y], ...] in metres (the last plan for this goal).
+        path: the last plan for this goal, [[x, y], ...] in metres, from where the drone was.
         flown_m: distance flown toward this goal (3-D), metres.
         min_clearance_m: smallest distance between the drone's x, y and an occupied cell's
             boundary during this leg, metres (``inf`` on a map without obstacles).
