@@ -52,6 +52,22 @@ def arrive(page: Page, x: float, y: float, timeout_s: float = 90) -> None:
     page.wait_for_timeout(300)
 
 
+def shoot_on_approach(page: Page, out: Path, name: str, x: float, y: float) -> None:
+    """Shoot the flight just before it ends, the path still drawn (the planner withdraws it
+    once the goal is reached), with the clock paused; then let it arrive."""
+    page.wait_for_function(
+        "([x, y]) => { const s = window.dronenav.state; return s.pos"
+        " && Math.hypot(s.pos.x - x, s.pos.y - y) < 1.0; }",
+        arg=[x, y],
+        timeout=90_000,
+    )
+    page.click("#pause")
+    page.wait_for_function("() => window.dronenav.state.sim.paused")
+    shoot(page, out, name)
+    page.click("#pause")
+    arrive(page, x, y)
+
+
 def started_stack(map_file: str, maps_dir: Path, safe_distance: int = 1) -> Stack:
     return fly_stack(
         FlyOptions(
@@ -110,10 +126,9 @@ def fly_and_search(browser: Any, out: Path, maps_dir: Path) -> None:
             "() => window.dronenav.view.search && window.dronenav.view.search.done"
         )
         shoot(page, out, "search.png")
-        page.click("#pause")
-        arrive(page, 0, 10)
         page.uncheck("#show-search")
-        shoot(page, out, "bug_trap.png")
+        page.click("#pause")
+        shoot_on_approach(page, out, "bug_trap.png", 0, 10)
 
 
 def gap(browser: Any, out: Path, maps_dir: Path) -> None:
@@ -121,8 +136,7 @@ def gap(browser: Any, out: Path, maps_dir: Path) -> None:
         page = open_page(browser, s)
         page.uncheck("#show-search")
         click_world(page, 0, 7)
-        arrive(page, 0, 7)
-        shoot(page, out, "gap_sd1.png")
+        shoot_on_approach(page, out, "gap_sd1.png", 0, 7)
         click_world(page, 0, 0)
         arrive(page, 0, 0)
         page.fill("#safe-distance", "2")
@@ -132,8 +146,7 @@ def gap(browser: Any, out: Path, maps_dir: Path) -> None:
         )
         page.evaluate("() => { window.dronenav.view.trail = []; }")
         click_world(page, 0, 7)
-        arrive(page, 0, 7)
-        shoot(page, out, "gap_sd2.png")
+        shoot_on_approach(page, out, "gap_sd2.png", 0, 7)
 
 
 def editor(browser: Any, out: Path, maps_dir: Path) -> None:
