@@ -76,6 +76,12 @@ def test_a_refused_reconfigure_leaves_the_value_in_use_on_the_server_and_the_pag
     put.page.click("#apply-planning")
     put.wait_for("() => document.getElementById('message').classList.contains('error')", 10)
     assert graph.get_param("/path_planner/safe_distance") == 1
+    # what is applied is what /config.json says, for the next page to open
+    put.page.fill("#safe-distance", "2")
+    put.page.click("#apply-planning")
+    put.wait_for("() => document.getElementById('message').textContent.startsWith('planner:')", 10)
+    config = config_json(put)
+    assert (config["safe_distance"], config["planner"]) == (2, "astar")
 
 
 def test_the_goal_and_the_planner_state_show_at_once_and_the_path_runs_from_the_drone(

@@ -176,17 +176,27 @@ class Stack:
             planner=page.planner,
             map_file=page.map_file,
             access=self.access,
-            current_map=lambda: self._current_map(page.map_file),
+            current=self._current_settings,
         )
 
-    def _current_map(self, started: str) -> str:
-        """The map map_server flies now: its ``~map_file`` (``/change_map`` sets it), else
-        ``started``."""
-        try:
-            value = self._graph.get_param("/map_server/map_file")
-        except KeyError:
-            return started
-        return value if isinstance(value, str) and value else started
+    def _current_settings(self) -> dict[str, Any]:
+        """What runs now, for the page's ``/config.json``: the map map_server flies (its
+        ``~map_file``, which ``/change_map`` sets) and path_planner's safe distance and planner
+        (a refused reconfigure sets them back), each when set and of the right type."""
+        wanted = {
+            "map_file": ("/map_server/map_file", str),
+            "safe_distance": ("/path_planner/safe_distance", int),
+            "planner": ("/path_planner/planner", str),
+        }
+        out: dict[str, Any] = {}
+        for key, (name, kind) in wanted.items():
+            try:
+                value = self._graph.get_param(name)
+            except KeyError:
+                continue
+            if isinstance(value, kind) and not isinstance(value, bool) and value != "":
+                out[key] = value
+        return out
 
     def close(self) -> None:
         """Stop the page, the bridge, the executor and the nodes, in that order (idempotent).

@@ -99,8 +99,10 @@ class WebConfig:
         altitude: default goal altitude, metres.
         map_file: the map the stack started with, as map_server was given it (for the page's
             map list; "" when unknown).
-        current_map: the map flown now (map_server's ``~map_file``, which ``/change_map``
-            changes), asked at each ``/config.json``; None: ``map_file``.
+        current: what runs now, asked at each ``/config.json``: any of ``map_file``,
+            ``safe_distance`` and ``planner`` it gives (map_server's ``~map_file``, which
+            ``/change_map`` changes; path_planner's parameters) stand for the values above;
+            None: those values.
         access: who may send requests (the page's own origin is added once bound); a ``host``
             beyond loopback needs its token.
     """
@@ -116,7 +118,7 @@ class WebConfig:
     altitude: float = 5.0
     map_file: str = ""
     access: Access = field(default_factory=Access)
-    current_map: Callable[[], str] | None = None
+    current: Callable[[], dict[str, Any]] | None = None
 
     def __post_init__(self) -> None:
         for name in ("bridge_port", "port"):
@@ -141,8 +143,8 @@ class WebConfig:
             "planner": self.planner,
             "altitude": self.altitude,
             "maps_dir": str(self.maps_dir),
-            "map_file": self.map_file if self.current_map is None else self.current_map(),
-        }
+            "map_file": self.map_file,
+        } | ({} if self.current is None else self.current())
 
 
 # --- the HTTP server ----------------------------------------------------------------------------
