@@ -356,15 +356,22 @@ def test_a_new_map_withdraws_the_path_of_the_old_one() -> None:
     assert [p.poses for p in rig.paths] == [[]]
 
 
-def test_the_status_says_planning_before_following() -> None:
+def test_the_planning_status_is_out_before_the_plan_is_made() -> None:
+    # a first plan may take seconds (the planners compile): "planning" must reach the page
+    # and `topic echo` before it starts, not with its result
     rig = Rig()
+    seen: list[tuple[str, int]] = []
+    rig.probe.node.create_subscription(
+        "/uav/planner/status",
+        String,
+        lambda m: seen.append((json.loads(m.data)["state"], rig.node.plans)),
+    )
+    rig.graph.spin(0.01)
+    seen.clear()
     rig.goal(7.5, 0.5, 5.0)
-    states = [json.loads(s.data)["state"] for s in rig.statuses]
-    assert states[-3:] == ["planning", "following", "following"] or states[-2:] == [
-        "planning",
-        "following",
-    ]
-    assert "planning" in states and states.index("planning") < states.index("following")
+    assert seen[0] == ("planning", 0)  # delivered while no plan had been made yet
+    assert [state for state, _ in seen[1:]] == ["following"]
+    assert rig.node.plans == 1
 
 
 def test_a_goal_within_the_safe_distance_says_where_the_drone_stopped_and_why() -> None:

@@ -19,8 +19,8 @@ Subscribes ``/map`` (nav_msgs/OccupancyGrid), ``/uav/sensors/gps``, ``/uav/input
   the waypoints sent one by one (as the log's "planned n waypoints"); ``stop`` is where the
   path ends, and when that is not the goal itself ``reason`` says where and why.
 
-A goal plans at once (or when the map and the first pose are known); a new map or a new goal in
-flight replans from where the drone is. The next waypoint is sent when ``at_waypoint`` reports the
+A goal plans at once, once the "planning" status has gone out (or when the map and the first
+pose are known); a new map or a new goal in flight replans from where the drone is. The next waypoint is sent when ``at_waypoint`` reports the
 current one reached and the drone's pose agrees. A goal that cannot be reached is logged with the
 reason, the status says "failed", and the drone is told to hold where it is. Service
 ``~reconfigure`` (std_srvs/Trigger) re-reads the private parameters; refused, it sets the ones
@@ -81,6 +81,10 @@ from dronenav.planning import (
 from dronenav.planning.simplify import drop_collinear, simplify_path
 
 Vec = tuple[float, float, float]
+
+#: How soon after a goal its plan starts, seconds of graph time: at once, but after the
+#: messages queued before it are delivered.
+_SOON_S = 1e-6
 
 
 @dataclass(frozen=True)
@@ -300,6 +304,7 @@ class PathPlanner(StackNode):
         self.index = 0
         self.status = "idle"
         self.plans = 0
+        self.plan_due = False
         self.stop: Vec | None = None
         self.stop_why = ""
         self.applied = self._private_params()
@@ -401,7 +406,20 @@ class PathPlanner(StackNode):
             self._fail(f"the goal is not usable: {problem}")
             return
         self.log.info(f"new goal ({msg.x:g}, {msg.y:g}, {msg.z:g})")
-        self._plan()
+        if self.grid is None or self.cost is None or self.position is None:
+            self._plan()  # it says what the goal waits for
+            return
+        # Say "planning" first and plan once what is queued before it is out (this status,
+        # the goal on its way to the page and to `topic echo`): a first plan may take seconds
+        # while the planners compile, and nobody should watch silence meanwhile.
+        self._publish_status("planning", f"planning with {self.params.planner}")
+        if not self.plan_due:
+            self.plan_due = True
+            self.transport.create_timer(self.name, _SOON_S, self._plan_when_due, oneshot=True)
+
+    def _plan_when_due(self) -> None:
+        if self.plan_due and not self._closed:
+            self._plan()
 
     def _on_at_waypoint(self, msg: Bool) -> None:
         if not msg.data or self.status != "following" or self.position is None:
@@ -476,6 +494,7 @@ class PathPlanner(StackNode):
     # --- planning -----------------------------------------------------------------------------
 
     def _plan(self) -> None:
+        self.plan_due = False  # whatever asked for it, this plan is the one that was due
         goal = self.goal
         if goal is None:
             return
@@ -497,7 +516,8 @@ class PathPlanner(StackNode):
             self._fail(f"the goal is off the map: {exc}")
             return
         self.plans += 1
-        self._publish_status("planning", f"planning with {self.params.planner}")
+        if self.status != "planning":
+            self._publish_status("planning", f"planning with {self.params.planner}")
         try:
             result = plan_on_cost_grid(
                 cost,
