@@ -159,6 +159,12 @@ def test_the_labs_two_terminal_flow_with_the_page(chromium: Any, tmp_path: Path)
             put.wait_for("() => window.dronenav && window.dronenav.ros.connected")
             put.wait_for("() => window.dronenav.view.drone !== null")
             assert page.locator("#map-select").input_value() == "gap.yaml"
+            put.js(
+                "() => { window.seen = []; new MutationObserver(() => window.seen.push("
+                "document.getElementById('st-planner').textContent)).observe("
+                "document.getElementById('st-planner'), {childList: true, characterData: true,"
+                " subtree: true}); }"
+            )
             # terminal 2: rostopic pub, the lab's way
             port = str(stack.bridge.port) if stack.bridge is not None else ""
             goal = ["/uav/input/goal", "geometry_msgs/Vector3", "{x: 0, y: 7, z: 5}"]
@@ -167,6 +173,9 @@ def test_the_labs_two_terminal_flow_with_the_page(chromium: Any, tmp_path: Path)
             assert put.js("() => window.dronenav.view.goal") == {"x": 0, "y": 7, "z": 5}
             put.wait_for("() => window.dronenav.planner.state === 'reached'", 60)
             assert message(put) == "goal (0, 7, 5) reached"
+            # a goal from elsewhere is seen planning too: the planner says so before it plans
+            seen = put.js("() => window.seen")
+            assert seen[:2] == ["planning with astar", "following waypoint 1 of 1"], seen
             # and the sim_control node is there for the page's Pause
             page.click("#pause")
             put.wait_for("() => window.dronenav.state.sim && window.dronenav.state.sim.paused", 10)
