@@ -33,6 +33,19 @@ def test_text_report(capsys: pytest.CaptureFixture[str]) -> None:
     assert out.strip().endswith("mission succeeded")
 
 
+def test_a_goal_the_drone_stops_short_of_says_where_and_why(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # (-5, 5) lies within the safe distance of gap's long wall: its cell's centre is flown
+    assert main(["mission", "--map", "gap", "--goal", "-5", "5"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == (
+        "goal 1 (-5, 5, 5): reached; stopped at (-4.50, 5.50, 5), 0.71 m from the goal "
+        "(-5, 5, 5): the goal is within the safe distance (1 cell) of an obstacle, so the path "
+        "ends at the centre of its cell"
+    )
+
+
 def test_a_missed_goal_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
     status = main(["mission", "--map", "gap", "--goal", "0", "7", "30", "--json"])
     assert status == 1

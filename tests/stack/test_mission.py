@@ -18,7 +18,8 @@ def fly(map_file: str, *goals: tuple[float, float, float], **kwargs: object) -> 
 def assert_clean(report: MissionReport) -> None:
     for goal in report.goals:
         assert goal.reached, goal
-        assert goal.reason == ""
+        # reached, a goal may only be stopped short of (within the safe distance), and said so
+        assert goal.reason == "" or goal.reason.startswith("stopped at ("), goal
         assert goal.path, goal
         assert goal.flown_m > 0
         # Never nearer an obstacle than the drone's own radius (0.2 m) plus a margin.

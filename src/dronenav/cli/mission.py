@@ -82,7 +82,10 @@ def _fmt(v: float) -> str:
 
 def _goal_line(index: int, g: GoalReport) -> str:
     where = ", ".join(_fmt(v) for v in g.goal)
-    outcome = "reached" if g.reached else f"NOT reached: {g.reason}"
+    if g.reached:
+        outcome = f"reached; {g.reason}" if g.reason else "reached"
+    else:
+        outcome = f"NOT reached: {g.reason}"
     clearance = "inf" if math.isinf(g.min_clearance_m) else f"{g.min_clearance_m:.2f} m"
     path = " -> ".join(f"({_fmt(x)}, {_fmt(y)})" for x, y in g.path) or "none"
     return (

@@ -86,7 +86,8 @@ class GoalReport:
     Attributes:
         goal: (x, y, z) metres.
         reached: whether the planner reported the last waypoint reached.
-        reason: why not ("" when reached).
+        reason: why not; when reached, "" or where the drone stopped short of the goal and why
+            (a goal within the safe distance of an obstacle is flown to its cell's centre).
         sim_time_s: simulated seconds from sending the goal to its outcome.
         path: the last plan for this goal, [[x, y], ...] in metres, from where the drone was.
         flown_m: distance flown toward this goal (3-D), metres.
@@ -239,7 +240,7 @@ def _fly_goal(
         reached, reason = False, f"not reached within {timeout_s:g} s of simulated time"
     else:
         reached = outcome["state"] == "reached"
-        reason = "" if reached else str(outcome.get("reason", ""))
+        reason = str(outcome.get("reason", ""))
     return GoalReport(
         goal=(float(goal[0]), float(goal[1]), float(goal[2])),
         reached=reached,
