@@ -143,10 +143,12 @@ def test_resolve_map(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_the_labs_map_names_and_saved_maps_are_suggested(tmp_path: Path) -> None:
     # the lab's files are map_NAME.yaml: the packaged name is suggested
-    with pytest.raises(
-        MapError, match=r"map_small0\.yaml: map file not found .*did you mean small0\?$"
-    ):
+    with pytest.raises(MapError) as caught:
         resolve_map("map_small0.yaml")
+    assert str(caught.value).startswith("map_small0.yaml: map file not found (")
+    assert str(caught.value).endswith(
+        "; did you mean small0? (the lab's own map_small0.yaml is a file: give its path)"
+    )
     # a map saved in the maps folder is found by its name, and near names are suggested
     folder = tmp_path / "maps"
     folder.mkdir()

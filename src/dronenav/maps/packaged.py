@@ -30,8 +30,8 @@ def resolve_map(name: str | Path, folders: Sequence[Path] = ()) -> Path:
 
     Raises:
         MapError: none of those; the message suggests the closest packaged or saved names
-            (the lab's ``map_small0.yaml`` is packaged as ``small0``) and lists the packaged
-            names.
+            (for the lab's ``map_small0.yaml``: ``small0``, and that the lab's own file is
+            given by its path) and lists the packaged names.
     """
     path = Path(name).expanduser()
     if path.is_file():
@@ -48,6 +48,9 @@ def resolve_map(name: str | Path, folders: Sequence[Path] = ()) -> Path:
         raise MapError(f"{path}: is a folder, not a map YAML file")
     saved = sorted({p.stem for f in folders for p in Path(f).expanduser().glob("*.yaml")})
     hint = _closest(Path(stem).name, [*packaged_maps(), *saved])
+    if Path(stem).name.startswith("map_"):
+        # dronenav's own maps share the lab's names, not its files
+        hint += f" (the lab's own {Path(stem).name}.yaml is a file: give its path)"
     where = "".join(
         f"; none saved as {stem}.yaml in {Path(f).expanduser()}" for f in folders if bare
     )
