@@ -375,6 +375,12 @@ def test_the_editor_saves_a_map_that_then_loads(fly_page: FlyPage) -> None:
     assert 150 < r < 210 and abs(r - g) < 8 and abs(r - b) < 8, "unknown cells are grey"
     maps = json.loads(put.js("() => JSON.stringify(window.dronenav.maps)"))
     assert any(m["path"] == "editor_test.yaml" for m in maps)
+    # Reloaded, the page names the map flown, as map_server's ~map_file does
+    flown = str((maps_dir / "editor_test.yaml").resolve())
+    assert put.stack.graph.get_param("/map_server/map_file") == flown
+    page.reload()
+    put.wait_for("() => window.dronenav && window.dronenav.ros.connected")
+    assert page.locator("#map-select").input_value() == flown
     # Chromium reports each 409 answer as a failed resource load; that one is expected
     unexpected = [p for p in put.problems if "status of 409 (Conflict)" not in p]
     assert unexpected == []
