@@ -415,3 +415,13 @@ def test_a_refused_reconfigure_sets_the_parameters_back() -> None:
     rig.graph.call_service("/path_planner/reconfigure", Trigger, TriggerRequest())
     assert rig.graph.get_param("/path_planner/safe_distance") == 2
     assert not rig.graph.has_param("/path_planner/planner")
+
+
+def test_a_goal_given_up_before_its_plan_was_due_is_not_planned() -> None:
+    rig = Rig()
+    rig.probe.send("/uav/input/goal", Vector3(x=7.5, y=0.5, z=5.0))
+    rig.probe.send("/uav/input/goal", Vector3(x=math.nan, y=1.0, z=5.0))
+    rig.graph.spin(0.01)
+    assert rig.status()["state"] == "failed"
+    assert "not a finite number" in rig.status()["reason"]
+    assert rig.node.plans == 0 and rig.paths[-1].poses == []

@@ -20,8 +20,9 @@ Subscribes ``/map`` (nav_msgs/OccupancyGrid), ``/uav/sensors/gps``, ``/uav/input
   path ends, and when that is not the goal itself ``reason`` says where and why.
 
 A goal plans at once, once the "planning" status has gone out (or when the map and the first
-pose are known); a new map or a new goal in flight replans from where the drone is. The next waypoint is sent when ``at_waypoint`` reports the
-current one reached and the drone's pose agrees. A goal that cannot be reached is logged with the
+pose are known); a new map or a new goal in flight replans from where the drone is. The next
+waypoint is sent when ``at_waypoint`` reports the current one reached and the drone's pose
+agrees. A goal that cannot be reached is logged with the
 reason, the status says "failed", and the drone is told to hold where it is. Service
 ``~reconfigure`` (std_srvs/Trigger) re-reads the private parameters; refused, it sets the ones
 it refused back to the values still in use, so that the parameter server says what runs.
@@ -353,6 +354,7 @@ class PathPlanner(StackNode):
         self.log.error(f"cannot reach {where}: {reason}; holding position")
         self.waypoints = []
         self.index = 0
+        self.plan_due = False
         self.stop, self.stop_why = None, ""
         self.path_pub.publish(Path(header=self.header("map")))  # no path is being flown now
         if hold and self.position is not None:
@@ -418,7 +420,8 @@ class PathPlanner(StackNode):
             self.transport.create_timer(self.name, _SOON_S, self._plan_when_due, oneshot=True)
 
     def _plan_when_due(self) -> None:
-        if self.plan_due and not self._closed:
+        # a goal given up meanwhile (one not finite) or a node closed has no plan due
+        if self.plan_due and self.status == "planning" and not self._closed:
             self._plan()
 
     def _on_at_waypoint(self, msg: Bool) -> None:
