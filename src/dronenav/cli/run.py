@@ -132,8 +132,6 @@ def page_options(plan: LaunchPlan, args: argparse.Namespace) -> PageOptions | No
         if getattr(args, "http_port", None) is not None:
             raise DronenavError("--http-port is the page's port: give --page too")
         return None
-    if not args.bridge:
-        raise DronenavError("--page talks to the stack through the bridge: drop --no-bridge")
     from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import PageOptions, default_maps_dir
 
