@@ -11,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from dronenav.msgs import LoadMap, LoadMapRequest, String
@@ -182,3 +183,21 @@ def test_the_labs_two_terminal_flow_with_the_page(chromium: Any, tmp_path: Path)
             assert put.problems == []
         finally:
             context.close()
+
+
+def test_a_goal_on_an_obstacle_is_said_once_in_metres_and_map_cells(fly_page: FlyPage) -> None:
+    from dronenav.maps import cell_to_world, load_map, load_map_array
+
+    put = fly_page("medium0.yaml")
+    cells = load_map_array("medium0").cells
+    j, i = (int(v) for v in np.argwhere(cells == 100)[0])
+    x, y = cell_to_world(load_map("medium0"), i, j)
+    put.page.fill("#goal-x", f"{x:g}")
+    put.page.fill("#goal-y", f"{y:g}")
+    put.page.click("#send-goal")
+    put.wait_for("() => window.dronenav.planner.state === 'failed'", 30)
+    assert message(put) == (
+        f"no plan to the goal ({x:g}, {y:g}, 5): the goal lies in map cell (x={i}, y={j}), "
+        "which is occupied (100): no path can end there"
+    )
+    assert put.page.locator("#message").get_attribute("class") == "message error"
