@@ -99,9 +99,10 @@ def test_the_goal_and_the_planner_state_show_at_once_and_the_path_runs_from_the_
     target = (-3.5, 0.5)
     put.page.mouse.click(*put.to_page(*target))
     # in the same task as the click: no waiting for the bridge or the planner
-    now = put.js("() => [window.dronenav.view.goal, window.dronenav.planner.text]")
+    now = put.js("() => [window.dronenav.view.goal, window.dronenav.planner.state]")
     assert now[0] is not None and (now[0]["x"], now[0]["y"]) == pytest.approx(target)
-    assert now[1] == "planning..."
+    # the page's own "planning..." or, already, the planner's "planning with astar"
+    assert now[1] == "planning"
     assert message(put).endswith("planning...")
     put.wait_for("() => window.dronenav.view.path.length >= 2", 30)
     start = put.js("() => window.dronenav.view.path[0]")
