@@ -66,7 +66,8 @@ def test_a_refused_reconfigure_leaves_the_value_in_use_on_the_server_and_the_pag
 ) -> None:
     put = fly_page("gap.yaml")
     graph = put.stack.graph
-    # what `dronenav param set /path_planner/safe_distance -1` does, then the page's Apply
+    put.js("() => window.dronenav.settings")  # the page has read the parameters
+    # what `dronenav param set /path_planner/planner teleport` does, then a reconfigure
     put.js(
         "() => window.dronenav.ros.callService('/rosapi/set_param', "
         "{name: '/path_planner/planner', value: JSON.stringify('teleport')})"

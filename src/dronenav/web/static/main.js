@@ -60,7 +60,7 @@ async function main() {
   ros.addEventListener("connection", () => {
     $("connection").textContent = `bridge :${config.bridge_port}`;
     $("connection").className = "badge on";
-    loadSettings();
+    window.dronenav.settings = loadSettings(); // tests may wait for it
   });
   ros.addEventListener("close", () => {
     $("connection").textContent = "disconnected";
@@ -243,7 +243,9 @@ async function main() {
     const sd = await getParam(ros, "/path_planner/safe_distance", config.safe_distance);
     const planner = await getParam(ros, "/path_planner/planner", config.planner);
     if ($("safe-distance").value === shown.sd) $("safe-distance").value = sd;
-    if ($("planner").value === shown.planner) $("planner").value = planner;
+    // a name the list does not offer (a refused one, on its way back) would blank the list
+    const offered = [...$("planner").options].some((o) => o.value === planner);
+    if ($("planner").value === shown.planner && offered) $("planner").value = planner;
   }
 
   async function loadCage() {
