@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from dronenav.errors import DronenavError
 
@@ -85,3 +86,30 @@ def has_display() -> bool:
     if sys.platform in ("darwin", "win32"):
         return True
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+class OutputPathError(DronenavError):
+    """An output file that cannot be written where asked (checked before any work)."""
+
+
+def check_output(path: str | None, force: bool, option: str) -> Path | None:
+    """``path`` as a Path when it can be written: its folder exists, it is not a folder, and
+    it does not exist unless ``force``; otherwise one line naming ``option`` and the path."""
+    if path is None:
+        return None
+    out = Path(path)
+    if out.is_dir():
+        raise OutputPathError(
+            f"{option} {out}: is a folder; give a file name, e.g. {out / 'flight.png'}"
+        )
+    if out.exists() and not force:
+        raise OutputPathError(f"{option} {out}: exists; pass --force to replace it")
+    if not out.parent.is_dir():
+        raise OutputPathError(
+            f"{option} {out}: cannot write it, folder {out.parent} does not exist"
+        )
+    if not os.access(out.parent, os.W_OK):
+        raise OutputPathError(
+            f"{option} {out}: cannot write it, folder {out.parent} is not writable"
+        )
+    return out

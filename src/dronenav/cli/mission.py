@@ -6,17 +6,26 @@ import argparse
 import json
 import logging
 import math
+import sys
+from pathlib import Path
 
-from dronenav.cli._util import add_command
+from dronenav.cli._progress import ProgressLine, wants_progress
+from dronenav.cli._util import add_command, check_output
 from dronenav.maps import load_map
+from dronenav.msgs import OccupancyGrid
 from dronenav.stack import (
     DEFAULT_ALTITUDE,
     GoalReport,
     MissionConfig,
     MissionError,
+    MissionProgress,
     MissionReport,
     run_mission,
 )
+
+#: GIF frames by default, and the plot's longest side in a frame, pixels.
+DEFAULT_FRAMES = 60
+GIF_SIZE = 480
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -28,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "report each goal: reached or why not, time, path, distance flown, clearance; and "
         "collisions and cage violations. Exit status 1 when a goal is missed or anything "
         "went wrong.",
-        "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --json",
+        "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --png flight.png",
     )
     parser.add_argument(
         "--map", required=True, help="map YAML file, or a packaged map's name (medium0)"
@@ -57,6 +66,21 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--no-simplify", action="store_true", help="fly every cell of the path as a waypoint"
     )
+    parser.add_argument(
+        "--png",
+        metavar="OUT",
+        help="draw the flight: map, safe distance, goals, every plan, the track by time, "
+        "collisions and refused requests, legend and scale",
+    )
+    parser.add_argument("--gif", metavar="OUT", help="animate the flight (an animated GIF)")
+    parser.add_argument(
+        "--frames",
+        type=int,
+        default=DEFAULT_FRAMES,
+        metavar="N",
+        help=f"GIF frames, 1..300 (default {DEFAULT_FRAMES})",
+    )
+    parser.add_argument("--force", action="store_true", help="replace OUT files that exist")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument(
         "-v", "--verbose", action="store_true", help="show the nodes' info log on stderr"
@@ -113,7 +137,11 @@ def run(args: argparse.Namespace) -> int:
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s"
     )
-    load_map(args.map)  # a bad map is its own one-line error here, not a node failing to start
+    png = check_output(args.png, args.force, "--png")
+    gif = check_output(args.gif, args.force, "--gif")
+    if not 1 <= args.frames <= 300:
+        raise MissionError(f"--frames must be 1..300, got {args.frames}")
+    grid = load_map(args.map)  # a bad map: one line here, not a node failing to start
     config = MissionConfig(
         map_file=args.map,
         goals=_goals(args.goal),
@@ -122,9 +150,55 @@ def run(args: argparse.Namespace) -> int:
         timeout_s=args.timeout,
         simplify=not args.no_simplify,
     )
-    report = run_mission(config)
+    with ProgressLine(enabled=wants_progress(sys.stderr, json_output=args.json)) as line:
+        with line.around_logging():
+            report = run_mission(config, lambda p: line.show(progress_text(p)))
     if args.json:
         print(json.dumps(report.to_dict(), indent=2))
     else:
         print(format_report(report))
+    # With --json, stdout is the JSON alone: what was written goes to stderr.
+    told = sys.stderr if args.json else sys.stdout
+    if png is not None:
+        print(_write_png(grid, report, png), file=told)
+    if gif is not None:
+        print(_write_gif(grid, report, gif, args.frames), file=told)
     return 0 if report.success else 1
+
+
+def progress_text(p: MissionProgress) -> str:
+    """The progress line: goal k of n, simulated seconds, the planner's state."""
+    return (
+        f"goal {p.goal} of {p.goals}: {p.goal_time_s:.1f} of {p.timeout_s:g} s "
+        f"(mission {p.sim_time_s:.1f} s simulated), planner {p.planner}"
+    )
+
+
+def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
+    from dronenav.stack import flight_image  # Pillow drawing only when a picture is asked for
+
+    try:
+        flight_image(grid, report).save(out, format="PNG")
+    except OSError as exc:
+        raise MissionError(f"--png {out}: cannot write the picture: {exc}") from None
+    return f"wrote {out}"
+
+
+def _write_gif(grid: OccupancyGrid, report: MissionReport, out: Path, frames: int) -> str:
+    from dronenav.stack import flight_frames
+
+    pictures = flight_frames(grid, report, frames, GIF_SIZE)
+    # 80 ms a frame; the last one lingers so that the loop reads well.
+    durations = [80] * (len(pictures) - 1) + [2000]
+    try:
+        pictures[0].save(
+            out,
+            format="GIF",
+            save_all=True,
+            append_images=pictures[1:],
+            duration=durations,
+            loop=0,
+        )
+    except OSError as exc:
+        raise MissionError(f"--gif {out}: cannot write the animation: {exc}") from None
+    return f"wrote {out} ({len(pictures)} frames)"

@@ -5,8 +5,10 @@ Subscribes ``/map``, ``/map_metadata``, ``/uav/sensors/gps``, ``/uav/sensors/col
 between the drone's x, y and the nearest occupied cell's boundary (metres, from a Euclidean
 distance transform of the map computed once per map), the collisions the simulator reported and
 the times the drone left the virtual cage (``~virtual_cage/x``, ``y``, ``z`` as for
-state_safety: half extents, z from 0; unset: the map's bounds and 10 m up). Publishes nothing
-but its log: the mission runner reads its measurements with :meth:`MissionObserver.snapshot`.
+state_safety: half extents, z from 0; unset: the map's bounds and 10 m up). It also keeps the
+track flown (a pose every :data:`TRACK_PERIOD_S` simulated seconds) and where each collision and
+refused request happened, for the mission's picture. Publishes nothing but its log: the mission
+runner reads its measurements with :meth:`MissionObserver.snapshot`.
 """
 
 from __future__ import annotations
@@ -18,6 +20,12 @@ from dronenav.msgs import Bool, MapMetaData, OccupancyGrid, PoseStamped, Vector3
 from dronenav.nodes._common import StackNode
 from dronenav.nodes.state_safety import Cage, StateSafetyParams, cage_for, map_bounds
 from dronenav.sim.world import ObstacleField
+
+#: Simulated seconds between two kept track samples (the GPS comes at 100 Hz).
+TRACK_PERIOD_S = 0.1
+
+#: A sample: (simulated seconds, x, y, z in metres).
+Sample = tuple[float, float, float, float]
 
 
 @dataclass(frozen=True)
@@ -32,6 +40,9 @@ class ObserverSnapshot:
     cage_violations: int
     refused_requests: int
     position: tuple[float, float, float] | None
+    track: tuple[Sample, ...] = ()
+    collision_points: tuple[Sample, ...] = ()
+    refused_points: tuple[Sample, ...] = ()
 
 
 class MissionObserver(StackNode):
@@ -54,6 +65,9 @@ class MissionObserver(StackNode):
         self.cage_violations = 0
         self.refused = 0
         self._outside = False
+        self.track: list[Sample] = []
+        self.collision_points: list[Sample] = []
+        self.refused_points: list[Sample] = []
         self.create_subscription("/map", OccupancyGrid, self._on_map, queue_size=1)
         self.create_subscription("/map_metadata", MapMetaData, self._on_meta, queue_size=1)
         self.create_subscription("/uav/sensors/gps", PoseStamped, self._on_gps, queue_size=100)
@@ -81,6 +95,9 @@ class MissionObserver(StackNode):
             self.flown += step
             self.leg_flown += step
         self.position = here
+        now = self.now()
+        if not self.track or now - self.track[-1][0] >= TRACK_PERIOD_S - 1e-9:
+            self.track.append((now, *here))
         if self.field is not None:
             clearance = self.field.clearance(here[0], here[1])
             self.min_clearance = min(self.min_clearance, clearance)
@@ -98,9 +115,12 @@ class MissionObserver(StackNode):
     def _on_collision(self, msg: Bool) -> None:
         if msg.data:
             self.collisions += 1
+            if self.position is not None:
+                self.collision_points.append((self.now(), *self.position))
 
     def _on_refused(self, msg: Vector3) -> None:
         self.refused += 1
+        self.refused_points.append((self.now(), msg.x, msg.y, msg.z))
 
     def start_leg(self) -> None:
         """Start measuring a new leg (the flight toward one goal)."""
@@ -119,4 +139,7 @@ class MissionObserver(StackNode):
             cage_violations=self.cage_violations,
             refused_requests=self.refused,
             position=self.position,
+            track=tuple(self.track),
+            collision_points=tuple(self.collision_points),
+            refused_points=tuple(self.refused_points),
         )

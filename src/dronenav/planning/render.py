@@ -3,7 +3,9 @@
 The picture of a plan shows the map (free white, obstacles black, unknown blue-grey), the
 inflated zone in greys, darker nearer the obstacles, the cells the search expanded coloured
 by their distance to the goal (green near, red far), the cells still open in blue, and the
-path in purple with the start in orange and the goal in magenta. Arrays are in grid
+path in purple with the start in orange and the goal in magenta. A flight's picture adds the
+track flown (light blue early, dark green late) with collisions in red and refused requests in
+yellow. Arrays are in grid
 orientation: pixel ``[i, j]`` is cell ``grid[i, j]`` (flip rows to put a ROS map's y up).
 """
 
@@ -30,6 +32,11 @@ OPEN_RGB = (40, 100, 235)
 PATH_RGB = (130, 0, 170)
 START_RGB = (255, 140, 0)
 GOAL_RGB = (230, 0, 200)
+# A flight's picture (dronenav mission --png): the track from early to late, its incidents.
+TRACK_EARLY_RGB = (0, 170, 255)
+TRACK_LATE_RGB = (0, 120, 40)
+COLLISION_RGB = (230, 0, 0)
+REFUSED_RGB = (255, 200, 0)
 
 
 def map_image(cost_grid: CostGrid, occupancy: npt.ArrayLike | None = None) -> Image:
@@ -50,7 +57,8 @@ def map_image(cost_grid: CostGrid, occupancy: npt.ArrayLike | None = None) -> Im
     return image
 
 
-def _lerp(a: tuple[int, int, int], b: tuple[int, int, int], t: npt.NDArray[np.float64]) -> Image:
+def blend(a: tuple[int, int, int], b: tuple[int, int, int], t: npt.NDArray[np.float64]) -> Image:
+    """Colours from ``a`` (t = 0) to ``b`` (t = 1), one per value of ``t``: ``(N, 3)``."""
     lo = np.asarray(a, dtype=np.float64)
     hi = np.asarray(b, dtype=np.float64)
     return np.rint(lo + (hi - lo) * t[:, None]).astype(np.uint8)
@@ -96,7 +104,7 @@ def search_image(
             every = np.hypot(order[:, 0] - goal[0], order[:, 1] - goal[1])
             near, far = float(every.min()), float(every.max())
             t = np.clip((dist - near) / max(far - near, 1e-9), 0.0, 1.0)
-            image[shown[:, 0], shown[:, 1]] = _lerp(NEAR_RGB, FAR_RGB, t)
+            image[shown[:, 0], shown[:, 1]] = blend(NEAR_RGB, FAR_RGB, t)
         if expanded is None or expanded >= len(order):
             frontier = result.open_cells
         else:

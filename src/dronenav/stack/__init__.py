@@ -8,7 +8,8 @@ page, signal handling and an orderly shutdown.
 * :func:`fly_stack` (:class:`FlyOptions`): what ``dronenav fly`` runs; :class:`RunOptions`:
   what ``dronenav launch`` and ``dronenav run`` run.
 * :func:`run_mission` (:class:`MissionConfig`): fly goals headless in simulated time and
-  report (see ``docs/mission.md``).
+  report (see ``docs/mission.md``); :func:`flight_image` and :func:`flight_frames` draw the
+  report over its map.
 
 >>> from dronenav.launch import load_launch
 >>> from dronenav.stack import Stack, StackOptions
@@ -31,7 +32,10 @@ from dronenav.stack.mission import (
     GoalReport,
     MissionConfig,
     MissionError,
+    MissionProgress,
     MissionReport,
+    TimedPath,
+    planner_words,
     run_mission,
 )
 from dronenav.stack.options import (
@@ -41,6 +45,7 @@ from dronenav.stack.options import (
     RunOptions,
     StackOptions,
 )
+from dronenav.stack.picture import FlightPicture, flight_frames, flight_image
 from dronenav.stack.running import configure_logging, run_until_stopped
 from dronenav.web.server import DEFAULT_HTTP_PORT
 
@@ -50,22 +55,28 @@ __all__ = [
     "DEFAULT_HTTP_PORT",
     "DEFAULT_MAP",
     "HOST",
+    "FlightPicture",
     "FlyOptions",
     "GoalReport",
     "MissionConfig",
     "MissionError",
+    "MissionProgress",
     "MissionReport",
     "NodeFactory",
     "PageOptions",
     "RunOptions",
     "Stack",
     "StackOptions",
+    "TimedPath",
     "configure_logging",
     "default_maps_dir",
+    "flight_frames",
+    "flight_image",
     "fly_plan",
     "fly_stack",
     "map_argument",
     "pick_port",
+    "planner_words",
     "run_mission",
     "run_until_stopped",
 ]

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -80,6 +80,19 @@ class MissionConfig:
 
 
 @dataclass(frozen=True)
+class TimedPath:
+    """A plan as the planner published it.
+
+    Attributes:
+        sim_time_s: simulated seconds from the mission's start.
+        points: [[x, y], ...] in metres.
+    """
+
+    sim_time_s: float
+    points: list[list[float]]
+
+
+@dataclass(frozen=True)
 class GoalReport:
     """How one goal went.
 
@@ -95,6 +108,8 @@ class GoalReport:
             boundary during this leg, metres (``inf`` on a map without obstacles).
         final_position: where the drone was at the outcome, metres.
         plans: how many times the planner planned for this goal (replans included).
+        sent_s: simulated time the goal was sent, seconds from the mission's start.
+        paths: every plan published for this goal, in order, each with its simulated time.
     """
 
     goal: tuple[float, float, float]
@@ -106,11 +121,19 @@ class GoalReport:
     min_clearance_m: float
     final_position: tuple[float, float, float] | None
     plans: int
+    sent_s: float = 0.0
+    paths: list[TimedPath] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
 class MissionReport:
-    """The outcome of a mission; ``collisions`` and ``cage_violations`` over the whole flight."""
+    """The outcome of a mission; ``collisions`` and ``cage_violations`` over the whole flight.
+
+    ``track`` is the flight as (t, x, y, z) samples (simulated seconds, metres) every
+    :data:`~dronenav.nodes.mission_observer.TRACK_PERIOD_S`; ``collision_points`` where the drone
+    was when each collision began and ``refused_points`` each position request state_safety
+    refused, in the same form. ``safe_distance`` is the planner's, in cells.
+    """
 
     map_file: str
     goals: list[GoalReport]
@@ -119,6 +142,10 @@ class MissionReport:
     refused_requests: int
     sim_time_s: float
     wall_time_s: float
+    safe_distance: int = 1
+    track: list[tuple[float, float, float, float]] = field(default_factory=list)
+    collision_points: list[tuple[float, float, float, float]] = field(default_factory=list)
+    refused_points: list[tuple[float, float, float, float]] = field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -138,8 +165,45 @@ class MissionReport:
                 goal["min_clearance_m"] = None
             if goal["final_position"] is not None:
                 goal["final_position"] = list(goal["final_position"])
+        for key in ("track", "collision_points", "refused_points"):
+            doc[key] = [[round(v, 3) for v in sample] for sample in doc[key]]
         doc["success"] = self.success
         return doc
+
+
+@dataclass(frozen=True)
+class MissionProgress:
+    """Where a mission is, for a progress line.
+
+    Attributes:
+        goal: which goal is flown, from 1.
+        goals: how many goals the mission has.
+        sim_time_s: simulated seconds since the mission started.
+        goal_time_s: simulated seconds since this goal was sent.
+        timeout_s: simulated seconds this goal is allowed.
+        planner: the planner's state in words (``planning``, ``following waypoint 2 of 4``...).
+    """
+
+    goal: int
+    goals: int
+    sim_time_s: float
+    goal_time_s: float
+    timeout_s: float
+    planner: str
+
+
+#: Simulated seconds between two progress reports (a report costs a callback, not a frame).
+PROGRESS_PERIOD_S = 0.25
+
+
+def planner_words(status: Mapping[str, Any] | None) -> str:
+    """The planner's status (its ``/uav/planner/status`` JSON) as a few words."""
+    if status is None:
+        return "no status yet"
+    state = str(status.get("state", "?"))
+    if state == "following":
+        return f"following waypoint {status.get('waypoint', '?')} of {status.get('waypoints', '?')}"
+    return state
 
 
 class _Commander:
@@ -150,6 +214,7 @@ class _Commander:
         self.goal_pub = self.node.create_publisher("/uav/input/goal", Vector3)
         self.statuses: list[dict[str, Any]] = []
         self.path: list[list[float]] = []
+        self.paths: list[TimedPath] = []
         self.node.create_subscription("/uav/planner/status", String, self._on_status)
         self.node.create_subscription("/uav/path", Path, self._on_path)
 
@@ -161,6 +226,7 @@ class _Commander:
         # the report keeps the last plan.
         if msg.poses:
             self.path = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
+            self.paths.append(TimedPath(self.node.now(), self.path))
 
     def plans(self) -> int:
         """How many plans the planner has made so far (its status counts them)."""
@@ -183,8 +249,14 @@ def _observer_params(params: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def run_mission(config: MissionConfig) -> MissionReport:
-    """Fly ``config``'s goals in simulated time and report each one (see the module)."""
+def run_mission(
+    config: MissionConfig, progress: Callable[[MissionProgress], None] | None = None
+) -> MissionReport:
+    """Fly ``config``'s goals in simulated time and report each one (see the module).
+
+    ``progress``, when given, is called every :data:`PROGRESS_PERIOD_S` simulated seconds
+    while a goal is flown, and once when each goal is sent.
+    """
     began = time.perf_counter()
     params = {
         **config.params,
@@ -200,8 +272,11 @@ def run_mission(config: MissionConfig) -> MissionReport:
         reports: list[GoalReport] = []
         try:
             graph.spin(config.settle_s)
-            for goal in config.goals:
-                reports.append(_fly_goal(graph, commander, observer, goal, config.timeout_s))
+            for index, goal in enumerate(config.goals, 1):
+                tell = None
+                if progress is not None:
+                    tell = _progress_teller(progress, index, len(config.goals), config.timeout_s)
+                reports.append(_fly_goal(graph, commander, observer, goal, config.timeout_s, tell))
         finally:
             # Nothing is spun from here on: closing in any order leaves the snapshot as is.
             commander.node.close()
@@ -215,7 +290,27 @@ def run_mission(config: MissionConfig) -> MissionReport:
         refused_requests=snapshot.refused_requests,
         sim_time_s=graph.now(),
         wall_time_s=time.perf_counter() - began,
+        safe_distance=config.safe_distance,
+        track=list(snapshot.track),
+        collision_points=list(snapshot.collision_points),
+        refused_points=list(snapshot.refused_points),
     )
+
+
+def _progress_teller(
+    progress: Callable[[MissionProgress], None], index: int, goals: int, timeout_s: float
+) -> Callable[[float, float, Mapping[str, Any] | None], None]:
+    """A function (now, sent, status) that calls ``progress`` at most every period."""
+    last = -math.inf
+
+    def tell(now: float, sent: float, status: Mapping[str, Any] | None) -> None:
+        nonlocal last
+        if now - last < PROGRESS_PERIOD_S:
+            return
+        last = now
+        progress(MissionProgress(index, goals, now, now - sent, timeout_s, planner_words(status)))
+
+    return tell
 
 
 def _fly_goal(
@@ -224,15 +319,27 @@ def _fly_goal(
     observer: MissionObserver,
     goal: tuple[float, float, float],
     timeout_s: float,
+    tell: Callable[[float, float, Mapping[str, Any] | None], None] | None = None,
 ) -> GoalReport:
     graph.spin_until_idle()  # what the previous goal left queued is not this goal's news
     plans_before = commander.plans()
     commander.statuses.clear()
     commander.path = []
+    commander.paths = []
     observer.start_leg()
     sent = graph.now()
     commander.goal_pub.publish(Vector3(x=goal[0], y=goal[1], z=goal[2]))
-    graph.spin(timeout_s, until=lambda: commander.outcome() is not None)
+    if tell is None:
+        graph.spin(timeout_s, until=lambda: commander.outcome() is not None)
+    else:
+
+        def done() -> bool:
+            now = graph.now()
+            tell(now, sent, commander.statuses[-1] if commander.statuses else None)
+            return commander.outcome() is not None
+
+        done()
+        graph.spin(timeout_s, until=done)
     outcome = commander.outcome()
     elapsed = graph.now() - sent
     snapshot = observer.snapshot()
@@ -251,4 +358,6 @@ def _fly_goal(
         min_clearance_m=snapshot.leg_min_clearance_m,
         final_position=snapshot.position,
         plans=max(commander.plans() - plans_before, 0),
+        sent_s=sent,
+        paths=commander.paths,
     )
