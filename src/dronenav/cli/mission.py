@@ -150,9 +150,11 @@ def run(args: argparse.Namespace) -> int:
         timeout_s=args.timeout,
         simplify=not args.no_simplify,
     )
-    with ProgressLine(enabled=wants_progress(sys.stderr, json_output=args.json)) as line:
-        with line.around_logging():
-            report = run_mission(config, lambda p: line.show(progress_text(p)))
+    line = ProgressLine(enabled=wants_progress(sys.stderr, json_output=args.json))
+    with line.around_logging():
+        report = run_mission(
+            config, (lambda p: line.show(progress_text(p))) if line.enabled else None
+        )
     if args.json:
         print(json.dumps(report.to_dict(), indent=2))
     else:
