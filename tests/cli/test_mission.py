@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from dronenav.cli import main
 
@@ -91,3 +92,56 @@ def test_a_broken_map_file_is_named_before_anything_starts(
     assert (
         err == f"dronenav mission: error: {bad}: {tmp_path / 'nothere.png'}: image file not found"
     )
+
+
+def test_png_and_gif_are_written(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    png, gif = tmp_path / "flight.png", tmp_path / "flight.gif"
+    args = ["mission", "--map", "gap", "--goal", "0", "7", "--png", str(png), "--gif", str(gif)]
+    assert main([*args, "--frames", "8"]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {png}\n" in out and f"wrote {gif} (8 frames)\n" in out
+    with Image.open(png) as picture:
+        assert picture.format == "PNG" and 600 < picture.width < 1200
+    with Image.open(gif) as animation:
+        assert animation.format == "GIF" and animation.n_frames == 8
+        assert max(animation.size) < 800
+    # the files exist now: replacing them needs --force, said before anything is flown
+    assert main(args) == 2
+    assert (
+        capsys.readouterr().err
+        == f"dronenav mission: error: --png {png}: exists; pass --force to replace it\n"
+    )
+
+
+def test_with_json_stdout_stays_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "f.png"
+    assert main(["mission", "--map", "gap", "--goal", "0", "7", "--png", str(png), "--json"]) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    assert doc["track"] and doc["goals"][0]["paths"]
+    assert captured.err == f"wrote {png}\n" and png.is_file()
+
+
+@pytest.mark.parametrize(
+    ("where", "says"),
+    [
+        ("missing/flight.png", "cannot write it, folder {tmp}/missing does not exist"),
+        ("", "is a folder; give a file name, e.g. {tmp}/flight.png"),
+    ],
+)
+def test_a_bad_output_path_is_one_line_before_flying(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], where: str, says: str
+) -> None:
+    out = tmp_path / where if where else tmp_path
+    for option in ("--png", "--gif"):
+        assert main(["mission", "--map", "gap", "--goal", "0", "7", option, str(out)]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == ""
+        assert captured.err == (
+            f"dronenav mission: error: {option} {out}: {says.format(tmp=tmp_path)}\n"
+        )
+
+
+def test_frames_out_of_range_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["mission", "--map", "gap", "--goal", "0", "7", "--frames", "0"]) == 2
+    assert capsys.readouterr().err == "dronenav mission: error: --frames must be 1..300, got 0\n"

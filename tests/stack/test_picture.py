@@ -25,11 +25,14 @@ from dronenav.stack import (
     FlightPicture,
     MissionConfig,
     MissionError,
+    MissionProgress,
     MissionReport,
     flight_frames,
     flight_image,
+    planner_words,
     run_mission,
 )
+from dronenav.stack.mission import PROGRESS_PERIOD_S
 from dronenav.stack.picture import MAX_FRAMES, frame_times
 
 SIZE = 640
@@ -181,3 +184,31 @@ def test_the_report_keeps_what_the_picture_needs(through_the_gap: MissionReport)
     doc = report.to_dict()
     assert len(doc["track"][0]) == 4 and doc["collision_points"] == []
     assert doc["goals"][0]["paths"][0]["points"] == goal.path
+
+
+def test_progress_is_told_for_every_goal_with_the_planner_state() -> None:
+    told: list[MissionProgress] = []
+    report = run_mission(MissionConfig("small0", [(-4.0, 0.0, 5.0), (-2.0, 2.0, 5.0)]), told.append)
+    assert report.success
+    assert {p.goal for p in told} == {1, 2} and all(p.goals == 2 for p in told)
+    times = [p.sim_time_s for p in told]
+    assert times == sorted(times)
+    for a, b in itertools.pairwise(told):
+        if a.goal == b.goal:  # within a goal: a report every period, no more often
+            assert b.sim_time_s - a.sim_time_s >= PROGRESS_PERIOD_S - 1e-9
+    assert told[0].planner == "goal sent" and told[0].goal_time_s == 0.0
+    assert any(p.planner.startswith("following waypoint 1 of ") for p in told)
+
+
+@pytest.mark.parametrize(
+    ("status", "words"),
+    [
+        (None, "goal sent"),
+        ({"state": "following", "waypoint": 0, "waypoints": 4}, "following waypoint 1 of 4"),
+        ({"state": "waiting", "reason": "waiting for the map"}, "waiting for the map"),
+        ({"state": "planning", "reason": ""}, "planning"),
+        ({"state": "reached"}, "reached"),
+    ],
+)
+def test_planner_words_say_what_the_page_says(status: dict[str, object] | None, words: str) -> None:
+    assert planner_words(status) == words

@@ -151,10 +151,15 @@ def run(args: argparse.Namespace) -> int:
         simplify=not args.no_simplify,
     )
     line = ProgressLine(enabled=wants_progress(sys.stderr, json_output=args.json))
+    shown_goal = 0
+
+    def show(p: MissionProgress) -> None:
+        nonlocal shown_goal
+        line.show(progress_text(p), force=p.goal != shown_goal)  # a new goal: at once
+        shown_goal = p.goal
+
     with line.around_logging():
-        report = run_mission(
-            config, (lambda p: line.show(progress_text(p))) if line.enabled else None
-        )
+        report = run_mission(config, show if line.enabled else None)
     if args.json:
         print(json.dumps(report.to_dict(), indent=2))
     else:

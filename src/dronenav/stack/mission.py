@@ -197,12 +197,15 @@ PROGRESS_PERIOD_S = 0.25
 
 
 def planner_words(status: Mapping[str, Any] | None) -> str:
-    """The planner's status (its ``/uav/planner/status`` JSON) as a few words."""
+    """The planner's status (its ``/uav/planner/status`` JSON) as a few words, as the page
+    says them (``waypoint`` counts from 0 there, from 1 here); ``None``: nothing heard yet."""
     if status is None:
-        return "no status yet"
+        return "goal sent"
     state = str(status.get("state", "?"))
     if state == "following":
-        return f"following waypoint {status.get('waypoint', '?')} of {status.get('waypoints', '?')}"
+        return f"following waypoint {int(status.get('waypoint', 0)) + 1} of {status.get('waypoints', '?')}"
+    if state in ("waiting", "planning"):
+        return str(status.get("reason") or state)
     return state
 
 

@@ -1,0 +1,165 @@
+"""The progress line of long commands: on a terminal only, rewritten in place, never in a pipe
+or with --json (a real pseudo-terminal through the pty module, and a real pipe)."""
+
+from __future__ import annotations
+
+import io
+import json
+import logging
+import os
+import pty
+import select
+import subprocess
+import sys
+import time
+
+import pytest
+
+from dronenav.cli._progress import MIN_INTERVAL_S, ProgressLine, wants_progress
+
+ERASE = "\r\x1b[K"
+MISSION = [
+    "mission",
+    "--map",
+    "small0",
+    "--goal",
+    "-4",
+    "0",
+    "--goal",
+    "-2",
+    "2",
+    "--goal",
+    "4",
+    "-2",
+]
+
+
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_the_line_is_rewritten_in_place_throttled_and_cleared(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setenv("COLUMNS", "20")
+    monkeypatch.delenv("TERM", raising=False)
+    out, clock = Terminal(), Clock()
+    with ProgressLine(out, clock=clock) as line:
+        assert line.enabled
+        line.show("goal 1 of 3")
+        line.show("goal 1 of 3 again")  # too soon: not drawn
+        clock.now += 1.5 * MIN_INTERVAL_S
+        line.show("goal 1 of 3: a very long line that the terminal would wrap")
+        line.show("goal 2 of 3", force=True)
+    assert out.getvalue() == (
+        f"{ERASE}goal 1 of 3{ERASE}goal 1 of 3: a very{ERASE}goal 2 of 3{ERASE}"
+    )
+
+
+def test_a_log_record_erases_the_line_first() -> None:
+    out = Terminal()
+    handler = logging.StreamHandler(out)
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        line = ProgressLine(out, enabled=True)
+        with line.around_logging():
+            line.show("goal 1 of 1")
+            logging.getLogger("dronenav.test").warning("refused")
+        assert out.getvalue() == f"{ERASE}goal 1 of 1{ERASE}refused\n"
+        assert handler.filters == []
+    finally:
+        root.removeHandler(handler)
+
+
+def test_no_line_off_a_terminal_or_with_json(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("TERM", raising=False)
+    assert not wants_progress(io.StringIO())
+    assert wants_progress(Terminal())
+    assert not wants_progress(Terminal(), json_output=True)
+    monkeypatch.setenv("TERM", "dumb")
+    assert not wants_progress(Terminal())
+    out = io.StringIO()
+    with ProgressLine(out) as line:
+        line.show("goal 1 of 1", force=True)
+    assert out.getvalue() == ""
+
+
+def _command(*args: str) -> list[str]:
+    return [sys.executable, "-m", "dronenav", *args]
+
+
+def _env() -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("TERM", "COLUMNS")}
+    return {**env, "TERM": "xterm", "COLUMNS": "200"}
+
+
+def run_on_a_terminal(*args: str, timeout_s: float = 90) -> tuple[int, str]:
+    """Run dronenav with stdin, stdout and stderr on a new pseudo-terminal; all it wrote."""
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(_command(*args), stdin=slave, stdout=slave, stderr=slave, env=_env())
+    os.close(slave)
+    chunks: list[bytes] = []
+    deadline = time.monotonic() + timeout_s
+    try:
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([master], [], [], 0.5)
+            if not ready:
+                if proc.poll() is not None:
+                    break
+                continue
+            try:
+                data = os.read(master, 65536)
+            except OSError:  # the child closed its side
+                break
+            if not data:
+                break
+            chunks.append(data)
+        else:
+            pytest.fail(f"dronenav {' '.join(args)} did not end within {timeout_s} s")
+        return proc.wait(timeout=10), b"".join(chunks).decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        os.close(master)
+
+
+def test_a_mission_on_a_terminal_shows_each_goal_then_erases_the_line() -> None:
+    status, text = run_on_a_terminal(*MISSION)
+    assert status == 0, text
+    for k in (1, 2, 3):
+        assert f"{ERASE}goal {k} of 3: " in text, text
+    assert " s simulated), planner " in text
+    # the report comes after the line is erased, in full, unchanged
+    last_erase = text.rindex(ERASE)
+    report = text[last_erase + len(ERASE) :].replace("\r\n", "\n")
+    assert report.startswith("goal 1 (-4, 0, 5): reached\n"), text
+    assert report.rstrip().endswith("mission succeeded")
+    assert "\x1b" not in report
+
+
+def test_a_mission_with_json_on_a_terminal_prints_no_line() -> None:
+    status, text = run_on_a_terminal(*MISSION, "--json")
+    assert status == 0, text
+    assert "\x1b" not in text and "\r\n" in text
+    assert json.loads(text.replace("\r\n", "\n"))["success"] is True
+
+
+def test_a_mission_in_a_pipe_prints_no_line() -> None:
+    done = subprocess.run(
+        _command(*MISSION), capture_output=True, text=True, timeout=90, env=_env(), check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""
+    assert "\r" not in done.stdout and "\x1b" not in done.stdout
+    assert done.stdout.startswith("goal 1 (-4, 0, 5): reached\n")
