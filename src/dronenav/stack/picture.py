@@ -122,7 +122,8 @@ def _legend(draw: ImageDraw.ImageDraw, frame: PlotFrame, report: MissionReport) 
     metres = nice_length(max(x1 - x0, y1 - y0))
     length = metres * frame.px_per_m
     while length > LEGEND_WIDTH - 50 and metres > 1e-9:
-        metres /= 2
+        # the next round length down: 5 -> 2 -> 1 -> 0.5 ...
+        metres = metres * 0.4 if f"{metres:e}".startswith("5") else metres / 2
         length = metres * frame.px_per_m
     y += 10
     draw.line([x, y, x + length, y], fill="black", width=3)
@@ -173,22 +174,28 @@ def _draw_flight(
     canvas: Image.Image, frame: PlotFrame, report: MissionReport, until: float | None
 ) -> None:
     draw = ImageDraw.Draw(canvas)
-    # Lines about a tenth of a cell wide, readable on small and large maps alike.
-    width = min(4, max(2, round(frame.px_per_m / 16)))
+    # The track wide, about a sixth of a metre, and the plans thin on top of it: both show
+    # where the drone flew its plan, and where it did not.
+    width = min(6, max(3, round(frame.px_per_m / 6)))
+    track = [s for s in report.track if until is None or s[0] <= until]
+    pixels = [frame.to_pixel(s[1], s[2]) for s in track]
+    if track:
+        colours = _track_colours(np.array([s[0] for s in track]), report.sim_time_s)
+        for k in range(1, len(pixels)):
+            colour = tuple(int(c) for c in colours[k])
+            draw.line([pixels[k - 1], pixels[k]], fill=colour, width=width)
+            # round joints: segments of a wide line leave notches at the turns
+            r = (width - 1) / 2
+            draw.ellipse(
+                [pixels[k][0] - r, pixels[k][1] - r, pixels[k][0] + r, pixels[k][1] + r],
+                fill=colour,
+            )
     for points, last in _current_plans(report.goals, until):
         if len(points) < 2:
             continue
         colour = PATH_RGB if last else _OLD_PATH_RGB
-        draw.line([frame.to_pixel(px, py) for px, py in points], fill=colour, width=width)
-    track = [s for s in report.track if until is None or s[0] <= until]
-    if track:
-        times = np.array([s[0] for s in track])
-        colours = _track_colours(times, report.sim_time_s)
-        pixels = [frame.to_pixel(s[1], s[2]) for s in track]
-        for k in range(1, len(pixels)):
-            draw.line(
-                [pixels[k - 1], pixels[k]], fill=tuple(int(c) for c in colours[k]), width=width
-            )
+        draw.line([frame.to_pixel(px, py) for px, py in points], fill=colour, width=2)
+    if pixels:
         _disc(draw, pixels[0], 5, START_RGB)
     for index, goal in enumerate(report.goals, 1):
         centre = frame.to_pixel(goal.goal[0], goal.goal[1])
