@@ -1,5 +1,6 @@
-"""The progress line of long commands: on a terminal only, rewritten in place, never in a pipe
-or with --json (a real pseudo-terminal through the pty module, and a real pipe)."""
+"""The progress line of long work (a mission, a bounded ``topic echo``): on a terminal only,
+rewritten in place, never in a pipe or with --json (a real pseudo-terminal through the pty
+module, and a real pipe)."""
 
 from __future__ import annotations
 
@@ -12,10 +13,14 @@ import select
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 
 import pytest
 
 from dronenav.cli._progress import MIN_INTERVAL_S, ProgressLine, wants_progress
+from dronenav.graph import Node
+from dronenav.msgs import String
+from tests.web.bridge_stack import Stack, running_stack
 
 ERASE = "\r\x1b[K"
 MISSION = [
@@ -163,3 +168,43 @@ def test_a_mission_in_a_pipe_prints_no_line() -> None:
     assert done.stderr == ""
     assert "\r" not in done.stdout and "\x1b" not in done.stdout
     assert done.stdout.startswith("goal 1 (-4, 0, 5): reached\n")
+
+
+@pytest.fixture(scope="module")
+def few() -> Iterator[Stack]:
+    """A stack whose /cli/few has one latched message."""
+    with running_stack() as stack:
+        node = Node("progress_probe", stack.graph)
+        node.create_publisher("/cli/few", String, latch=True).publish(String(data="only one"))
+        yield stack
+        node.close()
+
+
+def test_a_bounded_echo_on_a_terminal_says_how_long_it_has_waited(few: Stack) -> None:
+    args = ("topic", "echo", "-n", "3", "/cli/few", "--timeout", "2.5", "--port", str(few.port))
+    status, text = run_on_a_terminal(*args)
+    assert status == 1, text
+    assert f"{ERASE}waiting on /cli/few: 1 of 3 messages, 1 of 2.5 s" in text, text
+    # the message and the closing line are printed whole, the progress erased before them
+    assert 'data: "only one"\r\n---\r\n' in text
+    assert text.endswith(
+        f"{ERASE}dronenav topic echo: 1 of 3 messages arrived on /cli/few within --timeout 2.5 s\r\n"
+    )
+
+
+def test_a_bounded_echo_in_a_pipe_prints_no_line(few: Stack) -> None:
+    done = subprocess.run(
+        _command(
+            "topic", "echo", "-n", "3", "/cli/few", "--timeout", "1.5", "--port", str(few.port)
+        ),
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=_env(),
+        check=False,
+    )
+    assert done.returncode == 1
+    assert done.stdout == 'data: "only one"\n---\n'
+    assert done.stderr == (
+        "dronenav topic echo: 1 of 3 messages arrived on /cli/few within --timeout 1.5 s\n"
+    )

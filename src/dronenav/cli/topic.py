@@ -26,6 +26,7 @@ from dronenav.cli._graphtools import (
     topic_type,
     uses_now,
 )
+from dronenav.cli._progress import ProgressLine, wants_progress
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.graph import Transport, resolve
 from dronenav.msgs import Message, fill_stamp, get_message_class, stamp_left_out
@@ -240,6 +241,13 @@ _IDLE = 1.0  # seconds without a message after which a command checks that the s
 _REQUEST_TIMEOUT = 5.0
 
 
+def _waiting(topic: str, count: int, n: int, waited: float, limit: float | None) -> str:
+    """The progress line of a bounded ``echo``: messages so far, seconds of the limit."""
+    got = f"{count} of {n}" if n else f"{count}"
+    plural = "s" * ((n or count) != 1)
+    return f"waiting on {topic}: {got} message{plural}, {waited:.0f} of {limit:g} s"
+
+
 def run_echo(args: argparse.Namespace) -> int:
     """Print messages until ``-n`` came (or Ctrl-C); with ``--timeout T``, for at most T
     seconds in all (connecting included): then say how many arrived, and exit with 1 when
@@ -261,21 +269,27 @@ def run_echo(args: argparse.Namespace) -> int:
         field_spec(cls, path)  # a field the type does not have fails before subscribing
         inbox = Inbox(transport, join_graph(transport, "topic"), topic, cls)
         shown_at = -math.inf
+        # A bounded wait shows how far it is on a terminal (erased before each message).
+        line = ProgressLine(enabled=limit is not None and wants_progress(sys.stderr))
         try:
-            while not args.n or count < args.n:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    break
-                received = inbox.get(min(_IDLE, left))
-                if received is None:
-                    transport.sync()  # raises when the stack has gone away
-                    continue
-                msg, arrived = received
-                if arrived - shown_at < args.throttle:
-                    continue
-                shown_at = arrived
-                _out(format_field(cls, msg.to_dict(), path, noarr=args.noarr) + "\n---")
-                count += 1
+            with line:
+                while not args.n or count < args.n:
+                    left = deadline - time.monotonic()
+                    if left <= 0:
+                        break
+                    received = inbox.get(min(_IDLE, left))
+                    if received is None:
+                        transport.sync()  # raises when the stack has gone away
+                        waited = time.monotonic() - began
+                        line.show(_waiting(topic, count, args.n, waited, limit), force=True)
+                        continue
+                    msg, arrived = received
+                    if arrived - shown_at < args.throttle:
+                        continue
+                    shown_at = arrived
+                    line.clear()
+                    _out(format_field(cls, msg.to_dict(), path, noarr=args.noarr) + "\n---")
+                    count += 1
         except BrokenPipeError:  # piped into head: stop quietly
             return 0
     if limit is None:
