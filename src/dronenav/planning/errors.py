@@ -61,3 +61,12 @@ class NoPathError(PlanningError):
     def __init__(self, message: str, result: PlanResult | None = None) -> None:
         super().__init__(message)
         self.result = result
+
+
+class InvalidPathError(PlanningError):
+    """A planner returned something that is not a flyable path (named precisely); never flown."""
+
+
+class PlannerSpecError(UnknownPlannerError):
+    """A planner named by a file or a module (``my_astar.py:AStarPlanner``) cannot be loaded,
+    or its class has neither planner shape."""

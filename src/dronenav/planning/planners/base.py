@@ -32,6 +32,10 @@ class SearchProblem:
         start_in_zone: the start is a ZONE cell, so the plan may walk in the zone to leave it.
         goal_in_zone: the goal is a ZONE cell, so the plan may enter the zone to reach it.
         record: keep the expansion order and the final open set.
+        safe_distance: the inflation radius the cost grid was built with, in cells (for
+            planners that grow obstacles themselves, like the lab's).
+        occupancy: the occupancy grid ``[i, j]`` (-1 unknown, 0..100) the cost grid was built
+            from, when the caller has it (the lab's planners are handed it as their map).
     """
 
     classes: npt.NDArray[np.uint8]
@@ -41,6 +45,8 @@ class SearchProblem:
     start_in_zone: bool = False
     goal_in_zone: bool = False
     record: bool = False
+    safe_distance: int = 0
+    occupancy: npt.NDArray[np.integer] | None = None
 
     @property
     def width(self) -> int:
