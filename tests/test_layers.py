@@ -42,7 +42,12 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
 }
 
 #: The one module allowed to import dronenav modules by name: the sub-command loader.
-STRING_IMPORTS_ALLOWED = {PACKAGE / "cli" / "__init__.py"}
+# The command line loads its subcommands by name; the planner loader imports the module a user
+# names (``--planner mypkg.planning:MyPlanner``), which is no floor of dronenav's.
+STRING_IMPORTS_ALLOWED = {
+    PACKAGE / "cli" / "__init__.py",
+    PACKAGE / "planning" / "planners" / "spec.py",
+}
 _BY_STRING = {"import_module", "find_spec", "__import__"}
 
 

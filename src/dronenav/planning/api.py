@@ -8,7 +8,7 @@ cells are ``(i, j)`` pairs, so there is no x/y ambiguity here; converting world 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from numbers import Integral
 
 import numpy as np
@@ -25,6 +25,7 @@ from dronenav.planning.costmap import (
 )
 from dronenav.planning.errors import (
     GoalOccupiedError,
+    InvalidPathError,
     InvalidPositionError,
     NoPathError,
     OutOfMapError,
@@ -37,9 +38,10 @@ from dronenav.planning.options import (
     parse_inflation,
     parse_unknown,
 )
-from dronenav.planning.planners import SearchProblem, get_planner
-from dronenav.planning.planners import planner_names as get_planner_names
-from dronenav.planning.result import PlanResult, path_length
+from dronenav.planning.path_check import as_path_array, check_path
+from dronenav.planning.planners import Planner, SearchProblem, get_planner
+from dronenav.planning.planners.registry import registered_names
+from dronenav.planning.result import PlanResult, SearchOutcome, path_length
 
 #: A cell given by a caller: a pair of integer indices ``(i, j)`` (any sequence or array).
 CellLike = Sequence[int] | npt.NDArray[np.integer]
@@ -84,19 +86,21 @@ def plan_on_cost_grid(
     start: CellLike,
     goal: CellLike,
     *,
-    planner: str = "astar",
+    planner: str | Planner | object = "astar",
+    planner_parameters: Mapping[str, object] | None = None,
     corner_cutting: bool = False,
     record_search: bool = False,
     occupancy: npt.ArrayLike | None = None,
 ) -> PlanResult:
     """Plan on a prepared :class:`CostGrid` (build it once, plan many times).
 
-    See :func:`plan` for the rules; ``occupancy`` only improves the error messages.
+    See :func:`plan` for the rules; ``occupancy`` improves the error messages and is what a
+    lab-shape planner gets as its map.
     """
-    options = PlanOptions(
-        planner=planner, corner_cutting=corner_cutting, record_search=record_search
+    options = PlanOptions(corner_cutting=corner_cutting, record_search=record_search)
+    plugin = planner if isinstance(planner, Planner) else get_planner(
+        planner, **(planner_parameters or {})  # type: ignore[arg-type]
     )
-    plugin = get_planner(options.planner)
     classes = cost_grid.classes
     start_cell = as_cell(start, cost_grid.shape, "start")
     goal_cell = as_cell(goal, cost_grid.shape, "goal")
@@ -118,10 +122,14 @@ def plan_on_cost_grid(
         start_in_zone=bool(classes[start_cell] == ZONE),
         goal_in_zone=bool(classes[goal_cell] == ZONE),
         record=options.record_search,
+        safe_distance=cost_grid.safe_distance,
+        occupancy=None if occupancy is None else np.asarray(occupancy),
     )
     began = time.perf_counter()
     outcome = plugin.create_plan(problem)
     elapsed = time.perf_counter() - began
+    if not is_own_planner(plugin):
+        outcome = checked_outcome(problem, outcome, plugin)
     cells = outcome.cells
     result = PlanResult(
         cells=cells,
@@ -144,6 +152,32 @@ def plan_on_cost_grid(
     return result
 
 
+def is_own_planner(plugin: Planner) -> bool:
+    """Whether ``plugin`` is one of dronenav's own planners (their paths are not re-checked)."""
+    return type(plugin).__module__.startswith("dronenav.planning.planners.")
+
+
+def checked_outcome(problem: SearchProblem, outcome: object, plugin: Planner) -> SearchOutcome:
+    """``outcome`` of a planner that is not dronenav's own, when it is a flyable path for
+    ``problem`` (:func:`~dronenav.planning.path_check.check_path`); else
+    :class:`~dronenav.planning.errors.InvalidPathError` naming the first broken rule."""
+    if not isinstance(outcome, SearchOutcome):
+        raise InvalidPathError(
+            f"planner {plugin.name!r}: create_plan returned {type(outcome).__name__}, "
+            "not a SearchOutcome"
+        )
+    if len(outcome.cells) == 0:
+        return outcome
+    cells = as_path_array(outcome.cells)
+    try:
+        check_path(
+            problem.classes, cells, problem.start, problem.goal, any_angle=plugin.any_angle
+        )
+    except InvalidPathError as exc:
+        raise InvalidPathError(f"planner {plugin.name!r} returned a bad path: {exc}") from None
+    return outcome
+
+
 def _zone_length(classes: npt.NDArray[np.uint8], cells: npt.NDArray[np.int64]) -> float:
     """Length of the steps of a path that start or end in the inflated zone, in cells."""
     if len(cells) < 2:
@@ -159,7 +193,8 @@ def plan(
     start: CellLike,
     goal: CellLike,
     *,
-    planner: str = "astar",
+    planner: str | Planner | object = "astar",
+    planner_parameters: Mapping[str, object] | None = None,
     safe_distance: int = 1,
     inflation: Inflation | str = Inflation.SQUARE,
     corner_cutting: bool = False,
@@ -175,7 +210,11 @@ def plan(
             obstacle; unknown cells are obstacles unless ``unknown="free"``.
         start: start cell ``(i, j)`` (row, column), integers.
         goal: goal cell ``(i, j)``.
-        planner: a registered planner name (``planner_names()``).
+        planner: a registered planner name (``planner_names()``), ``FILE.py:CLASS``,
+            ``MODULE:CLASS`` (a :class:`Planner` subclass or a class of the lab's shape), or
+            an instance of either.
+        planner_parameters: keyword arguments for the planner's :meth:`Planner.configure`
+            (for a lab-shape class: its constructor, besides ``safe_distance``).
         safe_distance: inflation radius around obstacles, in cells.
         inflation: ``"square"`` (Chebyshev) or ``"circle"`` (Euclidean) inflation.
         corner_cutting: ``False``: a diagonal step needs both orthogonal cells traversable;
@@ -196,8 +235,12 @@ def plan(
         GoalOccupiedError, InvalidOptionError, UnknownPlannerError: bad input, named.
         NoPathError: the goal is unreachable; its ``result`` holds the failed search.
     """
+    # An unknown name, a class that is no planner or a bad parameter fails before any work.
+    plugin = planner if isinstance(planner, Planner) else get_planner(
+        planner, **(planner_parameters or {})  # type: ignore[arg-type]
+    )
     options = PlanOptions(
-        planner=planner,
+        planner=plugin.name,
         safe_distance=safe_distance,
         inflation=parse_inflation(inflation),
         corner_cutting=corner_cutting,
@@ -205,14 +248,13 @@ def plan(
         occupied_threshold=occupied_threshold,
         record_search=record_search,
     )
-    get_planner(options.planner)  # an unknown name fails before any work is done
     occupancy = as_occupancy(grid)
     cost_grid = build_cost_grid(occupancy, options)
     return plan_on_cost_grid(
         cost_grid,
         start,
         goal,
-        planner=options.planner,
+        planner=plugin,
         corner_cutting=options.corner_cutting,
         record_search=options.record_search,
         occupancy=occupancy,
@@ -220,13 +262,14 @@ def plan(
 
 
 def warm_up(planners: Sequence[str] | None = None) -> float:
-    """Compile (or load from numba's disk cache) the kernels of ``planners`` (default: all),
+    """Compile (or load from numba's disk cache) the kernels of ``planners`` (default: every
+    planner registered in this process; installed packages' planners are not run),
     so that a node's first real query is not slowed by compilation. Returns the seconds spent.
     """
     began = time.perf_counter()
     grid = np.zeros((6, 6), dtype=np.int8)
     grid[2, 2] = 100
-    names = list(planners) if planners is not None else list(get_planner_names())
+    names = list(planners) if planners is not None else list(registered_names())
     for name in names:
         for record in (False, True):
             # (1, 1) lies in the obstacle's zone: this also compiles the layered search.

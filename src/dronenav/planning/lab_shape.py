@@ -25,10 +25,13 @@ API (pure functions; numpy and :mod:`dronenav.maps` only):
 * :func:`check_lab_path` -- :func:`dronenav.planning.path_check.check_path` in the lab's
   terms (messages name ``[x, y]`` cells).
 * :func:`lab_shape_problem` -- what is missing for a class to have the lab's shape, or None.
+* :func:`lab_inputs` -- a :class:`~dronenav.planning.planners.SearchProblem` as the lab's
+  ``(map_data, drone_position, goal_position)``.
 * :func:`run_lab_planner` -- build the class with ``safe_distance`` and run its ``plan`` on a
   :class:`~dronenav.planning.planners.SearchProblem`; returns the raw value it returned.
 * :func:`lab_shape_planner` -- a :class:`~dronenav.planning.planners.Planner` subclass that
-  runs a lab-shape class, so that every part of dronenav that takes a planner takes it.
+  runs a lab-shape class, so that every part of dronenav that takes a planner takes it;
+  :func:`lab_instance_planner` does the same for an instance.
 """
 
 from __future__ import annotations
@@ -199,11 +202,18 @@ def run_lab_planner(cls: type, parameters: Mapping[str, object], problem: Search
     ``plan`` returns for ``problem``, handed over as the lab's node did: the occupancy grid (or,
     when the problem has none, its obstacles as 100) as ``map_data[x][y]``, and the start and
     goal as ``[x, y]`` lists."""
+    planner = cls(safe_distance=problem.safe_distance, **parameters)
+    return planner.plan(*lab_inputs(problem))
+
+
+def lab_inputs(problem: SearchProblem) -> tuple[npt.NDArray[np.int64], list[int], list[int]]:
+    """``(map_data, drone_position, goal_position)`` of ``problem`` as the lab's node handed
+    them to its planner: the occupancy grid (or, when the problem has none, its obstacles as
+    100 and every other cell 0) as ``map_data[x][y]``, and the end points as ``[x, y]``."""
     source = problem.occupancy
     if source is None:
         source = np.where(problem.classes == BLOCKED, LAB_OBSTACLE, 0)
-    planner = cls(safe_distance=problem.safe_distance, **parameters)
-    return planner.plan(lab_map(source), lab_position(problem.start), lab_position(problem.goal))
+    return lab_map(source), lab_position(problem.start), lab_position(problem.goal)
 
 
 def outcome_from_lab(problem: SearchProblem, returned: object) -> SearchOutcome:
@@ -248,6 +258,35 @@ class LabShapePlanner(Planner):
         if problem.start == problem.goal:
             return SearchOutcome(cells=np.array([problem.start], dtype=np.int64), expanded=0)
         return outcome_from_lab(problem, run_lab_planner(self.lab_class, self.parameters, problem))
+
+
+class LabInstancePlanner(Planner):
+    """Runs the ``plan`` of a lab-shape instance as it was built (its own safe distance)."""
+
+    name: ClassVar[str] = "lab-instance"
+    optimal: ClassVar[bool] = False
+    lab_shape: ClassVar[bool] = True
+
+    def __init__(self, instance: object) -> None:
+        self.instance = instance
+        self.name = f"{type(instance).__name__.lower()}-instance"  # type: ignore[misc]
+
+    def create_plan(self, problem: SearchProblem) -> SearchOutcome:
+        if problem.start == problem.goal:
+            return SearchOutcome(cells=np.array([problem.start], dtype=np.int64), expanded=0)
+        map_data, start, goal = lab_inputs(problem)
+        return outcome_from_lab(problem, self.instance.plan(map_data, start, goal))  # type: ignore[attr-defined]
+
+
+def lab_instance_planner(instance: object) -> LabInstancePlanner:
+    """A :class:`Planner` that calls ``instance.plan`` (an instance of a lab-shape class)."""
+    why = _accepts(getattr(instance, "plan", None), None, None, None)
+    if why is not None:
+        raise InvalidOptionError(
+            f"{type(instance).__name__}.plan cannot be called as plan(map_data, "
+            f"drone_position, goal_position): {why}"
+        )
+    return LabInstancePlanner(instance)
 
 
 def lab_shape_planner(cls: type, name: str, summary: str = "") -> type[LabShapePlanner]:
