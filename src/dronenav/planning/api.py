@@ -97,10 +97,37 @@ def plan_on_cost_grid(
     See :func:`plan` for the rules; ``occupancy`` improves the error messages and is what a
     lab-shape planner gets as its map.
     """
-    options = PlanOptions(corner_cutting=corner_cutting, record_search=record_search)
     plugin = planner if isinstance(planner, Planner) else get_planner(
         planner, **(planner_parameters or {})  # type: ignore[arg-type]
     )
+    problem = prepare_problem(
+        cost_grid,
+        start,
+        goal,
+        corner_cutting=corner_cutting,
+        record_search=record_search,
+        occupancy=occupancy,
+    )
+    began = time.perf_counter()
+    outcome = plugin.create_plan(problem)
+    elapsed = time.perf_counter() - began
+    if not is_own_planner(plugin):
+        outcome = checked_outcome(problem, outcome, plugin)
+    return plan_result(problem, outcome, plugin.name, any_angle=plugin.any_angle, elapsed_s=elapsed)
+
+
+def prepare_problem(
+    cost_grid: CostGrid,
+    start: CellLike,
+    goal: CellLike,
+    *,
+    corner_cutting: bool = False,
+    record_search: bool = False,
+    occupancy: npt.ArrayLike | None = None,
+) -> SearchProblem:
+    """The checked :class:`SearchProblem` of a query on ``cost_grid`` (see :func:`plan` for the
+    rules on the end points), as every planner is handed it."""
+    options = PlanOptions(corner_cutting=corner_cutting, record_search=record_search)
     classes = cost_grid.classes
     start_cell = as_cell(start, cost_grid.shape, "start")
     goal_cell = as_cell(goal, cost_grid.shape, "goal")
@@ -114,7 +141,7 @@ def plan_on_cost_grid(
             f"goal (i={goal_cell[0]}, j={goal_cell[1]}) is on a cell that is "
             f"{_occupancy_note(occupancy, goal_cell)}: no safe plan ends there"
         )
-    problem = SearchProblem(
+    return SearchProblem(
         classes=np.ascontiguousarray(classes),
         start=start_cell,
         goal=goal_cell,
@@ -125,28 +152,36 @@ def plan_on_cost_grid(
         safe_distance=cost_grid.safe_distance,
         occupancy=None if occupancy is None else np.asarray(occupancy),
     )
-    began = time.perf_counter()
-    outcome = plugin.create_plan(problem)
-    elapsed = time.perf_counter() - began
-    if not is_own_planner(plugin):
-        outcome = checked_outcome(problem, outcome, plugin)
-    cells = outcome.cells
+
+
+def plan_result(
+    problem: SearchProblem,
+    outcome: SearchOutcome,
+    planner: str,
+    *,
+    any_angle: bool = False,
+    elapsed_s: float = 0.0,
+) -> PlanResult:
+    """The :class:`PlanResult` of ``outcome`` (costs computed here, once); an outcome with no
+    cells raises :class:`NoPathError` carrying it."""
+    classes, cells = problem.classes, outcome.cells
     result = PlanResult(
         cells=cells,
         cost=path_length(cells) if outcome.found else float("inf"),
         zone_cost=_zone_length(classes, cells) if outcome.found else float("inf"),
         expanded=outcome.expanded,
-        elapsed_s=elapsed,
-        planner=plugin.name,
-        any_angle=plugin.any_angle,
+        elapsed_s=elapsed_s,
+        planner=planner,
+        any_angle=any_angle,
         expansion_order=outcome.expansion_order,
         open_cells=outcome.open_cells,
     )
     if not outcome.found:
+        (si, sj), (gi, gj) = problem.start, problem.goal
         raise NoPathError(
-            f"no path from start (i={start_cell[0]}, j={start_cell[1]}) to goal "
-            f"(i={goal_cell[0]}, j={goal_cell[1]}) that keeps {cost_grid.safe_distance} "
-            f"cell(s) from obstacles ({plugin.name}, {outcome.expanded} cells expanded)",
+            f"no path from start (i={si}, j={sj}) to goal (i={gi}, j={gj}) that keeps "
+            f"{problem.safe_distance} cell(s) from obstacles ({planner}, {outcome.expanded} "
+            "cells expanded)",
             result,
         )
     return result

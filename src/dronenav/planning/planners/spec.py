@@ -19,6 +19,7 @@ class and returns the :class:`Planner` subclass that runs it, or raises naming w
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import importlib.util
@@ -141,10 +142,8 @@ def load_file_module(path: Path) -> ModuleType:
         sys.modules.pop(name, None)
         raise
     finally:
-        try:
+        with contextlib.suppress(ValueError):  # the file's code may have removed it already
             sys.path.remove(folder)
-        except ValueError:
-            pass
     return module
 
 
