@@ -45,8 +45,13 @@ ROWS = [
 class Rig:
     """A planner with a probe standing in for the rest of the stack."""
 
-    def __init__(self, params: dict[str, Any] | None = None, rows: list[str] = ROWS) -> None:
-        self.graph = LocalGraph()
+    def __init__(
+        self,
+        params: dict[str, Any] | None = None,
+        rows: list[str] = ROWS,
+        graph: LocalGraph | None = None,
+    ) -> None:
+        self.graph = graph or LocalGraph()
         if params:
             self.graph.set_param("/path_planner", params)
         self.probe = Probe(self.graph)

@@ -174,8 +174,16 @@ class Node:
             for n in self.transport.param_names()
             if n.startswith(prefix)
         }
-        params = load_params(cls, private, self.name)
         known = {param_name(f) for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+        # A namespace (a dict parameter, e.g. ~planner_parameters) is stored as its leaves:
+        # a field of that name takes them all, as one dict.
+        for name in known:
+            leaves = [k for k in private if k.startswith(name + "/")]
+            if leaves and name not in private:
+                for leaf in leaves:
+                    del private[leaf]
+                private[name] = self.transport.get_param(prefix + name)
+        params = load_params(cls, private, self.name)
         for extra in sorted(set(private) - known):
             self.log.warn(f"ignoring unknown parameter ~{extra}; known: {', '.join(sorted(known))}")
         return params

@@ -122,6 +122,10 @@ def _check_value(owner: str, name: str, hint: Any, value: Any) -> Any:
         except ValueError:
             choices = ", ".join(str(m.value) for m in hint)
             raise ParameterError(f"{where} must be one of {choices}, got {value!r}") from None
+    if origin in (dict, Mapping) or hint in (dict, Mapping):
+        if not isinstance(value, Mapping):
+            raise ParameterError(f"{where} must be a mapping of names to values, got {value!r}")
+        return dict(value)
     if origin in (tuple, list):
         (item,) = typing.get_args(hint)[:1] or (Any,)
         if not isinstance(value, list | tuple):

@@ -20,6 +20,17 @@ flight replans from where the drone is. The next waypoint is sent when ``at_wayp
 current one reached and the drone's pose agrees. A goal that cannot be reached is logged with the
 reason, the status says "failed", and the drone is told to hold where it is. Service
 ``~reconfigure`` (std_srvs/Trigger) re-reads the private parameters.
+
+A planner named by a file, a module or an installed package's entry point
+(``~planner: my_astar.py:AStarPlanner``) is the user's code: it runs in a worker process of its
+own (:class:`~dronenav.planning.sandbox.PlannerWorker`), and the drone holds where it is while
+it plans. Its exception fails that goal with the user's traceback (logged; the status's reason
+names their file and line); a plan that takes longer than ``~planner_timeout`` is abandoned
+(the worker is killed); a returned path that is not one is named and never flown. On a wall
+clock the executor never waits for the worker (it is polled); on a simulated clock the executor
+waits (at most ``~planner_timeout`` seconds), so that simulated time stands still while the
+user's planner thinks, as it does for the built-in ones. The worker reloads the file when it
+has changed, so an edit takes effect on the next goal ("reloaded my_astar.py" in the log).
 """
 
 from __future__ import annotations
@@ -27,12 +38,14 @@ from __future__ import annotations
 import json
 import logging
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from dronenav.graph import ParameterError
+from dronenav.graph import ClockMode, LocalGraph, ParameterError
 from dronenav.maps import (
     MapError,
     cells_to_world,
@@ -67,12 +80,16 @@ from dronenav.planning import (
     PlanningError,
     PlanOptions,
     PlanResult,
+    SearchProblem,
     StartOccupiedError,
     build_cost_grid,
+    get_planner,
     obstacle_distance,
     plan_on_cost_grid,
-    planner_names,
 )
+from dronenav.planning.api import prepare_problem
+from dronenav.planning.planners.registry import check_planner, is_external
+from dronenav.planning.sandbox import PlannerFailure, PlannerWorker, WorkerAnswer
 from dronenav.planning.simplify import drop_collinear, simplify_path
 
 Vec = tuple[float, float, float]
@@ -84,7 +101,12 @@ class PathPlannerParams:
 
     Attributes:
         safe_distance: cells kept between the path and any obstacle.
-        planner: a registered planner name (astar, dijkstra, greedy, jps, theta_star, ...).
+        planner: a registered planner name (astar, dijkstra, greedy, jps, theta_star, ...),
+            an installed package's planner, ``FILE.py:CLASS`` or ``MODULE:CLASS``.
+        planner_timeout: wall seconds a planner that is the user's code (a file, a module or
+            an entry point) may take for one plan before it is abandoned.
+        planner_parameters: keyword arguments for the planner's ``configure`` (a namespace,
+            ``~planner_parameters/weight: 2``); for a lab-shape class, its constructor's.
         simplify: fly straight segments between turning points (checked against the inflated
             obstacles) instead of every cell.
         inflation: "square" (the lab's) or "circle".
@@ -100,6 +122,8 @@ class PathPlannerParams:
 
     safe_distance: int = 1
     planner: str = "astar"
+    planner_timeout: float = 10.0
+    planner_parameters: Mapping[str, Any] = field(default_factory=dict)
     simplify: bool = True
     inflation: str = "square"
     corner_cutting: bool = False
@@ -109,9 +133,12 @@ class PathPlannerParams:
     def __post_init__(self) -> None:
         if self.safe_distance < 0:
             raise ValueError(f"safe_distance must be >= 0 cells, got {self.safe_distance}")
-        if self.planner not in planner_names():
-            known = ", ".join(planner_names())
-            raise ValueError(f"planner must be one of {known}, got {self.planner!r}")
+        check_planner(self.planner)  # a name, a file that exists, a module name; none loaded
+        if not (math.isfinite(self.planner_timeout) and self.planner_timeout > 0):
+            raise ValueError(f"planner_timeout must be > 0 s, got {self.planner_timeout}")
+        if not is_external(self.planner):
+            # dronenav's own planners are trusted: their parameters are checked now, here.
+            get_planner(self.planner, **self.planner_parameters)
         if self.inflation not in {m.value for m in Inflation}:
             known = ", ".join(m.value for m in Inflation)
             raise ValueError(f"inflation must be one of {known}, got {self.inflation!r}")
@@ -122,7 +149,6 @@ class PathPlannerParams:
 
     def options(self) -> PlanOptions:
         return PlanOptions(
-            planner=self.planner,
             safe_distance=self.safe_distance,
             inflation=Inflation(self.inflation),
             corner_cutting=self.corner_cutting,
@@ -277,6 +303,18 @@ def search_message(result: PlanResult | None, width: int) -> Int32MultiArray:
     return Int32MultiArray(layout=layout, data=data)
 
 
+#: How often (graph seconds) a wall-clock node looks for its worker's answer.
+WORKER_POLL_S = 0.02
+
+
+@dataclass(frozen=True)
+class _Job:
+    """The goal a worker is planning for."""
+
+    goal: Vec
+    goal_cell: tuple[int, int]
+
+
 class PathPlanner(StackNode):
     """Plans and feeds waypoints (see the module docstring)."""
 
@@ -310,7 +348,36 @@ class PathPlanner(StackNode):
         self.create_subscription("/uav/sensors/at_waypoint", Bool, self._on_at_waypoint)
         self.create_subscription("/uav/safety/refused", Vector3, self._on_refused)
         self.create_service("~reconfigure", Trigger, self._on_reconfigure)
+        # The user's planner (a file, a module, an entry point) and the plan it is working on.
+        self.worker: PlannerWorker | None = None
+        self.job: _Job | None = None
+        self.replan = False  # a plan was asked for while the worker was busy
+        self.sim_clock = (
+            isinstance(self.transport, LocalGraph) and self.transport.clock.mode is ClockMode.SIM
+        )
+        self._start_worker()
+        if not self.sim_clock:
+            self.create_timer(WORKER_POLL_S, self._poll_worker)
         self._publish_status("idle", "")
+
+    def _start_worker(self) -> None:
+        """Start the worker of an external planner (stopping any other first)."""
+        if self.worker is not None:
+            self.worker.close()
+            self.worker, self.job = None, None
+        if is_external(self.params.planner):
+            self.worker = PlannerWorker(self.params.planner, self.params.planner_parameters)
+            self.log.info(
+                f"planner {self.worker.label} runs in a worker process (pid "
+                f"{self.worker.pid}); planner_timeout {self.params.planner_timeout:g} s"
+            )
+
+    def close(self) -> None:
+        worker = getattr(self, "worker", None)
+        if worker is not None:
+            worker.close()
+            self.worker = None
+        super().close()
 
     # --- status -------------------------------------------------------------------------------
 
@@ -421,7 +488,13 @@ class PathPlanner(StackNode):
             params = self.load_params(PathPlannerParams)
         except ParameterError as exc:
             return TriggerResponse(success=False, message=str(exc))
+        previous = self.params
         self.params = params
+        if (params.planner, params.planner_parameters) != (
+            previous.planner,
+            previous.planner_parameters,
+        ) or (self.worker is None and is_external(params.planner)):
+            self._start_worker()
         if self.occupancy is not None:
             self.cost = build_cost_grid(self.occupancy, params.options())
             self._publish_inflated()
@@ -457,16 +530,31 @@ class PathPlanner(StackNode):
         except MapError as exc:
             self._fail(f"the goal is off the map: {exc}")
             return
+        if self.worker is not None and self.worker.busy:
+            self.replan = True  # planned afresh when the worker's current answer comes in
+            return
         self.plans += 1
+        occupancy = self.occupancy.astype(np.int16) if self.occupancy is not None else None
         try:
+            if self.worker is not None:
+                problem = prepare_problem(
+                    cost,
+                    (sy, sx),
+                    (gy, gx),
+                    corner_cutting=self.params.corner_cutting,
+                    occupancy=occupancy,
+                )
+                self._submit(problem, goal, (gy, gx))
+                return
             result = plan_on_cost_grid(
                 cost,
                 (sy, sx),
                 (gy, gx),
                 planner=self.params.planner,
+                planner_parameters=self.params.planner_parameters,
                 corner_cutting=self.params.corner_cutting,
                 record_search=True,
-                occupancy=self.occupancy.astype(np.int16) if self.occupancy is not None else None,
+                occupancy=occupancy,
             )
         except NoPathError as exc:
             self.search.publish(search_message(exc.result, grid.info.width))
@@ -495,6 +583,56 @@ class PathPlanner(StackNode):
             return
         self.search.publish(search_message(result, grid.info.width))
         self._follow(result, goal, (gy, gx))
+
+    # --- the user's planner, in its worker -----------------------------------------------------
+
+    def _submit(self, problem: SearchProblem, goal: Vec, goal_cell: tuple[int, int]) -> None:
+        """Hand ``problem`` to the worker; the drone holds where it is until the answer."""
+        assert self.worker is not None
+        self.waypoints, self.index = [], 0
+        if self.position is not None:
+            x, y, z = self.position
+            self.request.publish(Vector3(x=x, y=y, z=z))
+        self.replan = False
+        self.job = _Job(goal=goal, goal_cell=goal_cell)
+        self.worker.submit(problem)
+        if self.sim_clock:
+            # Simulated time stands still while the executor waits, as for a built-in planner.
+            self._on_answer(self.worker.plan_answer(self.params.planner_timeout))
+            return
+        self._publish_status("waiting", f"planning with {self.worker.label}")
+
+    def _poll_worker(self) -> None:
+        """(Wall clock) take the worker's answer when it is there; abandon a plan that has
+        taken longer than ``~planner_timeout``."""
+        worker = self.worker
+        if worker is None or not worker.busy:
+            return
+        answer = worker.collect(0.0)
+        if answer is None and worker.busy_seconds > self.params.planner_timeout:
+            answer = worker.give_up(self.params.planner_timeout)
+        if answer is not None:
+            self._on_answer(answer)
+
+    def _on_answer(self, answer: WorkerAnswer) -> None:
+        job, self.job = self.job, None
+        if answer.reloaded:
+            self.log.info(f"reloaded {answer.reloaded}")
+        if job is None or self.replan or job.goal != self.goal or self.grid is None:
+            # The goal, the map or the planner changed meanwhile: this answer is for nothing.
+            self._plan()
+            return
+        if answer.error is not None:
+            error = answer.error
+            if isinstance(error, NoPathError):
+                self.search.publish(search_message(None, self.grid.info.width))
+            if isinstance(error, PlannerFailure) and error.traceback:
+                self.log.error(f"{error}\n{error.traceback}")
+            self._fail(str(error))
+            return
+        assert answer.result is not None
+        self.search.publish(search_message(answer.result, self.grid.info.width))
+        self._follow(answer.result, job.goal, job.goal_cell)
 
     def _follow(self, result: PlanResult, goal: Vec, goal_cell: tuple[int, int]) -> None:
         if self.grid is None or self.cost is None:

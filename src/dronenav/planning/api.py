@@ -97,8 +97,13 @@ def plan_on_cost_grid(
     See :func:`plan` for the rules; ``occupancy`` improves the error messages and is what a
     lab-shape planner gets as its map.
     """
-    plugin = planner if isinstance(planner, Planner) else get_planner(
-        planner, **(planner_parameters or {})  # type: ignore[arg-type]
+    plugin = (
+        planner
+        if isinstance(planner, Planner)
+        else get_planner(
+            planner,
+            **(planner_parameters or {}),  # type: ignore[arg-type]
+        )
     )
     problem = prepare_problem(
         cost_grid,
@@ -205,9 +210,7 @@ def checked_outcome(problem: SearchProblem, outcome: object, plugin: Planner) ->
         return outcome
     cells = as_path_array(outcome.cells)
     try:
-        check_path(
-            problem.classes, cells, problem.start, problem.goal, any_angle=plugin.any_angle
-        )
+        check_path(problem.classes, cells, problem.start, problem.goal, any_angle=plugin.any_angle)
     except InvalidPathError as exc:
         raise InvalidPathError(f"planner {plugin.name!r} returned a bad path: {exc}") from None
     return outcome
@@ -271,8 +274,13 @@ def plan(
         NoPathError: the goal is unreachable; its ``result`` holds the failed search.
     """
     # An unknown name, a class that is no planner or a bad parameter fails before any work.
-    plugin = planner if isinstance(planner, Planner) else get_planner(
-        planner, **(planner_parameters or {})  # type: ignore[arg-type]
+    plugin = (
+        planner
+        if isinstance(planner, Planner)
+        else get_planner(
+            planner,
+            **(planner_parameters or {}),  # type: ignore[arg-type]
+        )
     )
     options = PlanOptions(
         planner=plugin.name,

@@ -433,18 +433,28 @@ class PlannerWorker:
     def plan(self, problem: SearchProblem, timeout: float) -> WorkerAnswer:
         """Submit ``problem`` and wait for its answer at most ``timeout`` seconds; a job that
         takes longer is abandoned and answered with :class:`PlannerTimeout`."""
-        job = self.submit(problem)
-        answer = self.collect(timeout)
-        if answer is None:
-            self.abandon()
-            return WorkerAnswer(job, None, self.timeout_error(timeout))
-        return answer
+        self.submit(problem)
+        return self.plan_answer(timeout)
 
-    def timeout_error(self, timeout: float) -> PlannerTimeout:
-        """The error of a job abandoned after ``timeout`` seconds."""
-        return PlannerTimeout(
+    def plan_answer(self, timeout: float) -> WorkerAnswer:
+        """The submitted job's answer, waiting for it at most ``timeout`` seconds from its
+        submission; then it is abandoned (:meth:`give_up`)."""
+        answer = self.collect(max(timeout - self.busy_seconds, 0.0))
+        return answer if answer is not None else self.give_up(timeout)
+
+    def give_up(self, timeout: float) -> WorkerAnswer:
+        """Abandon the current job (:meth:`abandon`), answered with :class:`PlannerTimeout`."""
+        job = self._busy[0] if self._busy is not None else self._job
+        self.abandon()
+        error = PlannerTimeout(
             f"{self.label} took longer than planner_timeout = {timeout:g} s; the plan was abandoned"
         )
+        return WorkerAnswer(job, None, error)
+
+    @property
+    def pid(self) -> int | None:
+        """The worker process's id, while it runs."""
+        return None if self._process is None else self._process.pid
 
     def _close_pipe(self) -> None:
         for conn in (self._conn, self._send):

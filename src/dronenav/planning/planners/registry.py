@@ -136,8 +136,7 @@ def planner_class(name: str, *, reload: bool = False) -> type[Planner]:
             obj = entry.load()
         except (ImportError, AttributeError) as exc:
             raise PlannerSpecError(
-                f"planner {parsed.text!r} (entry point {entry.value}): "
-                f"{type(exc).__name__}: {exc}"
+                f"planner {parsed.text!r} (entry point {entry.value}): {type(exc).__name__}: {exc}"
             ) from None
         return planner_type(obj, parsed.text)
     return planner_type(load_spec_object(parsed, reload=reload), parsed.label)

@@ -91,9 +91,7 @@ def parse_planner_spec(text: object) -> PlannerSpec:
     """Parse ``text`` (see the module docstring); only the syntax is checked, and that a file
     exists. Raises :class:`PlannerSpecError` naming the problem."""
     if not isinstance(text, str) or not text.strip():
-        raise PlannerSpecError(
-            f"a planner is a name, FILE.py:CLASS or MODULE:CLASS, got {text!r}"
-        )
+        raise PlannerSpecError(f"a planner is a name, FILE.py:CLASS or MODULE:CLASS, got {text!r}")
     text = text.strip()
     if ":" not in text or re.fullmatch(r"[A-Za-z]:[\\/][^:]*", text):
         return PlannerSpec(text, SpecKind.NAME, text)
@@ -187,9 +185,7 @@ def planner_type(obj: object, name: str | None = None) -> type[Planner]:
         InvalidOptionError: ``obj`` is neither, or lacks something; one line says what.
     """
     if not inspect.isclass(obj):
-        raise InvalidOptionError(
-            f"a planner is a class, got {type(obj).__name__} {obj!r:.60}"
-        )
+        raise InvalidOptionError(f"a planner is a class, got {type(obj).__name__} {obj!r:.60}")
     label = obj.__name__
     if issubclass(obj, Planner):
         if inspect.isabstract(obj):
