@@ -93,7 +93,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--safe-distance", type=int, default=1, metavar="N", help="cells kept from obstacles (1)"
     )
     parser.add_argument(
-        "--planner", default="astar", help=f"one of {', '.join(planner_names())} (astar)"
+        "--planner",
+        default="astar",
+        metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
+        help=f"one of {', '.join(planner_names())} (astar), or your own class: "
+        "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
+        "process of its own and is reloaded when you edit the file)",
     )
     parser.add_argument(
         "--port",

@@ -9,6 +9,7 @@ import math
 
 from dronenav.cli._util import add_command
 from dronenav.maps import load_map
+from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
     DEFAULT_ALTITUDE,
     GoalReport,
@@ -46,7 +47,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--safe-distance", type=int, default=1, help="cells kept from obstacles (default 1)"
     )
-    parser.add_argument("--planner", default="astar", help="planner name (default astar)")
+    parser.add_argument(
+        "--planner",
+        default="astar",
+        metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
+        help=f"one of {', '.join(planner_names())} (default astar), or your own class: "
+        "my_astar.py:AStarPlanner",
+    )
     parser.add_argument(
         "--timeout",
         type=float,

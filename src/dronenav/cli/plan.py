@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from dronenav.errors import DronenavError
 from dronenav.maps import cells_to_world, grid_to_array, load_map, world_to_cell
 from dronenav.msgs import OccupancyGrid
 from dronenav.planning import (
+    CostGrid,
     GoalOccupiedError,
     Inflation,
     NoPathError,
@@ -31,7 +33,10 @@ from dronenav.planning import (
     plan_on_cost_grid,
     planner_names,
 )
+from dronenav.planning.api import prepare_problem
+from dronenav.planning.planners.registry import is_external
 from dronenav.planning.render import search_frames, search_image
+from dronenav.planning.sandbox import PlannerFailure, PlannerWorker
 from dronenav.planning.simplify import simplify_path
 
 #: Largest picture side, in pixels, that the automatic cell scale aims for.
@@ -77,7 +82,18 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="cells kept from obstacles (default 1)",
     )
     parser.add_argument(
-        "--planner", default="astar", help=f"one of {', '.join(planner_names())} (default astar)"
+        "--planner",
+        default="astar",
+        metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
+        help=f"one of {', '.join(planner_names())} (default astar), or your own class: "
+        "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner)",
+    )
+    parser.add_argument(
+        "--planner-timeout",
+        type=float,
+        default=10.0,
+        metavar="SECONDS",
+        help="how long your own planner may take before it is stopped (default 10)",
     )
     parser.add_argument(
         "--inflation",
@@ -177,15 +193,18 @@ def run(args: argparse.Namespace) -> int:
     cost_grid = build_cost_grid(occupancy, options)
     failure: NoPathError | None = None
     try:
-        result = plan_on_cost_grid(
-            cost_grid,
-            start,
-            goal,
-            planner=options.planner,
-            corner_cutting=options.corner_cutting,
-            record_search=options.record_search,
-            occupancy=occupancy,
-        )
+        if is_external(options.planner):
+            result = _plan_in_worker(cost_grid, start, goal, options, occupancy, args)
+        else:
+            result = plan_on_cost_grid(
+                cost_grid,
+                start,
+                goal,
+                planner=options.planner,
+                corner_cutting=options.corner_cutting,
+                record_search=options.record_search,
+                occupancy=occupancy,
+            )
     except NoPathError as exc:
         if exc.result is None:
             raise
@@ -212,6 +231,31 @@ def run(args: argparse.Namespace) -> int:
         raise failure
     _print_result(grid, result, cost_grid.inflated if args.simplify else None)
     return 0
+
+
+def _plan_in_worker(
+    cost_grid: CostGrid,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    options: PlanOptions,
+    occupancy: npt.NDArray[np.int8],
+    args: argparse.Namespace,
+) -> PlanResult:
+    """Plan with the user's own planner in a worker process (as the path_planner node does):
+    its traceback on stderr, a hung plan stopped after ``--planner-timeout`` seconds."""
+    if not (math.isfinite(args.planner_timeout) and args.planner_timeout > 0):
+        raise OutputExistsError(f"--planner-timeout must be > 0 s, got {args.planner_timeout}")
+    problem = prepare_problem(
+        cost_grid, start, goal, corner_cutting=options.corner_cutting, occupancy=occupancy
+    )
+    with PlannerWorker(options.planner) as worker:
+        answer = worker.plan(problem, args.planner_timeout)
+    if answer.error is not None:
+        if isinstance(answer.error, PlannerFailure) and answer.error.traceback:
+            print(answer.error.traceback, file=sys.stderr)
+        raise answer.error
+    assert answer.result is not None
+    return answer.result
 
 
 def _print_result(

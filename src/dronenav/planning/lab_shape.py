@@ -125,6 +125,8 @@ def lab_path_array(path: object) -> npt.NDArray[np.int64] | None:
         and fast.ndim == 2
         and fast.shape[1] == 2
         and np.issubdtype(fast.dtype, np.integer)
+        # numpy reads True as 1: a bool in a cell is caught by the cell-by-cell check below
+        and not any(isinstance(v, bool | np.bool_) for cell in path for v in cell)
     ):
         return fast.astype(np.int64)
     for k, cell in enumerate(path):

@@ -462,6 +462,12 @@ class PlannerWorker:
                 conn.close()
         self._conn = self._send = None
 
+    def __enter__(self) -> PlannerWorker:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def close(self) -> None:
         """Stop the worker (politely when idle, else by killing it)."""
         if self._process is not None and self._busy is None and self._send is not None:

@@ -16,7 +16,9 @@ from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import load_map, resolve_map
-from dronenav.planning.planners.registry import planner_names
+from dronenav.planning import UnknownPlannerError
+from dronenav.planning.planners.registry import check_planner, planner_names
+from dronenav.planning.planners.spec import PlannerSpecError, parse_planner_spec
 from dronenav.stack.assembly import Stack
 from dronenav.stack.options import HOST, PageOptions, StackOptions
 
@@ -36,7 +38,8 @@ class FlyOptions:
     Attributes:
         map_file: a packaged map's name (``medium0.yaml``) or a path to a map YAML file.
         safe_distance: cells the planner keeps between the path and obstacles.
-        planner: the planner's name.
+        planner: a planner's name, ``FILE.py:CLASS`` or ``MODULE:CLASS`` (a file's path is
+            made absolute here).
         bridge_port: the rosbridge WebSocket port; None: 9090, or a free one when it is taken.
         http_port: the page's port; None: 8080, or a free one when it is taken. 0: any.
         maps_dir: where the page's editor saves maps and where the page lists them from.
@@ -67,14 +70,39 @@ class FlyOptions:
             raise DronenavError(
                 f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
             )
-        known = planner_names()
-        if self.planner not in known:
-            raise DronenavError(f"--planner {self.planner!r} is unknown; known: {', '.join(known)}")
+        object.__setattr__(self, "planner", planner_argument(self.planner))
         if not (math.isfinite(self.speed) and 0.01 <= self.speed <= 100):
             raise DronenavError(f"--speed must be a factor in 0.01 .. 100, got {self.speed}")
         for flag, port in (("--port", self.bridge_port), ("--http-port", self.http_port)):
             if port is not None and not 0 <= port <= 65535:
                 raise DronenavError(f"{flag} must be a TCP port 0..65535, got {port}")
+
+
+def planner_argument(planner: str) -> str:
+    """``planner`` as fly.launch's path_planner takes it: a name as is, a file's path made
+    absolute (the node, the page and the log then name the same file whatever the folder).
+    Nothing is imported: the user's code runs only in the path_planner's worker.
+
+    Raises:
+        DronenavError: an unknown name (listing the known ones), a missing file, a bad spec.
+    """
+    try:
+        check_planner(planner)
+    except PlannerSpecError as exc:
+        raise DronenavError(f"--planner: {exc}") from None
+    except UnknownPlannerError:
+        known = ", ".join(planner_names())
+        raise DronenavError(
+            f"--planner {planner!r} is unknown; known: {known}; or a class in a file or a "
+            "module: my_astar.py:AStarPlanner, mypkg.planning:MyPlanner"
+        ) from None
+    return parse_planner_spec(planner).absolute().text
+
+
+def page_planners(planner: str) -> tuple[str, ...]:
+    """The planners the page offers: every name (entry points included) and ``planner``."""
+    names = planner_names()
+    return names if planner in names else (*names, planner)
 
 
 def map_argument(map_file: str) -> str:
@@ -100,7 +128,7 @@ def fly_stack(options: FlyOptions) -> Stack:
     page = PageOptions(
         maps_dir=options.maps_dir,
         http_port=options.http_port,
-        planners=tuple(planner_names()),
+        planners=page_planners(options.planner),
         safe_distance=options.safe_distance,
         planner=options.planner,
         map_file=map_file,

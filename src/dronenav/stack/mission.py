@@ -21,7 +21,7 @@ from dronenav.graph import ClockMode, LocalGraph, Node
 from dronenav.msgs import Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
 from dronenav.stack.assembly import Stack
-from dronenav.stack.fly import fly_plan
+from dronenav.stack.fly import fly_plan, planner_argument
 from dronenav.stack.options import StackOptions
 
 #: A mission's stack: simulated time, spun by the mission itself; no sim_control, bridge or page.
@@ -43,7 +43,7 @@ class MissionConfig:
         map_file: a packaged map's name (``medium0``) or a map YAML path.
         goals: (x, y, z) in metres, flown in order.
         safe_distance: cells kept from obstacles by the planner.
-        planner: a registered planner name.
+        planner: a planner's name, ``FILE.py:CLASS`` or ``MODULE:CLASS`` (see ``dronenav fly``).
         timeout_s: simulated seconds allowed per goal.
         simplify: fly straight segments between the path's turning points.
         params: further parameters set before the stack starts (global names, e.g.
@@ -77,6 +77,7 @@ class MissionConfig:
             )
         if self.safe_distance < 0:
             raise MissionError(f"safe distance must be >= 0 cells, got {self.safe_distance}")
+        object.__setattr__(self, "planner", planner_argument(self.planner))
 
 
 @dataclass(frozen=True)

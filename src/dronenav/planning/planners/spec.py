@@ -220,6 +220,8 @@ def planner_type(obj: object, name: str | None = None) -> type[Planner]:
             "dronenav.planning.Planner) and no plan(map_data, drone_position, goal_position) "
             "(the lab's shape)"
         )
+    if why is not None:
+        raise InvalidOptionError(f"{label} is not a lab planner: {why}")
     chosen = name if name is not None else getattr(obj, "name", None)
     if not isinstance(chosen, str) or not chosen:
         raise InvalidOptionError(
