@@ -46,6 +46,10 @@ def test_help_ends_with_an_example(capsys: pytest.CaptureFixture[str]) -> None:
     ("argv", "message"),
     [
         (["--planner", "nope"], "--planner 'nope' is unknown; known: "),
+        (
+            ["--planner", "none.py:AStarPlanner"],
+            "--planner: planner 'none.py:AStarPlanner': there is no file none.py",
+        ),
         (["--safe-distance", "-1"], "--safe-distance must be a whole number of cells >= 0"),
         (["--speed", "0"], "--speed must be a factor in 0.01 .. 100"),
         (["--port", "70000"], "--port must be a TCP port"),

@@ -193,3 +193,21 @@ def test_a_bad_planner_parameter_is_refused_naming_it(tmp_path: Path) -> None:
         graph.set_param("/path_planner", params)
         with pytest.raises(ParameterError, match=re.escape(text)):
             PathPlanner(graph)
+
+
+def test_a_mission_flies_the_labs_checkpoint_with_the_users_planner(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dronenav.stack import MissionConfig, run_mission
+
+    write_planner(tmp_path, TEXTBOOK_ASTAR)
+    monkeypatch.chdir(tmp_path)  # named as a user would: relative to the current folder
+    config = MissionConfig(
+        map_file="small0",
+        goals=[(-4.0, 0.0, 5.0), (-2.0, 2.0, 5.0), (4.0, -2.0, 5.0)],
+        planner="my_astar.py:AStarPlanner",
+    )
+    assert config.planner == f"{tmp_path / 'my_astar.py'}:AStarPlanner"
+    report = run_mission(config)
+    assert report.success, [g.reason for g in report.goals]
+    assert report.collisions == 0

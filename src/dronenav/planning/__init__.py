@@ -7,6 +7,11 @@
   :class:`GridSearch` carries the path and the search counts. :func:`grid_path` is the path
   alone.
 * :class:`AStarPlanner` is the lab's interface (``map_data[x][y]``, ``[x, y]`` lists).
+* A planner is named by a registered name, ``FILE.py:CLASS`` or ``MODULE:CLASS``
+  (:mod:`~dronenav.planning.planners.spec`); a class of the lab's shape is adapted by
+  :mod:`~dronenav.planning.lab_shape`, a returned path checked by
+  :mod:`~dronenav.planning.path_check`, and a planner that is the user's code can run in a
+  process of its own (:mod:`~dronenav.planning.sandbox`).
 * :mod:`~dronenav.planning.costmap` turns occupancy into obstacles, inflation and distances;
   :mod:`~dronenav.planning.simplify` thins paths for flight.
 """
@@ -29,9 +34,11 @@ from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidMapError,
     InvalidOptionError,
+    InvalidPathError,
     InvalidPositionError,
     NoPathError,
     OutOfMapError,
+    PlannerSpecError,
     PlanningError,
     SameStartGoalError,
     StartOccupiedError,
@@ -68,12 +75,14 @@ __all__ = [
     "Inflation",
     "InvalidMapError",
     "InvalidOptionError",
+    "InvalidPathError",
     "InvalidPositionError",
     "NoPathError",
     "OutOfMapError",
     "PlanOptions",
     "PlanResult",
     "Planner",
+    "PlannerSpecError",
     "PlanningError",
     "SameStartGoalError",
     "SearchOutcome",
