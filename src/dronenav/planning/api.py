@@ -97,14 +97,7 @@ def plan_on_cost_grid(
     See :func:`plan` for the rules; ``occupancy`` improves the error messages and is what a
     lab-shape planner gets as its map.
     """
-    plugin = (
-        planner
-        if isinstance(planner, Planner)
-        else get_planner(
-            planner,
-            **(planner_parameters or {}),  # type: ignore[arg-type]
-        )
-    )
+    plugin = get_planner(planner, **(planner_parameters or {}))
     problem = prepare_problem(
         cost_grid,
         start,
@@ -274,14 +267,7 @@ def plan(
         NoPathError: the goal is unreachable; its ``result`` holds the failed search.
     """
     # An unknown name, a class that is no planner or a bad parameter fails before any work.
-    plugin = (
-        planner
-        if isinstance(planner, Planner)
-        else get_planner(
-            planner,
-            **(planner_parameters or {}),  # type: ignore[arg-type]
-        )
-    )
+    plugin = get_planner(planner, **(planner_parameters or {}))
     options = PlanOptions(
         planner=plugin.name,
         safe_distance=safe_distance,

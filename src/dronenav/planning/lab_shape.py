@@ -84,7 +84,8 @@ def cells_from_lab(path: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
 
 def cells_to_lab(cells: npt.ArrayLike) -> list[list[int]]:
     """dronenav ``(i, j)`` rows -> the lab's ``[[x, y], ...]`` lists of Python ints."""
-    return np.asarray(cells, dtype=np.int64).reshape(-1, 2)[:, ::-1].tolist()  # type: ignore[no-any-return]
+    swapped: list[list[int]] = np.asarray(cells, dtype=np.int64).reshape(-1, 2)[:, ::-1].tolist()
+    return swapped
 
 
 def lab_to_world(grid: GridLike, path: npt.ArrayLike) -> npt.NDArray[np.float64]:

@@ -130,9 +130,9 @@ def _check_steps(
             )
         return
     mask = classes == BLOCKED
-    for k in np.flatnonzero(steps > 1):
-        a, b = cells[k], cells[k + 1]
+    for long in np.flatnonzero(steps > 1).tolist():
+        a, b = cells[long], cells[long + 1]
         if not line_of_sight(mask, (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))):
             raise InvalidPathError(
-                f"segment {k} -> {k + 1} from {fmt(a)} to {fmt(b)} crosses an obstacle"
+                f"segment {long} -> {long + 1} from {fmt(a)} to {fmt(b)} crosses an obstacle"
             )

@@ -324,8 +324,8 @@ class PlannerWorker:
         classes = np.ascontiguousarray(problem.classes, dtype=np.uint8)
         key = (
             classes.shape,
-            zlib.crc32(memoryview(classes).cast("B")),
-            None if occ16 is None else zlib.crc32(memoryview(occ16).cast("B")),
+            zlib.crc32(classes.data),
+            None if occ16 is None else zlib.crc32(occ16.data),
         )
         self._job += 1
         header = {

@@ -142,14 +142,18 @@ def planner_class(name: str, *, reload: bool = False) -> type[Planner]:
     return planner_type(load_spec_object(parsed, reload=reload), parsed.label)
 
 
-def get_planner(name: str | Planner, **parameters: object) -> Planner:
+def get_planner(name: str | Planner | object, **parameters: object) -> Planner:
     """A configured planner: a new instance of the planner ``name`` names (see
-    :func:`planner_class`), or the instance given (a :class:`Planner`, or an instance of a
-    lab-shape class, whose ``plan`` is then called as it is). ``parameters`` go to its
+    :func:`planner_class`), or the instance given (a :class:`Planner`, configured only when
+    ``parameters`` are given; or an instance of a lab-shape class, whose ``plan`` is then
+    called as it is). ``parameters`` go to its
     :meth:`Planner.configure`."""
     if isinstance(name, Planner):
-        planner = name
-    elif not isinstance(name, str | type) and callable(getattr(name, "plan", None)):
+        if parameters:  # an instance comes configured; it is reconfigured only when asked
+            name.configure(**parameters)
+        return name
+    planner: Planner
+    if not isinstance(name, str | type) and callable(getattr(name, "plan", None)):
         from dronenav.planning.lab_shape import lab_instance_planner
 
         planner = lab_instance_planner(name)
