@@ -35,7 +35,9 @@ def test_a_textbook_lab_planner_in_a_file_is_flown(tmp_path: Path) -> None:
         xy = rig.path_xy()
         assert xy[0] == (0.5, 0.5) and xy[-1] == (7.5, 0.5)
         assert max(y for _, y in xy) == 5.5
-        assert "my_astar.py:AStarPlanner runs in a worker process" in rig.probe.log_text()
+        log = rig.probe.log_text()
+        assert "my_astar.py:AStarPlanner runs in a worker process" in log
+        assert "planner my_astar.py:AStarPlanner loaded (the lab's shape)" in log
     finally:
         rig.node.close()
     assert rig.node.worker is None

@@ -38,6 +38,8 @@ def test_a_file_is_loaded_once_and_again_after_each_edit(tmp_path: Path) -> None
             10,
         ]
         assert first.result.planner == "my_astar.py:AStarPlanner"
+        assert worker.load_report() == "the lab's shape"
+        assert worker.load_report() is None
         assert worker.plan(PROBLEM, 60.0).reloaded is None
         touch(path, RAISING)
         broken = worker.plan(PROBLEM, 60.0)
@@ -160,3 +162,23 @@ def test_user_traceback_keeps_only_the_users_frames() -> None:
     assert line.startswith("KeyError: 'cell' (test_sandbox.py, line ")
     assert line.endswith(", in users_code)")
     assert "test_sandbox.py" in text
+
+
+def test_a_planner_that_cannot_be_loaded_is_reported_when_the_worker_starts(
+    tmp_path: Path,
+) -> None:
+    path = write_planner(tmp_path, "import no_such_module_here\n")
+    with PlannerWorker(f"{path}:AStarPlanner") as worker:
+        deadline = time.monotonic() + 60
+        report = worker.load_report()
+        while report is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+            report = worker.load_report()
+        assert isinstance(report, PlannerFailure)
+        assert str(report) == (
+            "my_astar.py:AStarPlanner raised ModuleNotFoundError: No module named "
+            "'no_such_module_here' (my_astar.py, line 1, in <module>)"
+        )
+        answer = worker.plan(PROBLEM, 60.0)
+        assert isinstance(answer.error, PlannerFailure)
+        assert "ModuleNotFoundError" in str(answer.error)

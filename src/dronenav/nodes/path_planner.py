@@ -606,7 +606,10 @@ class PathPlanner(StackNode):
         """(Wall clock) take the worker's answer when it is there; abandon a plan that has
         taken longer than ``~planner_timeout``."""
         worker = self.worker
-        if worker is None or not worker.busy:
+        if worker is None:
+            return
+        self._log_load_report()
+        if not worker.busy:
             return
         answer = worker.collect(0.0)
         if answer is None and worker.busy_seconds > self.params.planner_timeout:
@@ -614,7 +617,16 @@ class PathPlanner(StackNode):
         if answer is not None:
             self._on_answer(answer)
 
+    def _log_load_report(self) -> None:
+        """Say in the log how loading the user's planner went, once per worker process."""
+        report = self.worker.load_report() if self.worker is not None else None
+        if isinstance(report, PlannerFailure):
+            self.log.error(f"cannot load the planner: {report}\n{report.traceback}")
+        elif report is not None and self.worker is not None:
+            self.log.info(f"planner {self.worker.label} loaded ({report})")
+
     def _on_answer(self, answer: WorkerAnswer) -> None:
+        self._log_load_report()
         job, self.job = self.job, None
         if answer.reloaded:
             self.log.info(f"reloaded {answer.reloaded}")

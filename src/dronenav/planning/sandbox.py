@@ -178,10 +178,18 @@ def _outcome_cells(
 def _serve(jobs: Connection, answers: Connection, spec: str) -> None:
     """The worker's loop: load the planner, then answer plan jobs until told to stop."""
     loaded = _Loaded(spec)
+    # Load now, so that the first job does not wait for it, and say how it went (job 0).
+    report: dict[str, Any] = {"job": 0, "ok": True}
     try:
-        loaded.current()  # load now, so that the first job does not wait for it
-    except BaseException:  # reported with the first job, which loads it again
+        cls, _ = loaded.current()
+        report["shape"] = (
+            "the lab's shape" if issubclass(cls, LabShapePlanner) else "a dronenav Planner"
+        )
+    except BaseException as exc:  # reported now, and with each job, which loads it again
         loaded = _Loaded(spec)
+        line, text = user_traceback(exc)
+        report.update(ok=False, error=line, traceback=text)
+    answers.send_bytes(json.dumps(report).encode())
     classes: np.ndarray | None = None
     occupancy: np.ndarray | None = None
     while True:
@@ -272,6 +280,7 @@ class PlannerWorker:
         self._sent_map: tuple[Any, ...] | None = None
         self._job = 0
         self._busy: tuple[int, SearchProblem, float] | None = None
+        self._load_reports: list[dict[str, Any]] = []
         self.start()
 
     def start(self) -> None:
@@ -360,15 +369,37 @@ class PlannerWorker:
         if self._busy is None or self._conn is None:
             return None
         job, problem, _ = self._busy
+        deadline = time.monotonic() + max(timeout, 0.0)
         try:
-            if not self._conn.poll(max(timeout, 0.0)):
-                return None
-            reply = json.loads(self._conn.recv_bytes())
+            while True:
+                if not self._conn.poll(max(deadline - time.monotonic(), 0.0)):
+                    return None
+                reply = json.loads(self._conn.recv_bytes())
+                if reply.get("job") != 0:
+                    break
+                self._load_reports.append(reply)
             payload = self._conn.recv_bytes() if reply.get("ok") and reply.get("count") else b""
         except (EOFError, OSError, ValueError):
             return self._died(job)
         self._busy = None
         return self._answer(job, problem, reply, payload)
+
+    def load_report(self) -> str | PlannerFailure | None:
+        """How loading the planner went in a worker process that started since the last call:
+        what it is (``"the lab's shape"``) or the :class:`PlannerFailure`; None when there is
+        no news. Never waits."""
+        if self._busy is None and self._conn is not None:
+            try:
+                while self._conn.poll(0):
+                    self._load_reports.append(json.loads(self._conn.recv_bytes()))
+            except (EOFError, OSError, ValueError):
+                pass  # a process that died says so on the next job
+        if not self._load_reports:
+            return None
+        report = self._load_reports.pop(0)
+        if report.get("ok"):
+            return str(report.get("shape", ""))
+        return PlannerFailure(f"{self.label} raised {report['error']}", report["traceback"])
 
     def _died(self, job: int) -> WorkerAnswer:
         code = None
