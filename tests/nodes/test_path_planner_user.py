@@ -119,6 +119,7 @@ def test_no_path_from_the_users_planner_fails_the_goal(tmp_path: Path) -> None:
         rig.node.close()
 
 
+@pytest.mark.slow
 def test_a_hanging_plan_is_abandoned_after_planner_timeout_on_a_simulated_clock(
     tmp_path: Path,
 ) -> None:
@@ -136,6 +137,7 @@ def test_a_hanging_plan_is_abandoned_after_planner_timeout_on_a_simulated_clock(
         rig.node.close()
 
 
+@pytest.mark.slow
 def test_on_a_wall_clock_a_hanging_plan_stalls_neither_the_executor_nor_the_clock(
     tmp_path: Path,
 ) -> None:
@@ -197,6 +199,7 @@ def test_a_bad_planner_parameter_is_refused_naming_it(tmp_path: Path) -> None:
             PathPlanner(graph)
 
 
+@pytest.mark.slow
 def test_a_mission_flies_the_labs_checkpoint_with_the_users_planner(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

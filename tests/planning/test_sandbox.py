@@ -80,6 +80,7 @@ def test_a_hung_plan_is_killed_and_the_next_plan_gets_a_new_process(tmp_path: Pa
         assert worker.pid is not None and worker.pid != pid
 
 
+@pytest.mark.slow
 def test_a_process_that_dies_is_reported_and_replaced(tmp_path: Path) -> None:
     path = write_planner(tmp_path, returning("__import__('os')._exit(3)"))
     with PlannerWorker(f"{path}:AStarPlanner") as worker:
@@ -114,6 +115,7 @@ class Along(Planner):
 '''
 
 
+@pytest.mark.slow
 def test_a_planner_class_in_a_file_gets_its_parameters_and_its_path_checked(tmp_path: Path) -> None:
     path = write_planner(tmp_path, PLANNER_FILE, "along.py")
     free = build_cost_grid(np.zeros((3, 4), dtype=np.int8), PlanOptions(safe_distance=0))
