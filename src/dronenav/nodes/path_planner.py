@@ -628,10 +628,14 @@ class PathPlanner(StackNode):
     def _on_answer(self, answer: WorkerAnswer) -> None:
         self._log_load_report()
         job, self.job = self.job, None
-        if answer.reloaded:
+        # Said before a failure (the failure is the last word) or after a plan (the page's log
+        # line then ends with it).
+        if answer.reloaded and answer.error is not None:
             self.log.info(f"reloaded {answer.reloaded}")
         if job is None or self.replan or job.goal != self.goal or self.grid is None:
             # The goal, the map or the planner changed meanwhile: this answer is for nothing.
+            if answer.reloaded and answer.error is None:
+                self.log.info(f"reloaded {answer.reloaded}")
             self._plan()
             return
         if answer.error is not None:
@@ -645,6 +649,8 @@ class PathPlanner(StackNode):
         assert answer.result is not None
         self.search.publish(search_message(answer.result, self.grid.info.width))
         self._follow(answer.result, job.goal, job.goal_cell)
+        if answer.reloaded:
+            self.log.info(f"reloaded {answer.reloaded}")
 
     def _follow(self, result: PlanResult, goal: Vec, goal_cell: tuple[int, int]) -> None:
         if self.grid is None or self.cost is None:
