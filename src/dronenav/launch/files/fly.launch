@@ -6,8 +6,7 @@
   <arg name="map_file" default="medium0.yaml"/>
   <!-- How far (in cells) the planner keeps the path from obstacles. -->
   <arg name="safe_distance" default="1"/>
-  <!-- The search algorithm: astar, dijkstra, greedy, jps, theta_star, ..., or your own class:
-       my_astar.py:AStarPlanner (a file) or mypkg.planning:MyPlanner (a module). -->
+  <!-- The search algorithm: astar, dijkstra, greedy, jps, ..., or yours: my_astar.py:AStarPlanner -->
   <arg name="planner" default="astar"/>
 
   <!-- The map file goes in as a string parameter rather than args="...", so a path with
