@@ -125,14 +125,16 @@ def test_a_hanging_plan_is_abandoned_after_planner_timeout_on_a_simulated_clock(
 ) -> None:
     rig = user_rig(write_planner(tmp_path, HANGING), planner_timeout=1.5)
     try:
+        assert rig.node.worker is not None
+        pid = rig.node.worker.pid
         began = time.monotonic()
         rig.goal(7.5, 0.5, 5.0)
         waited = time.monotonic() - began
         assert rig.status()["state"] == "failed"
         assert "took longer than planner_timeout = 1.5 s" in rig.status()["reason"]
         assert 1.4 < waited < 6.0
-        # The worker was killed; the next goal gets a new one (and is abandoned again).
-        assert rig.node.worker is not None and rig.node.worker.pid is None
+        # The worker was killed and a new one started for the next goal.
+        assert rig.node.worker is not None and rig.node.worker.pid != pid
     finally:
         rig.node.close()
 

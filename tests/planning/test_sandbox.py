@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -72,12 +74,12 @@ def test_a_hung_plan_is_killed_and_the_next_plan_gets_a_new_process(tmp_path: Pa
         assert str(answer.error) == (
             "my_astar.py:AStarPlanner took longer than planner_timeout = 1 s; the plan was abandoned"
         )
-        assert worker.pid is None and not worker.busy
+        assert not worker.busy
+        assert worker.pid is not None and worker.pid != pid  # a new one, started at once
         with pytest.raises(ProcessLookupError):
             os.kill(pid or 0, 0)  # killed, not left spinning
         touch(path, TEXTBOOK_ASTAR)
         assert worker.plan(PROBLEM, 60.0).result is not None
-        assert worker.pid is not None and worker.pid != pid
 
 
 @pytest.mark.slow
@@ -184,3 +186,38 @@ def test_a_planner_that_cannot_be_loaded_is_reported_when_the_worker_starts(
         answer = worker.plan(PROBLEM, 60.0)
         assert isinstance(answer.error, PlannerFailure)
         assert "ModuleNotFoundError" in str(answer.error)
+
+
+@pytest.mark.slow
+def test_a_worker_ends_itself_when_its_caller_is_gone(tmp_path: Path) -> None:
+    path = write_planner(tmp_path, HANGING)
+    caller = f"""
+import sys, time
+import numpy as np
+sys.path.insert(0, {str(Path(__file__).resolve().parents[2])!r})
+from tests.planning.test_sandbox import PROBLEM
+from dronenav.planning.sandbox import PlannerWorker
+worker = PlannerWorker({f"{path}:AStarPlanner"!r})
+worker.submit(PROBLEM)
+print(worker.pid, flush=True)
+time.sleep(60)
+"""
+    child = subprocess.Popen([sys.executable, "-c", caller], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout is not None
+        pid = int(child.stdout.readline())
+        time.sleep(1.0)  # the worker is spinning in the user's loop by now
+    finally:
+        child.kill()
+        child.wait()
+        if child.stdout is not None:
+            child.stdout.close()
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    os.kill(pid, 9)
+    pytest.fail(f"worker {pid} outlived its caller")

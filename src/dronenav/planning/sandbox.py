@@ -24,6 +24,7 @@ import json
 import os
 import subprocess
 import sys
+import threading
 import time
 import traceback
 import zlib
@@ -247,8 +248,17 @@ def main(argv: list[str]) -> int:
     jobs = Connection(int(argv[0]), writable=False)
     answers = Connection(int(argv[1]), readable=False)
     sys.stdout = sys.stderr
+    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), daemon=True).start()
     _serve(jobs, answers, argv[2])
     return 0
+
+
+def _exit_with_parent(parent: int, period_s: float = 0.5) -> None:
+    """End this process once its parent has gone (it is then adopted: another parent id),
+    even while the user's code spins in a loop that never reads the pipe again."""
+    while os.getppid() == parent:
+        time.sleep(period_s)
+    os._exit(1)
 
 
 # --- the caller's side ----------------------------------------------------------------------
@@ -259,8 +269,10 @@ class PlannerWorker:
 
     One job at a time: :meth:`submit` a :class:`SearchProblem`, then :meth:`collect` its
     answer (waiting at most ``timeout`` seconds); :meth:`abandon` kills a job that takes too
-    long (the next :meth:`submit` starts a new process). The process starts at once (loading
-    the planner) so that the first job does not wait for Python to start.
+    long and starts a new process. A process starts at once (loading the planner) so that the
+    next job does not wait for Python to start; a job's time counts from its submission, so a
+    job sent to a process still starting waits for that too. A worker whose caller has gone
+    ends itself, even in the middle of a plan.
 
     Args:
         spec: the planner, as :func:`~dronenav.planning.planners.spec.parse_planner_spec`
@@ -453,13 +465,15 @@ class PlannerWorker:
         return SearchOutcome(cells=cells, expanded=expanded)
 
     def abandon(self) -> None:
-        """Kill the worker with its job (it is started again on the next :meth:`submit`)."""
+        """Kill the worker with its job, and start a new one at once (loading the planner
+        meanwhile, so that the next job does not wait for it)."""
         self._busy = None
         if self._process is not None:
             self._process.kill()
             self._process.wait()
         self._process = None
         self._close_pipe()
+        self.start()
 
     def plan(self, problem: SearchProblem, timeout: float) -> WorkerAnswer:
         """Submit ``problem`` and wait for its answer at most ``timeout`` seconds; a job that
