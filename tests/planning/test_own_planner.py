@@ -189,6 +189,14 @@ def test_a_module_planner_gets_its_parameters_and_its_path_is_checked(
         Exception, match=r"returned a bad path: step 0 -> 1 jumps from \(i=0, j=0\) to \(i=0, j=5\)"
     ):
         plan(grid, (0, 0), (0, 5), planner="mypkg.planning:Teleports", safe_distance=0)
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")  # not on sys.path: a file there is not a module
+    (tmp_path / "work" / "loose.py").write_text(MODULE)
+    with pytest.raises(
+        PlannerSpecError,
+        match=r"no module named 'loose' \(for the file, name it loose.py:MyPlanner\)",
+    ):
+        plan(grid, (0, 0), (0, 5), planner="loose:MyPlanner")
     with pytest.raises(PlannerSpecError, match="no module named 'nopkg'"):
         plan(grid, (0, 0), (0, 5), planner="nopkg.planning:MyPlanner")
 

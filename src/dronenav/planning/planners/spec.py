@@ -158,8 +158,10 @@ def load_spec_object(spec: PlannerSpec, *, reload: bool = False) -> object:
             module = importlib.import_module(spec.target)
         except ModuleNotFoundError as exc:
             if exc.name is not None and spec.target.startswith(exc.name):
+                file = Path(spec.target.replace(".", os.sep) + ".py")
+                hint = f" (for the file, name it {file}:{spec.attribute})" if file.is_file() else ""
                 raise PlannerSpecError(
-                    f"planner {spec.text!r}: no module named {exc.name!r}"
+                    f"planner {spec.text!r}: no module named {exc.name!r}{hint}"
                 ) from None
             raise
         if reload:
