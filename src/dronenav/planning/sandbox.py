@@ -147,7 +147,8 @@ class _Loaded:
         if self.cls is not None and _source_stamp(self.path) == self.stamp:
             return self.cls, None
         again = self.cls is not None or self.path is not None
-        path = self.path
+        parsed = parse_planner_spec(self.spec)
+        path = self.path or (parsed.path if parsed.kind is SpecKind.FILE else None)
         stamp = _source_stamp(path)  # read before loading: an edit while loading reloads again
         cls = planner_class(self.spec, reload=again)
         self.path = path or _source_file(self.spec, cls)
