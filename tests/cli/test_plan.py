@@ -147,3 +147,48 @@ def test_help_ends_with_an_example(capsys: pytest.CaptureFixture[str]) -> None:
         main(["plan", "--help"])
     out = capsys.readouterr().out
     assert "example:" in out and "dronenav plan --map medium0" in out
+
+
+def test_your_own_planner_from_a_file_plans_and_its_failure_is_your_traceback(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from tests.planning.user_planners import RAISING, TEXTBOOK_ASTAR, write_planner
+
+    good = write_planner(tmp_path, TEXTBOOK_ASTAR)
+    status, out, _ = _run(
+        capsys,
+        "--map",
+        "medium0",
+        "--start",
+        "0",
+        "0",
+        "--goal",
+        "8",
+        "8",
+        "--planner",
+        f"{good}:AStarPlanner",
+    )
+    assert status == 0
+    assert out.startswith("planner my_astar.py:AStarPlanner: ")
+    assert "expansions not counted" in out.splitlines()[0]
+    assert _waypoints(out)[0] == (0.5, 0.5) and _waypoints(out)[-1] == (8.5, 8.5)
+    bad = write_planner(tmp_path, RAISING, "bad.py")
+    status, out, err = _run(
+        capsys,
+        "--map",
+        "medium0",
+        "--start",
+        "0",
+        "0",
+        "--goal",
+        "8",
+        "8",
+        "--planner",
+        f"{bad}:AStarPlanner",
+    )
+    assert status == 2 and out == ""
+    assert f'File "{bad}", line 10, in search' in err
+    assert err.rstrip().splitlines()[-1] == (
+        "dronenav plan: error: bad.py:AStarPlanner raised ZeroDivisionError: division by zero "
+        "(bad.py, line 10, in search)"
+    )

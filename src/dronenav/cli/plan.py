@@ -229,7 +229,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {gif} ({len(frames)} frames)")
     if failure is not None:
         raise failure
-    _print_result(grid, result, cost_grid.inflated if args.simplify else None)
+    mask = cost_grid.inflated if args.simplify else None
+    _print_result(grid, result, mask, external=is_external(options.planner))
     return 0
 
 
@@ -259,7 +260,10 @@ def _plan_in_worker(
 
 
 def _print_result(
-    grid: OccupancyGrid, result: PlanResult, shortcut_mask: npt.NDArray[np.bool_] | None
+    grid: OccupancyGrid,
+    result: PlanResult,
+    shortcut_mask: npt.NDArray[np.bool_] | None,
+    external: bool = False,
 ) -> None:
     resolution = float(grid.info.resolution)
     cells = result.cells
@@ -270,10 +274,12 @@ def _print_result(
     length_m = float(np.hypot(*np.diff(world, axis=0).T).sum()) if len(world) > 1 else 0.0
     kind = "waypoints" if shortcut_mask is not None or result.any_angle else "cells"
     vertices = "waypoints" if result.any_angle else "cells"
+    # A planner of the lab's shape returns a path and nothing else: no count to print.
+    counted = result.expanded > 0 or not external
+    expanded = f"{result.expanded} cells expanded" if counted else "expansions not counted"
     print(
         f"planner {result.planner}: {len(result.cells)} {vertices}, length {result.cost:.3f} cells "
-        f"= {result.cost * resolution:.3f} m, {result.expanded} cells expanded, "
-        f"{1000 * result.elapsed_s:.1f} ms"
+        f"= {result.cost * resolution:.3f} m, {expanded}, {1000 * result.elapsed_s:.1f} ms"
     )
     if result.zone_cost > 0:
         print(
