@@ -294,6 +294,7 @@ class PlannerWorker:
         self._job = 0
         self._busy: tuple[int, SearchProblem, float] | None = None
         self._load_reports: list[dict[str, Any]] = []
+        self._awaiting_load = False
         self.start()
 
     def start(self) -> None:
@@ -323,6 +324,7 @@ class PlannerWorker:
         self._send = Connection(jobs_write, readable=False)
         self._conn = Connection(answers_read, writable=False)
         self._sent_map = None
+        self._awaiting_load = True
 
     @property
     def busy(self) -> bool:
@@ -391,6 +393,7 @@ class PlannerWorker:
                 if reply.get("job") != 0:
                     break
                 self._load_reports.append(reply)
+                self._awaiting_load = False
             payload = self._conn.recv_bytes() if reply.get("ok") and reply.get("count") else b""
         except (EOFError, OSError, ValueError):
             return self._died(job)
@@ -401,12 +404,14 @@ class PlannerWorker:
         """How loading the planner went in a worker process that started since the last call:
         what it is (``"the lab's shape"``) or the :class:`PlannerFailure`; None when there is
         no news. Never waits."""
-        if self._busy is None and self._conn is not None:
+        # Only a process that has not said it yet is asked (a caller may ask at every tick).
+        if self._awaiting_load and self._busy is None and self._conn is not None:
             try:
                 while self._conn.poll(0):
                     self._load_reports.append(json.loads(self._conn.recv_bytes()))
+                    self._awaiting_load = False
             except (EOFError, OSError, ValueError):
-                pass  # a process that died says so on the next job
+                self._awaiting_load = False  # a process that died says so on the next job
         if not self._load_reports:
             return None
         report = self._load_reports.pop(0)
