@@ -34,7 +34,12 @@ def test_local_is_registered_and_opens_a_local_graph() -> None:
         assert isinstance(graph, LocalGraph)
         assert (graph.clock.mode, graph.clock.speed) == (ClockMode.WALL, 4.0)
         assert 100.0 <= graph.now() < 200.0
-    assert get_transport_factory("local").option_names() == ["clock", "speed", "start_time"]
+    assert get_transport_factory("local").option_names() == [
+        "clock",
+        "service_timeout",
+        "speed",
+        "start_time",
+    ]
 
 
 @pytest.mark.parametrize(
@@ -46,7 +51,7 @@ def test_local_is_registered_and_opens_a_local_graph() -> None:
         ),
         ({"speed": "fast"}, r"transport local: parameter speed must be a finite number"),
         ({"speed": 0}, r"transport local: speed must be a positive finite factor, got 0"),
-        ({"clok": "sim"}, r"transport local has no option clok; options: clock, speed, start_time"),
+        ({"clok": "sim"}, r"transport local has no option clok; options: clock, service_timeout, speed, start_time"),
     ],
 )
 def test_bad_options_name_transport_option_and_value(

@@ -225,9 +225,15 @@ class ForwardingTransport(Transport):
         return self.inner.subscribe(node, topic, msg_type, callback, queue_size=queue_size)
 
     def advertise_service(
-        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+        self,
+        node: str,
+        name: str,
+        srv_type: ServiceType,
+        handler: Callable[[Any], Message],
+        *,
+        concurrent: bool = False,
     ) -> Handle:
-        return self.inner.advertise_service(node, name, srv_type, handler)
+        return self.inner.advertise_service(node, name, srv_type, handler, concurrent=concurrent)
 
     def call_service(self, name: str, srv_type: ServiceType | None, request: Message) -> Message:
         return self.inner.call_service(name, srv_type, request)

@@ -454,8 +454,16 @@ class HostedTransport(Transport):
     # --- services -----------------------------------------------------------------------------
 
     def advertise_service(
-        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+        self,
+        node: str,
+        name: str,
+        srv_type: ServiceType,
+        handler: Callable[[Any], Message],
+        *,
+        concurrent: bool = False,
     ) -> Handle:
+        # A hosted service's handler runs on the transport's own thread for each call, never
+        # on the executor, so ``concurrent`` changes nothing here.
         check_name(name)
         name, node = normalize(name), normalize(node)
         provider = self._provider(name)

@@ -6,6 +6,13 @@ executor jumps from one timer to the next, so a one-minute flight takes as long 
 take to compute, and two runs of the same inputs give the same result. Other threads (a bridge,
 a test) may publish, subscribe and call services at any time: a lock serialises them with the
 executor.
+
+A service's handler runs on a thread of its own, and the caller waits at most
+``service_timeout`` seconds for it: a handler that never answers fails its call, and never
+holds up the executor. A handler runs one at a time with the callbacks (under the lock) unless
+its service was advertised ``concurrent``: then it runs beside them, so one that waits (for a
+bridge client's answer, for a map file to load) stops neither the clock nor the nodes. A call
+made with the lock held (from a callback or a handler) runs its handler at once, in the caller.
 """
 
 from __future__ import annotations
@@ -21,7 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from dronenav.graph.clock import Clock, ClockMode
-from dronenav.graph.errors import GraphError, ServiceError
+from dronenav.graph.errors import GraphError, ParameterError, ServiceError
 from dronenav.graph.hosted import (
     ErrorReporter,
     HandlerError,
@@ -47,6 +54,11 @@ from dronenav.graph.transport import (
 from dronenav.msgs import Message, ServiceType
 
 _log = logging.getLogger("dronenav.graph")
+
+#: Seconds a service call waits for its handler by default.
+DEFAULT_SERVICE_TIMEOUT = 5.0
+#: Service calls whose handlers may run at once; a further call waits for one to end.
+MAX_CALLS_IN_FLIGHT = 32
 
 
 @dataclass(eq=False)
@@ -92,6 +104,7 @@ class _Service(Handle):
     name: str
     srv_type: ServiceType
     handler: Callable[[Any], Message]
+    concurrent: bool
 
     def close(self) -> None:
         with self.graph._lock:
@@ -102,8 +115,14 @@ class _Service(Handle):
 class LocalGraph(Transport):
     """Topics and services between nodes of one process, run by one executor."""
 
-    def __init__(self, clock: Clock | None = None) -> None:
+    def __init__(
+        self, clock: Clock | None = None, *, service_timeout: float = DEFAULT_SERVICE_TIMEOUT
+    ) -> None:
+        check_service_timeout(service_timeout)
         self.clock = clock or Clock(ClockMode.SIM)
+        self.service_timeout = service_timeout
+        """Seconds a service call waits for its handler before it fails."""
+        self._calls = threading.BoundedSemaphore(MAX_CALLS_IN_FLIGHT)
         self.params = ParameterServer()
         self._lock = threading.RLock()
         self._wake = threading.Condition(self._lock)
@@ -224,7 +243,13 @@ class LocalGraph(Transport):
     # --- services ---------------------------------------------------------------------------
 
     def advertise_service(
-        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+        self,
+        node: str,
+        name: str,
+        srv_type: ServiceType,
+        handler: Callable[[Any], Message],
+        *,
+        concurrent: bool = False,
     ) -> Handle:
         check_name(name)
         name = normalize(name)
@@ -233,13 +258,16 @@ class LocalGraph(Transport):
                 raise GraphError(
                     f"service {name} is already provided by {self._services[name].node}"
                 )
-            srv = self._services[name] = _Service(self, normalize(node), name, srv_type, handler)
+            srv = _Service(self, normalize(node), name, srv_type, handler, concurrent)
+            self._services[name] = srv
             return srv
 
     def call_service(
         self, name: str, srv_type: ServiceType | None, request: Message | None = None
     ) -> Message:
         name = normalize(name)
+        # RLock has no public "held by me": Condition asks it the same way.
+        inline = self._lock._is_owned()  # type: ignore[attr-defined]
         with self._lock:
             srv = self._services.get(name)
             if srv is None:
@@ -254,11 +282,57 @@ class LocalGraph(Transport):
                     f"service {name} takes a {srv.srv_type.request._type}, "
                     f"not a {type(request).__name__}"
                 )
+        if inline:  # a handler on another thread would wait for the lock this caller holds
+            return self._answer(srv, request)
+        return self._answer_in_time(srv, request)
+
+    def _answer(self, srv: _Service, request: Message) -> Message:
+        try:
+            return answer(srv, request, self._report)
+        except HandlerError as exc:
+            cause = exc.__cause__
+            raise ServiceError(f"service {srv.name} failed: {cause}") from cause
+
+    def _answer_in_time(self, srv: _Service, request: Message) -> Message:
+        """``srv``'s answer from a thread of its own, waited for ``service_timeout`` seconds."""
+        timeout = self.service_timeout
+        if not self._calls.acquire(timeout=timeout):
+            raise ServiceError(
+                f"service {srv.name}: {MAX_CALLS_IN_FLIGHT} calls already wait for their "
+                f"handlers, none ended within {timeout:g} s"
+            )
+        call = _Call()
+
+        def run() -> None:
             try:
-                return answer(srv, request, self._report)
-            except HandlerError as exc:
-                cause = exc.__cause__
-                raise ServiceError(f"service {name} failed: {cause}") from cause
+                if srv.concurrent:
+                    call.response = self._answer(srv, request)
+                else:
+                    with self._lock:
+                        if call.abandoned:  # its caller gave up while the executor was busy
+                            return
+                        call.response = self._answer(srv, request)
+            except BaseException as exc:  # handed to the caller, who raises it
+                call.error = exc
+            finally:
+                self._calls.release()
+                call.done.set()
+
+        worker = threading.Thread(target=run, name=f"dronenav-service {srv.name}", daemon=True)
+        try:
+            worker.start()
+        except BaseException:
+            self._calls.release()
+            raise
+        if not call.done.wait(timeout):
+            call.abandoned = True
+            raise ServiceError(
+                f"service {srv.name} did not answer within {timeout:g} s (service_timeout)"
+            )
+        if call.error is not None:
+            raise call.error
+        assert call.response is not None  # run() set one or the other
+        return call.response
 
     # --- timers -----------------------------------------------------------------------------
 
@@ -448,6 +522,22 @@ class LocalGraph(Transport):
         return self._stop
 
 
+@dataclass(eq=False)
+class _Call:
+    """One service call whose handler runs on its own thread."""
+
+    done: threading.Event = field(default_factory=threading.Event)
+    response: Message | None = None
+    error: BaseException | None = None
+    abandoned: bool = False
+
+
+def check_service_timeout(seconds: float) -> None:
+    """Refuse a service timeout that is not positive and finite seconds."""
+    if not (seconds > 0 and seconds < float("inf")):
+        raise ParameterError(f"service_timeout must be positive finite seconds, got {seconds!r}")
+
+
 @dataclass(frozen=True)
 class LocalOptions:
     """Options of the ``local`` transport: which clock the graph runs on."""
@@ -459,14 +549,20 @@ class LocalOptions:
     """How many times faster than the wall clock a ``wall`` clock runs (a factor)."""
     start_time: float | None = None
     """The clock's first reading in seconds (default: 0 for ``sim``, epoch seconds for ``wall``)."""
+    service_timeout: float = DEFAULT_SERVICE_TIMEOUT
+    """Seconds a service call waits for its handler before it fails."""
 
     def __post_init__(self) -> None:
         if not (self.speed > 0 and self.speed < float("inf")):
             raise ValueError(f"speed must be a positive finite factor, got {self.speed!r}")
+        check_service_timeout(self.service_timeout)
 
 
 def _open_local(options: LocalOptions) -> LocalGraph:
-    return LocalGraph(Clock(options.clock, speed=options.speed, start=options.start_time))
+    return LocalGraph(
+        Clock(options.clock, speed=options.speed, start=options.start_time),
+        service_timeout=options.service_timeout,
+    )
 
 
 LOCAL_TRANSPORT = TransportFactory(

@@ -124,9 +124,18 @@ class Node:
         return self._keep(handle)
 
     def create_service(
-        self, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
+        self,
+        name: str,
+        srv_type: ServiceType,
+        handler: Callable[[Any], Message],
+        *,
+        concurrent: bool = False,
     ) -> Handle:
-        handle = self.transport.advertise_service(self.name, self.resolve(name), srv_type, handler)
+        """Serve ``name``; ``concurrent``: the handler may run beside the node's callbacks
+        (see :meth:`Transport.advertise_service`)."""
+        handle = self.transport.advertise_service(
+            self.name, self.resolve(name), srv_type, handler, concurrent=concurrent
+        )
         return self._keep(handle)
 
     def call_service(

@@ -133,8 +133,17 @@ class Transport(abc.ABC):
 
     @abc.abstractmethod
     def advertise_service(
-        self, node: str, name: str, srv_type: ServiceType, handler: Callable[[Any], Message]
-    ) -> Handle: ...
+        self,
+        node: str,
+        name: str,
+        srv_type: ServiceType,
+        handler: Callable[[Any], Message],
+        *,
+        concurrent: bool = False,
+    ) -> Handle:
+        """Serve ``name`` with ``handler``. By default a handler runs one at a time with the
+        node's callbacks; ``concurrent`` says it may run beside them (it waits for something
+        elsewhere, or guards what it shares), so a slow one holds up no callback."""
 
     @abc.abstractmethod
     def call_service(self, name: str, srv_type: ServiceType | None, request: Message) -> Message:

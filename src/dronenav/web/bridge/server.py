@@ -59,7 +59,7 @@ class _QuietLogger(logging.LoggerAdapter[logging.Logger]):
 class BridgeOptions:
     """Tuning of the rosbridge server."""
 
-    service_timeout: float = 10.0
+    service_timeout: float = 5.0
     """Seconds to wait for a client that provides a service to answer a call."""
     max_message_bytes: int = 256 * 2**20
     """Largest frame a client may send (a 1000 x 1000 map is about 4 MB of JSON)."""

@@ -115,8 +115,9 @@ class ClientServices:
             old = self.services.pop(service, None)
             if old is not None:
                 old.close()
+            # the handler waits on the network: it must hold up none of the graph's callbacks
             self.services[service] = graph.advertise_service(
-                conn.serving.node, service, srv, handler
+                conn.serving.node, service, srv, handler, concurrent=True
             )
 
         await conn.graph(work)
