@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import threading
+import time
+from typing import Any
+
 import pytest
 
-from dronenav.graph import LocalGraph, ParameterError
+from dronenav.graph import Clock, ClockMode, LocalGraph, ParameterError
 from dronenav.maps import load_map
 from dronenav.msgs import (
     GetMap,
@@ -79,3 +83,51 @@ def test_change_map_reports_bad_metadata(tmp_path) -> None:  # type: ignore[no-u
     response = graph.call_service("/change_map", LoadMap, LoadMapRequest(map_url=str(yaml)))
     assert isinstance(response, LoadMapResponse)
     assert response.result == LoadMapResponse.RESULT_INVALID_MAP_METADATA
+
+
+def test_change_map_loads_beside_the_executor_and_keeps_the_old_map_meanwhile(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # A map file that takes a while to read (as a 60 MB YAML did for a minute) must stop
+    # neither the clock nor the other nodes, and /map keeps the old map until the new is read.
+    import dronenav.nodes.map_server as map_server
+
+    reading, release = threading.Event(), threading.Event()
+
+    def slow_load(*args: Any, **kwargs: Any) -> OccupancyGrid:
+        reading.set()
+        release.wait(timeout=10)
+        return load_map(*args, **kwargs)
+
+    graph = LocalGraph(Clock(ClockMode.WALL), service_timeout=10)
+    MapServer(graph, args=("medium0",))
+    probe = Probe(graph)
+    maps = probe.record("/map", OccupancyGrid)
+    ticks: list[float] = []
+    probe.node.create_timer(0.01, lambda: ticks.append(graph.now()))
+    monkeypatch.setattr(map_server, "load_map", slow_load)
+    graph.start()
+    try:
+        answers: list[Any] = []
+        caller = threading.Thread(
+            target=lambda: answers.append(
+                graph.call_service("/change_map", LoadMap, LoadMapRequest(map_url="small0"))
+            ),
+            daemon=True,
+        )
+        caller.start()
+        assert reading.wait(timeout=5)
+        before = len(ticks)
+        time.sleep(0.5)
+        assert len(ticks) - before >= 10, "the executor stood still while the map loaded"
+        assert [m.info.width for m in maps] == [20]  # the old map, still the only one
+        release.set()
+        caller.join(timeout=10)
+        assert answers and answers[0].result == LoadMapResponse.RESULT_SUCCESS
+        deadline = time.monotonic() + 5
+        while len(maps) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert [m.info.width for m in maps] == [20, 10]
+    finally:
+        release.set()
+        graph.shutdown()

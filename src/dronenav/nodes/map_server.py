@@ -7,10 +7,16 @@ packaged map) or the ``~map_file`` parameter. It is published latched on ``/map`
 node's namespace, so ``/change_map``) loads another map at run time; a map that cannot be read
 is answered with LoadMap's result code and logged, and the old map stays; ``static_map``
 (nav_msgs/GetMap) returns the current map.
+
+``change_map`` loads beside the graph's callbacks (a ``concurrent`` service): a big map file
+stops neither the clock, nor the simulator, nor the planner while it is read, and the old map
+stays published until the new one is ready. Changes are applied one at a time, in the order
+asked; a load that outlasts the caller's service timeout is still published once read.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 from dronenav.graph import ParameterError
@@ -75,7 +81,8 @@ class MapServer(StackNode):
         self.meta_pub = self.create_publisher(
             "/map_metadata", MapMetaData, latch=True, queue_size=1
         )
-        self.create_service("change_map", LoadMap, self._on_change_map)
+        self._changing = threading.Lock()  # one change_map at a time
+        self.create_service("change_map", LoadMap, self._on_change_map, concurrent=True)
         self.create_service("static_map", GetMap, self._on_static_map)
         self._publish(grid)
 
@@ -102,14 +109,19 @@ class MapServer(StackNode):
         self.meta_pub.publish(info)
 
     def _on_change_map(self, request: LoadMapRequest) -> LoadMapResponse:
-        try:
-            grid = self._read(request.map_url)
-        except MapLoadError as exc:
-            self.log.error(f"change_map: cannot load {request.map_url!r}, keeping the map: {exc}")
-            return LoadMapResponse(result=exc.code)
-        self.log.info(f"change_map: loading {request.map_url}")
-        self.map_file = request.map_url
-        self._publish(grid)
+        # Beside the callbacks: this reads files and publishes, and touches no state a callback
+        # changes; the current map is one reference, swapped once the new one is whole.
+        with self._changing:
+            try:
+                grid = self._read(request.map_url)
+            except MapLoadError as exc:
+                self.log.error(
+                    f"change_map: cannot load {request.map_url!r}, keeping the map: {exc}"
+                )
+                return LoadMapResponse(result=exc.code)
+            self.log.info(f"change_map: loading {request.map_url}")
+            self.map_file = request.map_url
+            self._publish(grid)
         return LoadMapResponse(map=grid, result=LoadMapResponse.RESULT_SUCCESS)
 
     def _on_static_map(self, request: GetMapRequest) -> GetMapResponse:
