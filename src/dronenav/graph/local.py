@@ -268,20 +268,21 @@ class LocalGraph(Transport):
         name = normalize(name)
         # RLock has no public "held by me": Condition asks it the same way.
         inline = self._lock._is_owned()  # type: ignore[attr-defined]
-        with self._lock:
-            srv = self._services.get(name)
-            if srv is None:
-                known = ", ".join(sorted(self._services)) or "none"
-                raise ServiceError(f"no service {name}; services: {known}")
-            if srv_type is not None and srv_type.name != srv.srv_type.name:
-                raise ServiceError(f"service {name} is a {srv.srv_type.name}, not {srv_type.name}")
-            if request is None:
-                request = srv.srv_type.request()
-            if not isinstance(request, srv.srv_type.request):
-                raise ServiceError(
-                    f"service {name} takes a {srv.srv_type.request._type}, "
-                    f"not a {type(request).__name__}"
-                )
+        # Read without the lock, which a long callback may hold: the table is changed under
+        # it, and one lookup or copy of a dict is atomic.
+        srv = self._services.get(name)
+        if srv is None:
+            known = ", ".join(sorted(self._services.copy())) or "none"
+            raise ServiceError(f"no service {name}; services: {known}")
+        if srv_type is not None and srv_type.name != srv.srv_type.name:
+            raise ServiceError(f"service {name} is a {srv.srv_type.name}, not {srv_type.name}")
+        if request is None:
+            request = srv.srv_type.request()
+        if not isinstance(request, srv.srv_type.request):
+            raise ServiceError(
+                f"service {name} takes a {srv.srv_type.request._type}, "
+                f"not a {type(request).__name__}"
+            )
         if inline:  # a handler on another thread would wait for the lock this caller holds
             return self._answer(srv, request)
         return self._answer_in_time(srv, request)
