@@ -29,7 +29,6 @@ import itertools
 import logging
 import threading
 import urllib.parse
-from dataclasses import dataclass
 from http import HTTPStatus
 from typing import Any
 
@@ -41,6 +40,7 @@ from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.bridge.connection import Connection, Serving
 from dronenav.web.bridge.errors import BridgeError
 from dronenav.web.bridge.frames import FrameCache
+from dronenav.web.bridge.options import BridgeOptions
 from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 from dronenav.web.bridge.rosapi import RosapiNode
 
@@ -53,28 +53,6 @@ class _QuietLogger(logging.LoggerAdapter[logging.Logger]):
 
     def log(self, level: int, msg: object, *args: Any, **kwargs: Any) -> None:
         super().log(logging.DEBUG if level == logging.INFO else level, msg, *args, **kwargs)
-
-
-@dataclass(frozen=True)
-class BridgeOptions:
-    """Tuning of the rosbridge server."""
-
-    service_timeout: float = 5.0
-    """Seconds to wait for a client that provides a service to answer a call."""
-    max_message_bytes: int = 256 * 2**20
-    """Largest frame a client may send (a 1000 x 1000 map is about 4 MB of JSON)."""
-    workers: int = 4
-    """Threads that apply clients' operations to the graph."""
-
-    def __post_init__(self) -> None:
-        if not self.service_timeout > 0:
-            raise BridgeError(
-                f"service_timeout must be positive seconds, got {self.service_timeout}"
-            )
-        if self.max_message_bytes < 1024:
-            raise BridgeError(f"max_message_bytes must be >= 1024, got {self.max_message_bytes}")
-        if self.workers < 1:
-            raise BridgeError(f"workers must be >= 1, got {self.workers}")
 
 
 class RosbridgeServer:
@@ -166,7 +144,7 @@ class RosbridgeServer:
             node=self._node.name,
             pool=pool,
             frames=FrameCache(pool, self.graph.now),
-            service_timeout=self.options.service_timeout,
+            options=self.options,
         )
         self._ready.clear()
         self._error = None
@@ -256,7 +234,8 @@ class RosbridgeServer:
             process_request=self._admit,
             compression=None,  # deflating megabytes of map JSON costs more CPU than loopback saves
             max_size=self.options.max_message_bytes,
-            max_queue=64,
+            max_queue=4,  # frames read ahead of the connection's pace, max_message_bytes each
+            close_timeout=self.options.close_timeout,
             logger=_QuietLogger(logging.getLogger("dronenav.web.websockets"), {}),
         )
         self._port = server.sockets[0].getsockname()[1] if server.sockets else self._port

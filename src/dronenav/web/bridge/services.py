@@ -50,10 +50,18 @@ class ClientServices:
     async def call_service(self, msg: dict[str, Any]) -> None:
         service = text_field(msg, "service")
         name = resolve(service, "/")  # a bad name fails here, answered as a status error
-        # a slow service holds up none of this client's topic operations
+        # A slow service holds up none of this client's topic operations; a client with
+        # max_calls calls under way waits here, and its further operations with it.
+        await self.conn.calls.acquire()
         self.conn.spawn(self._answer_call(msg, service, name))
 
     async def _answer_call(self, msg: dict[str, Any], service: str, name: str) -> None:
+        try:
+            await self._call(msg, service, name)
+        finally:
+            self.conn.calls.release()
+
+    async def _call(self, msg: dict[str, Any], service: str, name: str) -> None:
         args = msg.get("args")
         graph = self.conn.serving.graph
 
@@ -73,12 +81,10 @@ class ClientServices:
         except Exception as exc:  # every call is answered, a failure with its reason
             if not isinstance(exc, DronenavError | ValueError | TypeError):
                 _log.exception("call_service %s failed", service)
-            await self.conn.status("error", f"call_service {service}: {exc}", msg.get("id"))
-            await self.conn.send_quietly(
-                out + f', "values": {json.dumps(str(exc))}, "result": false}}'
-            )
+            self.conn.status("error", f"call_service {service}: {exc}", msg.get("id"))
+            self.conn.reply(out + f', "values": {json.dumps(str(exc))}, "result": false}}')
             return
-        await self.conn.send_quietly(out + f', "values": {values}, "result": true}}')
+        self.conn.reply(out + f', "values": {values}, "result": true}}')
 
     # --- services the client provides -------------------------------------------------------
 
@@ -100,7 +106,7 @@ class ClientServices:
                 f'{{"op": "call_service", "id": {json.dumps(cid)}, "service": {json.dumps(service)}, '
                 f'"args": {message_json(request)}}}'
             )
-            conn.loop.call_soon_threadsafe(conn.send_soon, text)
+            conn.loop.call_soon_threadsafe(conn.reply, text)
             try:
                 values = pending.future.result(timeout=timeout)
             except concurrent.futures.TimeoutError:
@@ -126,7 +132,7 @@ class ClientServices:
         service = graph_name(msg, "service")
         handle = self.services.pop(service, None)
         if handle is None:
-            await self.conn.status(
+            self.conn.status(
                 "warning",
                 f"unadvertise_service: this client does not provide {service}",
                 msg.get("id"),
@@ -139,9 +145,7 @@ class ClientServices:
         cid = msg.get("id")
         pending = self.pending.get(str(cid)) if cid is not None else None
         if pending is None:
-            self.conn.status_soon(
-                "warning", f"service_response for no pending call (id {cid!r})", cid
-            )
+            self.conn.status("warning", f"service_response for no pending call (id {cid!r})", cid)
             return
         if pending.future.done():
             return

@@ -100,9 +100,11 @@ class Subscription:
                 except Exception as exc:  # one message that cannot be encoded ends nothing
                     _log.exception("cannot encode a message of %s", self.topic)
                     text = f"subscribe {self.topic}: cannot send a message: {exc}"
-                    await self.conn.status("error", text, self.sid)
+                    self.conn.status("error", text, self.sid)
                     continue
-                await self.conn.send(data)
+                # One frame of this subscription waits in the connection's outbox at a time;
+                # meanwhile new messages replace the oldest in this subscription's queue.
+                await self.conn.publish(data)
                 last_sent = loop.time()
 
 
@@ -142,7 +144,7 @@ class ClientTopics:
         topic = graph_name(msg, "topic")
         entry = self.publishers.pop(topic, None)
         if entry is None:
-            await self.conn.status(
+            self.conn.status(
                 "warning", f"unadvertise: this client does not advertise {topic}", msg.get("id")
             )
             return
@@ -165,7 +167,7 @@ class ClientTopics:
         left_out = await self.conn.graph(work)
         if left_out:  # as rosbridge: published with defaults, and a warning
             text = f"publish {topic}: fields left out took their defaults: {', '.join(left_out)}"
-            await self.conn.status("warning", text, msg.get("id"))
+            self.conn.status("warning", text, msg.get("id"))
 
     async def subscribe(self, msg: dict[str, Any]) -> None:
         topic = graph_name(msg, "topic")
@@ -215,7 +217,7 @@ class ClientTopics:
             for s in gone:
                 del self.subs[s.sid]
         if not gone:
-            await self.conn.status("warning", f"unsubscribe: no subscription to {topic}", sid)
+            self.conn.status("warning", f"unsubscribe: no subscription to {topic}", sid)
         for sub in gone:
             await self._drop(sub)
 
