@@ -88,11 +88,11 @@ def test_a_flooding_client_that_never_reads_is_cut_off_and_costs_nothing_after(
     before = _rss_mb()
     bad = ws_frame(b"x" * 80)
     sent, began = 0, time.monotonic()
-    with raw_socket(stack.port) as flood:
-        with pytest.raises(OSError):  # reset: the server closed the connection
-            while sent < 200_000 and time.monotonic() - began < 60:
-                flood.sendall(bad)
-                sent += 1
+    # reset: the server closed the connection
+    with raw_socket(stack.port) as flood, pytest.raises(OSError):
+        while sent < 200_000 and time.monotonic() - began < 60:
+            flood.sendall(bad)
+            sent += 1
     assert sent < 200_000, "the server read every bad frame of a client that reads nothing"
     assert _rss_mb() - before < 40
     began = time.monotonic()
