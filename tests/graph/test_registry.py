@@ -51,7 +51,10 @@ def test_local_is_registered_and_opens_a_local_graph() -> None:
         ),
         ({"speed": "fast"}, r"transport local: parameter speed must be a finite number"),
         ({"speed": 0}, r"transport local: speed must be a positive finite factor, got 0"),
-        ({"clok": "sim"}, r"transport local has no option clok; options: clock, service_timeout, speed, start_time"),
+        (
+            {"clok": "sim"},
+            r"transport local has no option clok; options: clock, service_timeout, speed, start_time",
+        ),
     ],
 )
 def test_bad_options_name_transport_option_and_value(
