@@ -28,6 +28,7 @@ Endpoints (JSON unless noted)::
 from __future__ import annotations
 
 import http.server
+import io
 import json
 import logging
 import math
@@ -35,6 +36,7 @@ import mimetypes
 import socket
 import sys
 import threading
+import time
 import urllib.parse
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -64,6 +66,14 @@ _log = logging.getLogger("dronenav.web")
 DEFAULT_HTTP_PORT = 8080
 #: Largest request body, bytes (a 4000 x 4000 map in base64 with room to spare).
 MAX_BODY = 32 * 1024 * 1024
+#: Seconds a connection may leave the server waiting for the next bytes of a request.
+REQUEST_TIMEOUT = 10.0
+#: Slowest upload taken, bytes a second: a body must arrive within REQUEST_TIMEOUT plus its
+#: size at this rate, however its sender spaces its bytes.
+MIN_UPLOAD_RATE = 1024 * 1024
+#: Connections the kernel holds for the server before it accepts them (a page opening loads a
+#: dozen files at once; a burst of hundreds must wait, not be turned away).
+LISTEN_BACKLOG = 1024
 
 _CONTENT_TYPES = {
     ".html": "text/html; charset=utf-8",
@@ -101,6 +111,8 @@ class WebConfig:
             map list; "" when unknown).
         access: who may send requests (the page's own origin is added once bound); a ``host``
             beyond loopback needs its token.
+        request_timeout: seconds a client may keep the server waiting for the next bytes of a
+            request (then its connection is closed, freeing its thread).
     """
 
     bridge_port: int
@@ -114,6 +126,7 @@ class WebConfig:
     altitude: float = 5.0
     map_file: str = ""
     access: Access = field(default_factory=Access)
+    request_timeout: float = REQUEST_TIMEOUT
 
     def __post_init__(self) -> None:
         for name in ("bridge_port", "port"):
@@ -124,6 +137,10 @@ class WebConfig:
                 )
         if not math.isfinite(self.altitude) or self.altitude <= 0:
             raise DronenavError(f"web server: altitude must be > 0 metres, got {self.altitude!r}")
+        if not (0 < self.request_timeout < math.inf):
+            raise DronenavError(
+                f"web server: request_timeout must be positive seconds, got {self.request_timeout!r}"
+            )
 
     def roots(self) -> dict[str, Path]:
         """The map folders by root name."""
@@ -149,6 +166,19 @@ class _Handler(http.server.BaseHTTPRequestHandler):
     server: _Server
     protocol_version = "HTTP/1.1"
     _cookie: str | None = None
+
+    def setup(self) -> None:
+        # A request must arrive by a deadline, however its sender spaces its bytes: a stalled
+        # client, a trickling one, or an idle kept-alive one gives its thread back.
+        super().setup()
+        self.connection.settimeout(self.server.config.request_timeout)
+        self.rfile.close()  # the file StreamRequestHandler made; the socket stays open
+        self._reader = _TimedSocket(self.connection)
+        self.rfile = io.BufferedReader(self._reader)
+
+    def handle_one_request(self) -> None:
+        self._reader.deadline = time.monotonic() + self.server.config.request_timeout
+        super().handle_one_request()
 
     def log_message(self, format: str, *args: Any) -> None:
         _log.debug("%s %s", self.address_string(), format % args)
@@ -200,6 +230,14 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             self._error(exc.status, str(exc))
         except (BrokenPipeError, ConnectionResetError):
             pass
+        except TimeoutError:  # a stalled request: its thread goes back, the connection closes
+            self.close_connection = True
+            _log.info(
+                "web server: %s %s from %s timed out",
+                self.command,
+                shown(self.path),
+                self.client_address[0],
+            )
         except Exception as exc:  # a bug must answer 500, not hang the page
             _log.exception("web server: %s %s failed", self.command, self.path)
             self._error(500, f"{type(exc).__name__}: {exc}")
@@ -282,7 +320,7 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             raise WebError(411, "POST /api/maps needs a Content-Length") from None
         if not 0 < length <= MAX_BODY:
             raise WebError(413, f"request body of {length} bytes; at most {MAX_BODY}")
-        raw = self.rfile.read(length)
+        raw = self._body(length)
         try:
             body = json.loads(raw)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
@@ -293,10 +331,44 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         _log.info("saved map %s", entry["yaml"])
         self._json(201, entry)
 
+    def _body(self, length: int) -> bytes:
+        """The request's ``length`` bytes, within the request timeout plus length /
+        MIN_UPLOAD_RATE seconds (TimeoutError otherwise)."""
+        allowed = self.server.config.request_timeout + length / MIN_UPLOAD_RATE
+        self._reader.deadline = time.monotonic() + allowed
+        raw = self.rfile.read(length)
+        if len(raw) < length:
+            raise WebError(400, f"the body ended after {len(raw)} of {length} bytes")
+        return raw
+
+
+class _TimedSocket(io.RawIOBase):
+    """A connection's reading side that raises TimeoutError once ``deadline`` (monotonic
+    seconds) has passed, however many small reads came before."""
+
+    def __init__(self, sock: socket.socket) -> None:
+        self.sock = sock
+        self.deadline = math.inf
+        self.patience = sock.gettimeout() or REQUEST_TIMEOUT
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: Any) -> int:
+        left = self.deadline - time.monotonic()
+        if left <= 0:
+            raise TimeoutError("the request did not arrive in time")
+        self.sock.settimeout(min(left, self.patience))
+        try:
+            return self.sock.recv_into(buffer)
+        finally:
+            self.sock.settimeout(self.patience)  # writes get the whole timeout
+
 
 class _Server(http.server.ThreadingHTTPServer):
     daemon_threads = True
     allow_reuse_address = True
+    request_queue_size = LISTEN_BACKLOG
 
     def __init__(self, config: WebConfig) -> None:
         self.config = config
@@ -404,6 +476,7 @@ def port_is_free(host: str, port: int) -> bool:
 __all__ = [
     "DEFAULT_HTTP_PORT",
     "MAX_BODY",
+    "REQUEST_TIMEOUT",
     "WebConfig",
     "WebServer",
     "port_is_free",
