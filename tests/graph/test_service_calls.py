@@ -34,7 +34,7 @@ def test_a_handler_that_never_answers_fails_its_call_and_the_clock_runs_on() -> 
     try:
         for _ in range(3):  # repeatably: each call costs its caller the timeout, no one else
             before, started = len(ticks), time.monotonic()
-            with pytest.raises(ServiceError, match=r"/hung did not answer within 0.5 s"):
+            with pytest.raises(ServiceError, match=r"/hung did not answer within 0\.5 s"):
                 graph.call_service("/hung", SetBool, SetBoolRequest())
             assert 0.45 < time.monotonic() - started < 3
             assert len(ticks) - before >= 10, "the executor stood still during the call"
@@ -60,7 +60,7 @@ def test_a_serialized_handler_that_outlasts_its_caller_is_abandoned() -> None:
     graph.start()
     try:
         assert busy.wait(5)
-        with pytest.raises(ServiceError, match="did not answer within 0.3 s"):
+        with pytest.raises(ServiceError, match=r"did not answer within 0\.3 s"):
             graph.call_service("/quick", SetBool, SetBoolRequest(data=True))
         time.sleep(0.5)
         assert calls == []  # its caller gave up before the executor was free: not run late

@@ -414,7 +414,10 @@ class LocalGraph(Transport):
 
     def _report(self, node: str, where: str, exc: BaseException) -> None:
         text = f"{where}: {type(exc).__name__}: {exc}"
-        _log.error("[%s] %s\n%s", node, text, "".join(traceback.format_exception(exc)))
+        if isinstance(exc, ServiceError):  # a service the handler waited for said why: a line
+            _log.error("[%s] %s", node, text)
+        else:
+            _log.error("[%s] %s\n%s", node, text, "".join(traceback.format_exception(exc)))
         reporter = self._nodes.get(node)
         if reporter is not None:
             try:

@@ -1,0 +1,94 @@
+"""Stopping a stack while clients misbehave: one that never answers the closing handshake,
+one whose service a call waits for. The stack (and ``dronenav fly`` on SIGTERM) stops within
+a couple of seconds all the same."""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from contextlib import ExitStack
+from pathlib import Path
+
+import pytest
+
+from dronenav.graph import Node, ServiceError
+from dronenav.msgs import SetBool, SetBoolRequest
+from tests.cli.test_fly import start_fly
+from tests.support import free_port
+from tests.web.bridge_stack import RawClient, running_stack, wait_for
+from tests.web.raw_socket import raw_socket
+
+
+def test_a_stack_stops_in_a_couple_of_seconds_whatever_its_clients_do() -> None:
+    with ExitStack() as exits:
+        stack_cm = running_stack()
+        stack = stack_cm.__enter__()
+        closed = False
+        try:
+            exits.enter_context(raw_socket(stack.port))  # never answers the closing handshake
+            provider = exits.enter_context(RawClient(stack.port))
+            provider.send(
+                {"op": "advertise_service", "service": "/mute", "type": "std_srvs/SetBool"}
+            )
+            assert wait_for(lambda: "/mute" in stack.graph.service_types())
+            caller = exits.enter_context(RawClient(stack.port))
+            caller.send({"op": "call_service", "id": "m", "service": "/mute", "args": {}})
+            assert provider.recv("call_service")["service"] == "/mute"
+            failed: list[BaseException] = []
+            node = Node("mute_caller", stack.graph)
+
+            def call() -> None:  # a call from the graph's side, waiting too
+                try:
+                    node.call_service("/mute", SetBoolRequest(), SetBool)
+                except ServiceError as exc:
+                    failed.append(exc)
+
+            waiting = threading.Thread(target=call, daemon=True)
+            waiting.start()
+            assert provider.recv("call_service")["service"] == "/mute"
+            began = time.monotonic()
+            stack_cm.__exit__(None, None, None)
+            closed = True
+            assert time.monotonic() - began < 3  # it took 10 s: the closing handshake's wait
+            waiting.join(timeout=3)
+            assert failed and "disconnected" in str(failed[0])
+        finally:
+            if not closed:
+                stack_cm.__exit__(None, None, None)
+
+
+@pytest.mark.slow
+def test_fly_stops_on_sigterm_in_a_couple_of_seconds_whatever_its_clients_do(
+    tmp_path: Path,
+) -> None:
+    port = free_port()
+    proc, out, err = start_fly(tmp_path, "--no-browser", "--port", str(port), "--http-port", "0")
+    try:
+        out.wait_for("rosbridge on ", timeout_s=60)
+        with ExitStack() as exits:
+            exits.enter_context(raw_socket(port))
+            provider = exits.enter_context(RawClient(port))
+            provider.send(
+                {"op": "advertise_service", "service": "/mute", "type": "std_srvs/SetBool"}
+            )
+            caller = exits.enter_context(RawClient(port))
+            deadline = time.monotonic() + 10
+            while True:  # the advertise is applied before the call only on one connection
+                caller.send({"op": "call_service", "id": "m", "service": "/mute", "args": {}})
+                try:
+                    provider.recv("call_service", timeout=0.5)
+                    break
+                except TimeoutError:
+                    assert time.monotonic() < deadline, "the client's service never came up"
+            began = time.monotonic()
+            proc.send_signal(signal.SIGTERM)
+            proc.wait(timeout=30)
+            assert time.monotonic() - began < 3.5  # it took 10-15 s
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+    out.rest()
+    assert proc.returncode == 0, err.rest()
+    assert "Traceback" not in err.rest()
