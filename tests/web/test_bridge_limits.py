@@ -239,3 +239,28 @@ def test_a_slow_subscriber_holds_one_frame_per_subscription(stack: Stack) -> Non
             assert other.call("/rosapi/get_time")["result"] is True
     finally:
         node.close()
+
+
+def test_a_client_holds_a_bounded_number_of_registrations(stack: Stack) -> None:
+    server = RosbridgeServer(
+        stack.graph,
+        port=0,
+        node_name="few",
+        rosapi_name="few_rosapi",
+        options=BridgeOptions(max_registrations=3),
+    )
+    gps = "/uav/sensors/gps"
+    with server, RawClient(server.port) as client:
+        for n in range(3):
+            client.send({"op": "subscribe", "id": f"s{n}", "topic": gps, "queue_length": 10**9})
+        client.send({"op": "subscribe", "id": "s0", "topic": gps})  # the same one again
+        client.send({"op": "subscribe", "id": "s3", "topic": gps})
+        status = client.recv("status")
+        assert status["id"] == "s3"
+        assert "already holds 3 subscriptions, publishers and services (at most 3)" in status["msg"]
+        client.send({"op": "advertise_service", "service": "/more", "type": "std_srvs/SetBool"})
+        assert "at most 3" in client.recv("status")["msg"]
+        client.send({"op": "unsubscribe", "id": "s1", "topic": gps})
+        client.send({"op": "advertise", "topic": "/more_goals", "type": "geometry_msgs/Vector3"})
+        client.send({"op": "subscribe", "id": "s4", "topic": gps})
+        assert "at most 3" in client.recv("status")["msg"]

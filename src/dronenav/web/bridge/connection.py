@@ -23,6 +23,7 @@ from websockets.exceptions import ConnectionClosed
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Transport
+from dronenav.web.bridge.errors import ProtocolError
 from dronenav.web.bridge.frames import FrameCache
 from dronenav.web.bridge.operations import ON_ARRIVAL, QUEUED, SUPPORTED
 from dronenav.web.bridge.options import BridgeOptions
@@ -224,6 +225,16 @@ class Connection:
             await asyncio.sleep((1 - self._tokens) / options.max_rate)
             self._tokens, self._filled = 1.0, self.loop.time()
         self._tokens -= 1
+
+    def check_room(self, what: str) -> None:
+        """Refuse one more subscription, publisher or service beyond ``max_registrations``."""
+        limit = self.serving.options.max_registrations
+        held = len(self.topics.subs) + len(self.topics.publishers) + len(self.services.services)
+        if held >= limit:
+            raise ProtocolError(
+                f"{what}: this client already holds {held} subscriptions, publishers and "
+                f"services (at most {limit})"
+            )
 
     def _release(self) -> None:
         self.topics.release()

@@ -9,6 +9,9 @@ the server a bounded amount of memory and time, and the other clients nothing:
   client is read more slowly, so TCP holds it back;
 * at most ``max_pending_ops`` operations wait to be applied and ``max_calls`` of its service
   calls run at once; beyond that the server stops reading the client until they drain;
+* it holds at most ``max_registrations`` subscriptions, publishers and services in all (one
+  more is a status error), and a subscription queues at most ``max_queued_frames`` messages
+  whatever its ``queue_length``;
 * at most ``max_queued_frames`` frames, ``max_queued_bytes`` in all, wait to be written to the
   client. A topic frame that does not fit drops the oldest waiting topic frame; a reply (a
   status, a service response, a call of a service the client provides) that does not fit
@@ -41,6 +44,8 @@ class BridgeOptions:
     """Operations of one client read but not yet applied."""
     max_calls: int = 16
     """Service calls of one client under way at once."""
+    max_registrations: int = 1000
+    """Subscriptions, publishers and services one client holds in all."""
     max_queued_frames: int = 1000
     """Frames waiting to be written to one client."""
     max_queued_bytes: int = 64 * 2**20

@@ -92,6 +92,8 @@ class ClientServices:
         service = graph_name(msg, "service")
         srv = get_service_type(text_field(msg, "type"))
         conn = self.conn
+        if service not in self.services:
+            conn.check_room(f"advertise_service {service}")
         graph = conn.serving.graph
         timeout = conn.serving.service_timeout
 

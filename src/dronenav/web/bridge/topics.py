@@ -127,6 +127,7 @@ class ClientTopics:
             if cls is not None and cls is not known:
                 raise ProtocolError(f"{topic} is advertised as {known._type}, not {cls._type}")
             return known
+        self.conn.check_room(f"advertise {topic}")
         if cls is None:
             cls = graph_type(graph, topic, "advertise it with a type first")
         handle = graph.advertise(self.conn.serving.node, topic, cls, latch=latch, queue_size=queue)
@@ -174,12 +175,14 @@ class ClientTopics:
         type_name = text_field(msg, "type", required=False)
         compression = compression_field(msg)
         sid = str(msg.get("id") or f"subscribe:{topic}:{next(self._sub_ids)}")
+        if sid not in self.subs:
+            self.conn.check_room(f"subscribe {topic}")
         sub = Subscription(
             self.conn,
             sid,
             topic,
             count_field(msg, "throttle_rate"),
-            count_field(msg, "queue_length"),
+            min(count_field(msg, "queue_length"), self.conn.serving.options.max_queued_frames),
             compression,
         )
         graph = self.conn.serving.graph
