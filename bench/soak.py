@@ -16,21 +16,26 @@ verdict: whether any of them grew from the second quarter of the run to the last
 from __future__ import annotations
 
 import argparse
+import base64
+import contextlib
 import json
 import os
 import random
+import socket
 import statistics
 import tempfile
 import time
 import urllib.request
-from collections import Counter
+from collections import Counter, defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import websockets.sync.client
 
+from dronenav.graph import Node
 from dronenav.maps import load_map, packaged_maps
+from dronenav.msgs import Point, PoseStamped
 from dronenav.stack import FlyOptions, fly_stack
 
 
@@ -48,10 +53,8 @@ def sample(began: float, sim_s: float) -> Sample:
     fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
     sockets = 0
     for fd in os.listdir("/proc/self/fd"):
-        try:
+        with contextlib.suppress(OSError):  # closed meanwhile
             sockets += os.readlink(f"/proc/self/fd/{fd}").startswith("socket:")
-        except OSError:  # closed meanwhile
-            pass
     return Sample(
         wall_s=time.monotonic() - began,
         sim_s=sim_s,
@@ -86,22 +89,48 @@ class Control:
         self.ws.close()
 
 
+def inside(extent: tuple[float, float, float, float], here: Point, margin: float = 1.0) -> bool:
+    x0, y0, x1, y1 = extent
+    return x0 + margin <= here.x <= x1 - margin and y0 + margin <= here.y <= y1 - margin
+
+
 def bounds(name: str) -> tuple[float, float, float, float]:
     info = load_map(name).info
     x0, y0 = info.origin.position.x, info.origin.position.y
     return x0, y0, x0 + info.width * info.resolution, y0 + info.height * info.resolution
 
 
-def visit(port: int, rng: random.Random, drop: bool) -> None:
+def visit(port: int, rng: random.Random) -> None:
     """A client that subscribes to the GPS, reads a few messages and leaves."""
-    ws = websockets.sync.client.connect(f"ws://127.0.0.1:{port}", proxy=None).__enter__()
-    ws.send(json.dumps({"op": "subscribe", "topic": "/uav/sensors/gps", "throttle_rate": 0}))
-    for _ in range(rng.randint(1, 5)):
-        ws.recv(timeout=10)
-    if drop:  # gone without the closing handshake
-        ws.socket.close()
-    else:
-        ws.close()
+    with websockets.sync.client.connect(f"ws://127.0.0.1:{port}", proxy=None) as ws:
+        ws.send(json.dumps({"op": "subscribe", "topic": "/uav/sensors/gps"}))
+        for _ in range(rng.randint(1, 5)):
+            ws.recv(timeout=10)
+
+
+def drop_in(port: int) -> None:
+    """A client that opens a WebSocket by hand, subscribes to the GPS, reads a little and
+    closes its socket without the closing handshake."""
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as sock:
+        key = base64.b64encode(os.urandom(16)).decode()
+        sock.sendall(
+            (
+                f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
+                f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
+                "Sec-WebSocket-Version: 13\r\n\r\n"
+            ).encode()
+        )
+        answer = b""
+        while b"\r\n\r\n" not in answer:
+            chunk = sock.recv(1024)
+            if not chunk:
+                raise ConnectionError("the bridge closed the handshake")
+            answer += chunk
+        payload = json.dumps({"op": "subscribe", "topic": "/uav/sensors/gps"}).encode()
+        mask = os.urandom(4)
+        masked = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
+        sock.sendall(bytes([0x81, 0x80 | len(payload)]) + mask + masked)
+        sock.recv(4096)
 
 
 def main() -> None:
@@ -115,6 +144,7 @@ def main() -> None:
     maps = [m for m in packaged_maps() if load_map(m).info.width <= 200]
     extents = {m: bounds(m) for m in maps}
     actions: Counter[str] = Counter()
+    took: defaultdict[str, list[float]] = defaultdict(list)
     with tempfile.TemporaryDirectory() as maps_dir:
         stack = fly_stack(
             FlyOptions(
@@ -130,42 +160,60 @@ def main() -> None:
             assert stack.bridge is not None and stack.web is not None
             port, page = stack.bridge.port, stack.web.url
             control = Control(port)
+            position: list[Point | None] = [None]
+            probe = Node("soak_probe", stack.graph)
+            probe.create_subscription(
+                "/uav/sensors/gps",
+                PoseStamped,
+                lambda msg: position.__setitem__(0, msg.pose.position),
+                queue_size=1,
+            )
             current = stack.plan.args.get("map_file", "medium0.yaml").removesuffix(".yaml")
             start_sim = stack.graph.now()
             began = time.monotonic()
             samples = [sample(began, 0.0)]
             next_sample = began + args.sample
             while (sim := stack.graph.now() - start_sim) < args.sim_seconds:
-                roll = rng.random()
+                roll, acted = rng.random(), time.monotonic()
                 if roll < 0.45:
-                    x0, y0, x1, y1 = extents.get(current, (-10, -10, 10, 10))
+                    x0, y0, x1, y1 = extents[current]
                     goal = {
                         "x": rng.uniform(x0, x1),
                         "y": rng.uniform(y0, y1),
                         "z": rng.uniform(1.0, 6.0),
                     }
                     control.send({"op": "publish", "topic": "/uav/input/goal", "msg": goal})
-                    actions["goal"] += 1
+                    kind = "goal"
                 elif roll < 0.55:
-                    current = rng.choice(maps)
+                    # only maps the drone is over: on another it holds off the map, goal-less
+                    here = position[0]
+                    over = [m for m in maps if here is not None and inside(extents[m], here)]
+                    if not over:
+                        continue
+                    current = rng.choice(over)
                     reply = control.call("/change_map", {"map_url": current})
-                    actions["map change" if reply["result"] else "map change failed"] += 1
+                    kind = "map change" if reply["result"] else "map change failed"
                 elif roll < 0.65:
                     control.call(
                         "/rosapi/set_param",
                         {"name": "/path_planner/safe_distance", "value": str(rng.randint(0, 2))},
                     )
                     control.call("/path_planner/reconfigure", {})
-                    actions["reconfigure"] += 1
+                    kind = "reconfigure"
                 elif roll < 0.9:
-                    drop = rng.random() < 0.3
-                    visit(port, rng, drop)
-                    actions["client dropped" if drop else "client left"] += 1
+                    if rng.random() < 0.3:
+                        drop_in(port)
+                        kind = "client dropped"
+                    else:
+                        visit(port, rng)
+                        kind = "client left"
                 else:
                     for path in ("config.json", "api/maps"):
                         with urllib.request.urlopen(page + path, timeout=10) as resp:
                             resp.read()
-                    actions["page requests"] += 1
+                    kind = "page requests"
+                actions[kind] += 1
+                took[kind].append(time.monotonic() - acted)
                 time.sleep(rng.uniform(0.05, 0.3))
                 if time.monotonic() >= next_sample:
                     samples.append(sample(began, sim))
@@ -177,13 +225,17 @@ def main() -> None:
                     )
                     next_sample += args.sample
             control.close()
+            probe.close()
         finally:
             stack.close()
-    report(samples, actions)
+    report(samples, actions, took)
 
 
-def report(samples: list[Sample], actions: Counter[str]) -> None:
-    print("\nactions: " + ", ".join(f"{n} {what}" for what, n in sorted(actions.items())))
+def report(samples: list[Sample], actions: Counter[str], took: dict[str, list[float]]) -> None:
+    print("\nactions (count, median / max wall ms):")
+    for what, n in sorted(actions.items()):
+        times = took[what]
+        print(f"  {what}: {n}, {statistics.median(times) * 1000:.1f} / {max(times) * 1000:.1f} ms")
     quarter = max(1, len(samples) // 4)
     second, last = samples[quarter : 2 * quarter], samples[-quarter:]
     grew = []
