@@ -107,6 +107,7 @@ class Connection:
         """Service calls being answered, beside the operations."""
         self.status_level = "error"
         self.closed = False
+        self._closing: asyncio.Future[None] | None = None
         self._tokens = float(options.max_burst)
         self._filled = self.loop.time()
         self._log_budget = _LogBudget()
@@ -151,7 +152,7 @@ class Connection:
         self.outbox.close()
         self.services.fail_pending()
         _log.warning("client %d disconnected: %s", self.number, reason)
-        self.spawn(self._close(1008, reason))
+        self._closing = asyncio.ensure_future(self._close(1008, reason))
 
     async def _close(self, code: int, reason: str) -> None:
         text = (
@@ -211,6 +212,8 @@ class Connection:
             await asyncio.gather(worker, return_exceptions=True)
             for task in [writer, *self.tasks, *self.topics.senders()]:
                 task.cancel()
+            if self._closing is not None:  # the close frame with the reason, or the timeout
+                await self._closing
             await self.graph(self._release)
 
     async def _pace(self) -> None:
