@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from websockets.exceptions import ConnectionClosed
+from websockets.exceptions import ConnectionClosed, InvalidStatus
 
 from dronenav.graph import Node, ServiceError
 from dronenav.msgs import PoseStamped, SetBool, SetBoolRequest
@@ -264,3 +264,24 @@ def test_a_client_holds_a_bounded_number_of_registrations(stack: Stack) -> None:
         client.send({"op": "advertise", "topic": "/more_goals", "type": "geometry_msgs/Vector3"})
         client.send({"op": "subscribe", "id": "s4", "topic": gps})
         assert "at most 3" in client.recv("status")["msg"]
+
+
+def test_clients_beyond_the_limit_are_refused_busy(stack: Stack) -> None:
+    server = RosbridgeServer(
+        stack.graph,
+        port=0,
+        node_name="crowded",
+        rosapi_name="crowded_rosapi",
+        options=BridgeOptions(max_clients=2),
+    )
+    with server, RawClient(server.port) as first:
+        with RawClient(server.port):
+            assert first.call("/rosapi/get_time")["result"] is True  # both are served
+            with pytest.raises(InvalidStatus) as refused:
+                RawClient(server.port)
+            assert refused.value.response.status_code == 503
+            assert b"2 clients already connected" in refused.value.response.body
+        # one left: room again, once the server has let it go
+        assert wait_for(lambda: server.client_count == 1)
+        with RawClient(server.port) as third:
+            assert third.call("/rosapi/get_time")["result"] is True

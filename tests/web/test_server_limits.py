@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from dronenav.errors import DronenavError
+from dronenav.web import server as server_module
 from dronenav.web.server import WebConfig, WebServer
 from tests.web.bridge_stack import wait_for
 
@@ -118,3 +119,29 @@ def test_three_hundred_gets_at_once_are_all_answered(tmp_path: Path) -> None:
 def test_the_request_timeout_is_positive_seconds(tmp_path: Path) -> None:
     with pytest.raises(DronenavError, match="request_timeout must be positive seconds, got 0"):
         WebConfig(bridge_port=9191, maps_dir=tmp_path, request_timeout=0)
+
+
+def test_connections_beyond_the_limit_are_answered_busy(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(server_module, "MAX_CONNECTIONS", 5)
+    web = _serve(tmp_path, request_timeout=1.0)
+    try:
+        base = _request_threads()
+        with ExitStack() as held:
+            for _ in range(5):
+                sock = held.enter_context(socket.create_connection(("127.0.0.1", web.port), 5))
+                sock.sendall(b"GET / HTTP/1.1\r\n")  # and the rest never comes
+            assert wait_for(lambda: _request_threads() >= base + 5)
+            with socket.create_connection(("127.0.0.1", web.port), 5) as extra:
+                assert extra.recv(200).startswith(b"HTTP/1.1 503 Service Unavailable")
+            assert _request_threads() == base + 5  # the refused one took no thread
+        # once the stalled ones are cut off at their deadline, the server serves again
+        assert wait_for(lambda: _request_threads() <= base, timeout=10)
+        with socket.create_connection(("127.0.0.1", web.port), 5) as again:
+            again.sendall(
+                f"GET /config.json HTTP/1.1\r\nHost: 127.0.0.1:{web.port}\r\n\r\n".encode()
+            )
+            assert again.recv(200).startswith(b"HTTP/1.1 200 OK")
+    finally:
+        web.stop()

@@ -27,6 +27,7 @@ Endpoints (JSON unless noted)::
 
 from __future__ import annotations
 
+import contextlib
 import http.server
 import io
 import json
@@ -71,6 +72,8 @@ REQUEST_TIMEOUT = 10.0
 #: Slowest upload taken, bytes a second: a body must arrive within REQUEST_TIMEOUT plus its
 #: size at this rate, however its sender spaces its bytes.
 MIN_UPLOAD_RATE = 1024 * 1024
+#: Connections served at once (a thread each); one more is answered 503 and closed.
+MAX_CONNECTIONS = 512
 #: Connections the kernel holds for the server before it accepts them (a page opening loads a
 #: dozen files at once; a burst of hundreds must wait, not be turned away).
 LISTEN_BACKLOG = 1024
@@ -373,8 +376,38 @@ class _Server(http.server.ThreadingHTTPServer):
     def __init__(self, config: WebConfig) -> None:
         self.config = config
         self.save_lock = threading.Lock()
+        self._slots = threading.BoundedSemaphore(MAX_CONNECTIONS)
         super().__init__((config.host, config.port), _Handler)
         self.access = config.access.with_page_port(int(self.server_address[1]))
+
+    def process_request(self, request: Any, client_address: Any) -> None:
+        if not self._slots.acquire(blocking=False):
+            _log.warning(
+                "web server: refused %s: %d connections served already",
+                client_address[0],
+                MAX_CONNECTIONS,
+            )
+            with contextlib.suppress(OSError):  # a fresh socket takes a few bytes at once
+                request.sendall(_BUSY)
+            self.shutdown_request(request)
+            return
+        try:
+            super().process_request(request, client_address)
+        except BaseException:  # no thread: its slot is free again
+            self._slots.release()
+            raise
+
+    def process_request_thread(self, request: Any, client_address: Any) -> None:
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            self._slots.release()
+
+
+_BUSY = (
+    b"HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain\r\n"
+    b"Content-Length: 18\r\nConnection: close\r\n\r\nserver too busy.\r\n"
+)
 
 
 class WebServer:
@@ -476,6 +509,7 @@ def port_is_free(host: str, port: int) -> bool:
 __all__ = [
     "DEFAULT_HTTP_PORT",
     "MAX_BODY",
+    "MAX_CONNECTIONS",
     "REQUEST_TIMEOUT",
     "WebConfig",
     "WebServer",

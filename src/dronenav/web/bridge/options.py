@@ -1,7 +1,9 @@
 """The rosbridge server's tuning, and the limits each of its connections lives within.
 
-Every limit is per connection, so one client that floods, never reads, or nests deeply costs
-the server a bounded amount of memory and time, and the other clients nothing:
+Every limit but the first is per connection, so one client that floods, never reads, or nests
+deeply costs the server a bounded amount of memory and time, and the other clients nothing:
+
+* at most ``max_clients`` connections are served at once; one more is answered 503;
 
 * a frame the client sends is at most ``max_message_bytes`` and nests JSON at most
   ``max_depth`` deep (a deeper one is answered with a status error);
@@ -54,6 +56,8 @@ class BridgeOptions:
     """Seconds to wait for a client to answer the closing handshake before dropping it."""
     workers: int = 4
     """Threads that apply clients' operations to the graph."""
+    max_clients: int = 256
+    """Connections served at once (a page is one, each command-line call one)."""
 
     def __post_init__(self) -> None:
         for seconds in ("service_timeout", "max_rate", "close_timeout"):

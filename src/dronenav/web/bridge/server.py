@@ -88,6 +88,7 @@ class RosbridgeServer:
         self._error: BaseException | None = None
         self._serving: Serving | None = None
         self._client_numbers = itertools.count(1)
+        self._clients = 0  # connections being served (counted on the loop only)
         self._node: Node | None = None
         self._rosapi: RosapiNode | None = None
 
@@ -99,6 +100,11 @@ class RosbridgeServer:
     @property
     def url(self) -> str:
         return f"ws://{url_host(self.host)}:{self._port}"
+
+    @property
+    def client_count(self) -> int:
+        """The connections being served now."""
+        return self._clients
 
     @property
     def access(self) -> Access:
@@ -260,7 +266,18 @@ class RosbridgeServer:
         )
         reason = access.refusal(offered, bound=self.host, port=self._port)
         if reason is None:
-            return None
+            limit = self.options.max_clients
+            if self._clients < limit:
+                return None
+            _log.warning(
+                "rosbridge refused client %s: %d clients connected (at most %d)",
+                ws.remote_address,
+                self._clients,
+                limit,
+            )
+            return ws.respond(
+                HTTPStatus.SERVICE_UNAVAILABLE, f"refused: {limit} clients already connected\n"
+            )
         _log.warning(
             "rosbridge %s; client %s, Host %s, Origin %s",
             reason,
@@ -274,7 +291,9 @@ class RosbridgeServer:
         assert self._serving is not None  # start() made it before serving
         conn = Connection(self._serving, ws, next(self._client_numbers))
         _log.debug("client %d connected from %s", conn.number, ws.remote_address)
+        self._clients += 1
         try:
             await conn.run()
         finally:
+            self._clients -= 1
             _log.debug("client %d disconnected", conn.number)
