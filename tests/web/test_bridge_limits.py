@@ -7,6 +7,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
+import logging
 import threading
 import time
 from collections.abc import Iterator
@@ -74,6 +75,7 @@ def test_a_client_that_does_not_read_is_closed_with_the_reason(
         rosapi_name="small_rosapi",
         options=BridgeOptions(max_queued_frames=50, max_rate=100_000),
     )
+    caplog.set_level(logging.INFO, logger="dronenav.web.bridge")
     with server, raw_socket(server.port) as flood:
         bad = ws_frame(b"{}" * 40)
         with contextlib.suppress(OSError):  # the reset, once the server gave up
@@ -81,6 +83,9 @@ def test_a_client_that_does_not_read_is_closed_with_the_reason(
                 flood.sendall(bad)
     assert wait_for(lambda: "does not read its replies" in caplog.text)
     assert "(at most 50, 67108864 bytes)" in caplog.text
+    # thousands of bad frames, a few lines of log: 20 at once, then 5 a second
+    errors = [r for r in caplog.records if "not a JSON rosbridge message" in r.getMessage()]
+    assert 20 <= len(errors) < 100
 
 
 # --- frames: depth, size, rate -----------------------------------------------------------------
