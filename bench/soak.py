@@ -103,7 +103,10 @@ def bounds(name: str) -> tuple[float, float, float, float]:
 def visit(port: int, rng: random.Random) -> None:
     """A client that subscribes to the GPS, reads a few messages and leaves."""
     with websockets.sync.client.connect(f"ws://127.0.0.1:{port}", proxy=None) as ws:
-        ws.send(json.dumps({"op": "subscribe", "topic": "/uav/sensors/gps"}))
+        # at 20 Hz, as the page does: a client that reads a 100 Hz topic at 30 times real time
+        # slower than it comes has its own library stop reading, and its close waits 10 s
+        subscribe = {"op": "subscribe", "topic": "/uav/sensors/gps", "throttle_rate": 50}
+        ws.send(json.dumps(subscribe))
         for _ in range(rng.randint(1, 5)):
             ws.recv(timeout=10)
 
