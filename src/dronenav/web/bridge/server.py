@@ -29,7 +29,6 @@ import itertools
 import logging
 import threading
 import urllib.parse
-from dataclasses import dataclass
 from http import HTTPStatus
 from typing import Any
 
@@ -41,6 +40,7 @@ from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.bridge.connection import Connection, Serving
 from dronenav.web.bridge.errors import BridgeError
 from dronenav.web.bridge.frames import FrameCache
+from dronenav.web.bridge.options import BridgeOptions
 from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
 from dronenav.web.bridge.rosapi import RosapiNode
 
@@ -53,28 +53,6 @@ class _QuietLogger(logging.LoggerAdapter[logging.Logger]):
 
     def log(self, level: int, msg: object, *args: Any, **kwargs: Any) -> None:
         super().log(logging.DEBUG if level == logging.INFO else level, msg, *args, **kwargs)
-
-
-@dataclass(frozen=True)
-class BridgeOptions:
-    """Tuning of the rosbridge server."""
-
-    service_timeout: float = 10.0
-    """Seconds to wait for a client that provides a service to answer a call."""
-    max_message_bytes: int = 256 * 2**20
-    """Largest frame a client may send (a 1000 x 1000 map is about 4 MB of JSON)."""
-    workers: int = 4
-    """Threads that apply clients' operations to the graph."""
-
-    def __post_init__(self) -> None:
-        if not self.service_timeout > 0:
-            raise BridgeError(
-                f"service_timeout must be positive seconds, got {self.service_timeout}"
-            )
-        if self.max_message_bytes < 1024:
-            raise BridgeError(f"max_message_bytes must be >= 1024, got {self.max_message_bytes}")
-        if self.workers < 1:
-            raise BridgeError(f"workers must be >= 1, got {self.workers}")
 
 
 class RosbridgeServer:
@@ -110,6 +88,7 @@ class RosbridgeServer:
         self._error: BaseException | None = None
         self._serving: Serving | None = None
         self._client_numbers = itertools.count(1)
+        self._clients = 0  # connections being served (counted on the loop only)
         self._node: Node | None = None
         self._rosapi: RosapiNode | None = None
 
@@ -121,6 +100,11 @@ class RosbridgeServer:
     @property
     def url(self) -> str:
         return f"ws://{url_host(self.host)}:{self._port}"
+
+    @property
+    def client_count(self) -> int:
+        """The connections being served now."""
+        return self._clients
 
     @property
     def access(self) -> Access:
@@ -166,7 +150,7 @@ class RosbridgeServer:
             node=self._node.name,
             pool=pool,
             frames=FrameCache(pool, self.graph.now),
-            service_timeout=self.options.service_timeout,
+            options=self.options,
         )
         self._ready.clear()
         self._error = None
@@ -256,7 +240,8 @@ class RosbridgeServer:
             process_request=self._admit,
             compression=None,  # deflating megabytes of map JSON costs more CPU than loopback saves
             max_size=self.options.max_message_bytes,
-            max_queue=64,
+            max_queue=4,  # frames read ahead of the connection's pace, max_message_bytes each
+            close_timeout=self.options.close_timeout,
             logger=_QuietLogger(logging.getLogger("dronenav.web.websockets"), {}),
         )
         self._port = server.sockets[0].getsockname()[1] if server.sockets else self._port
@@ -281,7 +266,18 @@ class RosbridgeServer:
         )
         reason = access.refusal(offered, bound=self.host, port=self._port)
         if reason is None:
-            return None
+            limit = self.options.max_clients
+            if self._clients < limit:
+                return None
+            _log.warning(
+                "rosbridge refused client %s: %d clients connected (at most %d)",
+                ws.remote_address,
+                self._clients,
+                limit,
+            )
+            return ws.respond(
+                HTTPStatus.SERVICE_UNAVAILABLE, f"refused: {limit} clients already connected\n"
+            )
         _log.warning(
             "rosbridge %s; client %s, Host %s, Origin %s",
             reason,
@@ -295,7 +291,9 @@ class RosbridgeServer:
         assert self._serving is not None  # start() made it before serving
         conn = Connection(self._serving, ws, next(self._client_numbers))
         _log.debug("client %d connected from %s", conn.number, ws.remote_address)
+        self._clients += 1
         try:
             await conn.run()
         finally:
+            self._clients -= 1
             _log.debug("client %d disconnected", conn.number)
