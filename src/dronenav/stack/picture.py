@@ -174,9 +174,10 @@ def _draw_flight(
     canvas: Image.Image, frame: PlotFrame, report: MissionReport, until: float | None
 ) -> None:
     draw = ImageDraw.Draw(canvas)
-    # The track wide, about a sixth of a metre, and the plans thin on top of it: both show
-    # where the drone flew its plan, and where it did not.
-    width = min(6, max(3, round(frame.px_per_m / 6)))
+    # The track wide, about a fifth of a metre (4 .. 7 px), and the plans thin on top of it:
+    # the track's colour shows on both sides of the plan it flew.
+    width = min(7, max(4, round(frame.px_per_m / 5)))
+    plan_width = 1 if frame.px_per_m < 20 else 2
     track = [s for s in report.track if until is None or s[0] <= until]
     pixels = [frame.to_pixel(s[1], s[2]) for s in track]
     if track:
@@ -194,7 +195,7 @@ def _draw_flight(
         if len(points) < 2:
             continue
         colour = PATH_RGB if last else _OLD_PATH_RGB
-        draw.line([frame.to_pixel(px, py) for px, py in points], fill=colour, width=2)
+        draw.line([frame.to_pixel(px, py) for px, py in points], fill=colour, width=plan_width)
     if pixels:
         _disc(draw, pixels[0], 5, START_RGB)
     for index, goal in enumerate(report.goals, 1):
