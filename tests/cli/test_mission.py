@@ -145,3 +145,17 @@ def test_a_bad_output_path_is_one_line_before_flying(
 def test_frames_out_of_range_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["mission", "--map", "gap", "--goal", "0", "7", "--frames", "0"]) == 2
     assert capsys.readouterr().err == "dronenav mission: error: --frames must be 1..300, got 0\n"
+
+
+def test_an_output_that_cannot_be_made_is_one_line_and_leaves_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # /proc takes no new files, whoever asks (root included): the try to write fails
+    assert main(["mission", "--map", "gap", "--goal", "0", "7", "--png", "/proc/flight.png"]) == 2
+    assert capsys.readouterr().err == (
+        "dronenav mission: error: --png /proc/flight.png: cannot write it: No such file or directory\n"
+    )
+    # a folder that can be written: the try leaves no file behind when the mission fails early
+    out = tmp_path / "f.gif"
+    assert main(["mission", "--map", "nowhere", "--goal", "0", "7", "--gif", str(out)]) == 2
+    assert not out.exists()

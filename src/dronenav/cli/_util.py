@@ -108,8 +108,14 @@ def check_output(path: str | None, force: bool, option: str) -> Path | None:
         raise OutputPathError(
             f"{option} {out}: cannot write it, folder {out.parent} does not exist"
         )
-    if not os.access(out.parent, os.W_OK):
-        raise OutputPathError(
-            f"{option} {out}: cannot write it, folder {out.parent} is not writable"
-        )
+    existed = out.exists()
+    try:
+        # A real try (permissions, read-only or special file systems): append mode leaves a
+        # file that exists as it is, and one made here is removed again.
+        with out.open("ab"):
+            pass
+    except OSError as exc:
+        raise OutputPathError(f"{option} {out}: cannot write it: {exc.strerror}") from None
+    if not existed:
+        out.unlink()
     return out

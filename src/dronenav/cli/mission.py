@@ -194,7 +194,7 @@ def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
     try:
         flight_image(grid, report).save(out, format="PNG")
     except OSError as exc:
-        raise MissionError(f"--png {out}: cannot write the picture: {exc}") from None
+        raise MissionError(f"--png {out}: cannot write the picture: {exc.strerror}") from None
     return f"wrote {out}"
 
 
@@ -214,5 +214,5 @@ def _write_gif(grid: OccupancyGrid, report: MissionReport, out: Path, frames: in
             loop=0,
         )
     except OSError as exc:
-        raise MissionError(f"--gif {out}: cannot write the animation: {exc}") from None
+        raise MissionError(f"--gif {out}: cannot write the animation: {exc.strerror}") from None
     return f"wrote {out} ({len(pictures)} frames)"
