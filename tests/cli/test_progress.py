@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -151,6 +152,15 @@ def test_a_mission_on_a_terminal_shows_each_goal_then_erases_the_line() -> None:
     assert report.startswith("goal 1 (-4, 0, 5): reached\n"), text
     assert report.rstrip().endswith("mission succeeded")
     assert "\x1b" not in report
+
+
+def test_drawing_an_animation_on_a_terminal_says_which_frame(tmp_path: Path) -> None:
+    gif = tmp_path / "flight.gif"
+    status, text = run_on_a_terminal(*MISSION[:6], "--gif", str(gif), "--frames", "5")
+    assert status == 0, text
+    assert f"{ERASE}drawing {gif}: frame 1 of 5" in text and f"{ERASE}writing {gif}" in text
+    assert text.endswith(f"{ERASE}wrote {gif} (5 frames)\r\n"), text
+    assert gif.is_file()
 
 
 def test_a_mission_with_json_on_a_terminal_prints_no_line() -> None:

@@ -176,7 +176,9 @@ def run(args: argparse.Namespace) -> int:
     if png is not None:
         print(_write_png(grid, report, png), file=told)
     if gif is not None:
-        print(_write_gif(grid, report, gif, args.frames), file=told)
+        with line:  # a few seconds of drawing: say so on a terminal
+            written = _write_gif(grid, report, gif, args.frames, line)
+        print(written, file=told)
     return 0 if report.success else 1
 
 
@@ -198,10 +200,16 @@ def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
     return f"wrote {out}"
 
 
-def _write_gif(grid: OccupancyGrid, report: MissionReport, out: Path, frames: int) -> str:
+def _write_gif(
+    grid: OccupancyGrid, report: MissionReport, out: Path, frames: int, line: ProgressLine
+) -> str:
     from dronenav.stack import flight_frames
 
-    pictures = flight_frames(grid, report, frames, GIF_SIZE)
+    def drawing(k: int, n: int) -> None:
+        line.show(f"drawing {out}: frame {k} of {n}")
+
+    pictures = flight_frames(grid, report, frames, GIF_SIZE, drawing)
+    line.show(f"writing {out}", force=True)
     # 80 ms a frame; the last one lingers so that the loop reads well.
     durations = [80] * (len(pictures) - 1) + [2000]
     try:

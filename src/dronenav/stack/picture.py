@@ -11,7 +11,7 @@ same picture at times along the flight, for an animation. Both are pure: the cal
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -246,16 +246,22 @@ def frame_times(report: MissionReport, frames: int) -> list[float]:
 
 
 def flight_frames(
-    grid: OccupancyGrid, report: MissionReport, frames: int = 60, size: int = 480
+    grid: OccupancyGrid,
+    report: MissionReport,
+    frames: int = 60,
+    size: int = 480,
+    on_frame: Callable[[int, int], None] | None = None,
 ) -> list[Image.Image]:
     """The flight at ``frames`` moments (:func:`frame_times`), each a picture ``size`` pixels
     on its plot's longest side, in one shared palette (ready for a GIF); the map, the zone
-    and the legend are drawn once."""
+    and the legend are drawn once. ``on_frame(k, frames)`` is called as frame k is drawn."""
     FlightPicture(size)  # validates the size
     times = frame_times(report, frames)
     base, frame = _background(grid, report, size)
     pictures = []
-    for t in times:
+    for k, t in enumerate(times, 1):
+        if on_frame is not None:
+            on_frame(k, len(times))
         canvas = base.copy()
         _draw_flight(canvas, frame, report, t)
         pictures.append(canvas)
