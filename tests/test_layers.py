@@ -1,7 +1,8 @@
 """The package's floors, read from every module's imports (parsed, never executed).
 
 msgs, maps, planning and sim are pure layers; above them graph, then nodes, then launch, then
-stack (with web and ros1, the transports' own floors, beside it), then cli. A module may import only from its own floor or below; the
+stack (with web and ros1, the transports' own floors, beside it), then cli; labkit (the lab's
+tests of a user's planner) stands on planning alone. A module may import only from its own floor or below; the
 package's ``__init__`` and ``errors``, beneath every floor, import none. No module but the cli's
 sub-command loader imports a dronenav module by a string.
 """
@@ -19,7 +20,7 @@ from tests.support import ROOT
 
 PACKAGE = ROOT / "src" / "dronenav"
 PURE = ("msgs", "maps", "planning", "sim")
-UPPER = ("graph", "nodes", "launch", "stack", "web", "ros1", "cli")
+UPPER = ("graph", "nodes", "launch", "stack", "web", "ros1", "labkit", "cli")
 #: The floors nothing is above, so no rule limits them: the commands and ``python -m``.
 TOP = ("cli", "__main__")
 
@@ -39,6 +40,8 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "web": ("stack", "ros1", "cli"),
     "ros1": ("nodes", "launch", "stack", "web", "cli"),
     "stack": ("cli",),
+    # the lab's tests of a user's planner: planning and below (it runs the planner in a child)
+    "labkit": ("graph", "nodes", "launch", "stack", "web", "ros1", "cli"),
 }
 
 #: The one module allowed to import dronenav modules by name: the sub-command loader.

@@ -1,0 +1,131 @@
+"""``dronenav lab``: the lab's assignment against your own planner class.
+
+``dronenav lab test my_astar.py`` runs the lab's cases against the class (``AStarPlanner``
+unless the spec names another, ``my_astar.py:MyPlanner``) and exits 1 if any fails;
+``dronenav lab init DIR`` writes a starting point.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from dronenav.cli._util import add_command, add_command_group
+from dronenav.errors import DronenavError
+from dronenav.labkit import (
+    DEFAULT_CLASS,
+    DEFAULT_LONG_TIMEOUT_S,
+    DEFAULT_RANDOM_CASES,
+    DEFAULT_TIMEOUT_S,
+    Limits,
+    lab_cases,
+    report_json,
+    report_text,
+    run_cases,
+    select,
+    write_starter,
+)
+
+
+class LabUsageError(DronenavError):
+    """An option of ``dronenav lab`` is out of range."""
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``dronenav lab`` and its actions."""
+    sub = add_command_group(
+        subparsers,
+        "lab",
+        "The lab's A* assignment with your own planner class: test it, or start one.",
+        "dronenav lab init my_lab && cd my_lab && dronenav lab test my_astar.py",
+    )
+    test = add_command(
+        sub,
+        "test",
+        "Run the lab's cases against a planner class in the lab's shape "
+        "(AStarPlanner(safe_distance=...).plan(map_data, drone_position, goal_position)): the "
+        "lab's four published cases, a cul-de-sac, a path of over 10,000 cells (timed, peak "
+        "memory), the lab's input validation and seeded random maps against dronenav's "
+        "shortest paths. Exit status 1 if any case fails.",
+        "dronenav lab test my_astar.py:AStarPlanner --timeout 5",
+    )
+    test.add_argument(
+        "planner", help=f"FILE.py or FILE.py:CLASS (the class defaults to {DEFAULT_CLASS})"
+    )
+    test.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    test.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="S",
+        help=f"seconds each case may take (default {DEFAULT_TIMEOUT_S:g})",
+    )
+    test.add_argument(
+        "--long-timeout",
+        type=float,
+        default=DEFAULT_LONG_TIMEOUT_S,
+        metavar="S",
+        help=f"seconds the long-path case may take (default {DEFAULT_LONG_TIMEOUT_S:g})",
+    )
+    test.add_argument(
+        "--seed", type=int, default=0, help="seed of the random maps (default 0)"
+    )
+    test.add_argument(
+        "--random",
+        type=int,
+        default=DEFAULT_RANDOM_CASES,
+        metavar="N",
+        help=f"how many random maps (default {DEFAULT_RANDOM_CASES})",
+    )
+    test.add_argument(
+        "-k",
+        dest="only",
+        action="append",
+        default=[],
+        metavar="TEXT",
+        help="run only the cases whose name or group contains TEXT (repeatable)",
+    )
+    test.set_defaults(func=run_test)
+
+    init = add_command(
+        sub,
+        "init",
+        "Write a starting point into DIR: my_astar.py (the lab's class with get_neighbors, "
+        "validate_data and expand_obstacles written, plan left to write) and test_my_astar.py "
+        "(unittest, the lab's four cases).",
+        "dronenav lab init my_lab",
+    )
+    init.add_argument("dir", help="folder to write into (made if missing)")
+    init.add_argument("--force", action="store_true", help="replace files that exist")
+    init.set_defaults(func=run_init)
+
+
+def run_test(args: argparse.Namespace) -> int:
+    """Run the cases; 0 if every one passed, 1 otherwise."""
+    if args.random < 0:
+        raise LabUsageError(f"--random must be >= 0, got {args.random}")
+    try:
+        limits = Limits(args.timeout, args.long_timeout)
+    except ValueError as exc:
+        raise LabUsageError(f"--timeout / --long-timeout: {exc}") from None
+    cases = list(select(lab_cases(args.seed, args.random), args.only))
+    if not cases:
+        raise LabUsageError(f"no case matches -k {' -k '.join(args.only)}")
+    report = run_cases(args.planner, cases, limits)
+    print(report_json(report) if args.json else report_text(report))
+    return 0 if report.passed else 1
+
+
+def run_init(args: argparse.Namespace) -> int:
+    """Write the starter files and say what to do next."""
+    folder = Path(args.dir)
+    written = write_starter(folder, args.force)
+    for path in written:
+        print(f"wrote {path}")
+    print(
+        f"next: write AStarPlanner.plan in {written[0]}, then\n"
+        f"  cd {folder} && python -m unittest test_my_astar.py\n"
+        f"  dronenav lab test {written[0].name}\n"
+        f"  dronenav fly --planner {written[0].name}:AStarPlanner"
+    )
+    return 0

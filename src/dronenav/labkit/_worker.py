@@ -1,0 +1,132 @@
+"""The process that runs a user's planner for ``dronenav lab test``: ``python -m
+dronenav.labkit._worker SPEC``.
+
+The planner is untrusted code: it may raise, print, loop for ever or end the process. It runs
+here, apart from the judge, which can then abandon it at a time limit. The protocol is JSON,
+one object a line: this process says ``{"ready": true}``, then ``{"loaded": ...}`` or
+``{"load_error": ...}``; then for each request read from stdin (a case's inputs) it answers
+with the call's outcome (see :func:`dronenav.labkit.judge.run_from_reply`). Replies go to a
+copy of the original stdout; the planner's own output (``print``, or C code writing to file
+descriptor 1) goes to stderr, or into the reply's ``output`` while a case runs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import os
+import sys
+import time
+import tracemalloc
+import traceback
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from dronenav.labkit.judge import path_shape
+from dronenav.labkit.spec import load_planner_class
+
+#: Characters of the planner's printed output kept for a case's report (the last ones).
+OUTPUT_TAIL = 2000
+
+
+class _Tail(io.TextIOBase):
+    """A text stream keeping only its last OUTPUT_TAIL characters (bounded memory)."""
+
+    def __init__(self) -> None:
+        self.text = ""
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, s: str) -> int:
+        self.text = (self.text + s)[-OUTPUT_TAIL:]
+        return len(s)
+
+
+def _where(exc: BaseException, planner_file: Path | None) -> str:
+    """``file:line`` of the innermost frame in the planner's file (else the innermost frame
+    outside this module), relative to the working folder when it lies under it."""
+    frames = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename != __file__]
+    if planner_file is not None:
+        own = [f for f in frames if Path(f.filename).resolve() == planner_file]
+        frames = own or frames
+    if not frames:
+        return ""
+    path = Path(frames[-1].filename)
+    with contextlib.suppress(ValueError):
+        path = path.resolve().relative_to(Path.cwd())
+    return f"{path}:{frames[-1].lineno}"
+
+
+def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_frame.f_code.co_filename == __file__:
+        tb = tb.tb_next  # this module's frames say nothing about the planner
+    text = "".join(traceback.format_exception(type(exc), exc, tb))
+    return {
+        "type": type(exc).__name__,
+        "message": str(exc),
+        "traceback": text,
+        "where": _where(exc, planner_file),
+        "assertion": isinstance(exc, AssertionError),
+    }
+
+
+def _run_case(planner_class: type, request: dict[str, Any], planner_file: Path | None) -> dict:
+    map_data = np.array(request["map"], dtype=np.float64)
+    drone, goal = request["drone"], request["goal"]
+    measure = bool(request.get("measure"))
+    output = _Tail()
+    reply: dict[str, Any] = {}
+    with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
+        try:
+            planner = planner_class(safe_distance=request["safe_distance"])
+            if measure:
+                tracemalloc.start()
+            begin = time.perf_counter()
+            try:
+                value = planner.plan(map_data, drone, goal)
+                reply["seconds"] = time.perf_counter() - begin
+                if measure:
+                    reply["peak_bytes"] = tracemalloc.get_traced_memory()[1]
+            finally:
+                if measure:
+                    tracemalloc.stop()
+            cells, problem = path_shape(value)
+            reply.update(returned=True, cells=cells, shape_problem=problem)
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # the planner's own failure, SystemExit included
+            reply["error"] = _error(exc, planner_file)
+    reply["output"] = output.text
+    return reply
+
+
+def main(argv: list[str]) -> int:
+    """Load the planner named by ``argv[0]`` and answer requests until stdin ends."""
+    replies: TextIO = os.fdopen(os.dup(1), "w", encoding="utf-8")
+    os.dup2(2, 1)  # from here on, anything written to stdout goes to stderr
+
+    def say(message: dict[str, Any]) -> None:
+        replies.write(json.dumps(message) + "\n")
+        replies.flush()
+
+    say({"ready": True})
+    try:
+        planner_class, planner_file = load_planner_class(argv[0])
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:
+        say({"load_error": _error(exc, None)})
+        return 0
+    say({"loaded": {"class": planner_class.__qualname__}})
+    for line in sys.stdin:
+        say(_run_case(planner_class, json.loads(line), planner_file))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
