@@ -21,12 +21,14 @@ import time
 import tracemalloc
 import traceback
 from pathlib import Path
+from types import TracebackType
 from typing import Any, TextIO
 
 import numpy as np
 
 from dronenav.labkit.judge import path_shape
-from dronenav.labkit.spec import load_planner_class
+from dronenav.errors import DronenavError
+from dronenav.labkit.spec import load_planner_class, parse_spec
 
 #: Characters of the planner's printed output kept for a case's report (the last ones).
 OUTPUT_TAIL = 2000
@@ -46,31 +48,54 @@ class _Tail(io.TextIOBase):
         return len(s)
 
 
-def _where(exc: BaseException, planner_file: Path | None) -> str:
-    """``file:line`` of the innermost frame in the planner's file (else the innermost frame
-    outside this module), relative to the working folder when it lies under it."""
-    frames = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename != __file__]
+def _frames_from(exc: BaseException, planner_file: Path | None) -> TracebackType | None:
+    """The traceback from the first frame in the planner's file (if any is), else from the
+    first frame outside this module: what the planner's author needs to see."""
+    first = exc.__traceback__
+    while first is not None and first.tb_frame.f_code.co_filename == __file__:
+        first = first.tb_next
     if planner_file is not None:
-        own = [f for f in frames if Path(f.filename).resolve() == planner_file]
-        frames = own or frames
-    if not frames:
-        return ""
-    path = Path(frames[-1].filename)
+        tb = first
+        while tb is not None:
+            if Path(tb.tb_frame.f_code.co_filename).resolve() == planner_file:
+                return tb
+            tb = tb.tb_next
+    return first
+
+
+def _where(exc: BaseException, tb: TracebackType | None, planner_file: Path | None) -> str:
+    """``file:line`` of the innermost frame in the planner's file (else the innermost frame of
+    ``tb``), relative to the working folder when it lies under it."""
+    if isinstance(exc, SyntaxError) and exc.filename:
+        filename, line = exc.filename, exc.lineno
+    else:
+        frames = traceback.extract_tb(tb)
+        if planner_file is not None:
+            frames = [f for f in frames if Path(f.filename).resolve() == planner_file] or frames
+        if not frames:
+            return ""
+        filename, line = frames[-1].filename, frames[-1].lineno
+    path = Path(filename)
     with contextlib.suppress(ValueError):
         path = path.resolve().relative_to(Path.cwd())
-    return f"{path}:{frames[-1].lineno}"
+    return f"{path}:{line}"
 
 
 def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
-    tb = exc.__traceback__
-    while tb is not None and tb.tb_frame.f_code.co_filename == __file__:
-        tb = tb.tb_next  # this module's frames say nothing about the planner
-    text = "".join(traceback.format_exception(type(exc), exc, tb))
+    if isinstance(exc, DronenavError):  # dronenav's own word on the spec: its message is all
+        return {
+            "type": type(exc).__name__,
+            "message": str(exc),
+            "traceback": "",
+            "where": "",
+            "assertion": False,
+        }
+    tb = _frames_from(exc, planner_file)
     return {
         "type": type(exc).__name__,
         "message": str(exc),
-        "traceback": text,
-        "where": _where(exc, planner_file),
+        "traceback": "".join(traceback.format_exception(type(exc), exc, tb)),
+        "where": _where(exc, tb, planner_file),
         "assertion": isinstance(exc, AssertionError),
     }
 
@@ -89,11 +114,10 @@ def _run_case(planner_class: type, request: dict[str, Any], planner_file: Path |
             begin = time.perf_counter()
             try:
                 value = planner.plan(map_data, drone, goal)
+            finally:
                 reply["seconds"] = time.perf_counter() - begin
                 if measure:
                     reply["peak_bytes"] = tracemalloc.get_traced_memory()[1]
-            finally:
-                if measure:
                     tracemalloc.stop()
             cells, problem = path_shape(value)
             reply.update(returned=True, cells=cells, shape_problem=problem)
@@ -115,12 +139,14 @@ def main(argv: list[str]) -> int:
         replies.flush()
 
     say({"ready": True})
+    planner_file: Path | None = None
     try:
+        planner_file = parse_spec(argv[0])[0].resolve()
         planner_class, planner_file = load_planner_class(argv[0])
     except KeyboardInterrupt:
         raise
     except BaseException as exc:
-        say({"load_error": _error(exc, None)})
+        say({"load_error": _error(exc, planner_file)})
         return 0
     say({"loaded": {"class": planner_class.__qualname__}})
     for line in sys.stdin:

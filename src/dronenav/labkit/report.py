@@ -72,7 +72,15 @@ def report_text(report: LabReport) -> str:
             f"{result.verdict.detail}"
         )
     failures = [r for r in report.results if not r.verdict.passed]
+    shown: dict[tuple[str, str, str], str] = {}  # an error already shown in full -> its case
     for result in failures:
+        error = result.run.error
+        key = (error.type, error.message, error.where) if error is not None else None
+        if key is not None and key in shown:
+            lines += ["", f"--- {result.case.name}: the same {error.type} as {shown[key]}"]
+            continue
+        if key is not None:
+            shown[key] = result.case.name
         lines += ["", *_failure(result)]
     passed = len(report.results) - len(failures)
     lines.append("")
