@@ -39,6 +39,7 @@ TEXTBOOK = """\
         return None
 """
 
+
 def source(plan_body: str = TEXTBOOK, extra: str = "") -> str:
     """The starter with ``plan_body`` in place of its TODO line and ``extra`` (methods of the
     class) appended."""
@@ -49,7 +50,7 @@ def source(plan_body: str = TEXTBOOK, extra: str = "") -> str:
 
 #: Only the 4 straight neighbours: every diagonal path comes out longer.
 FOUR_CONNECTED = source(
-    extra='''
+    extra="""
     def get_neighbors(self, node_in, map_in):
         x, y = node_in
         cells = [[x - 1, y], [x, y - 1], [x, y + 1], [x + 1, y]]
@@ -58,7 +59,7 @@ FOUR_CONNECTED = source(
             for cx, cy in cells
             if 0 <= cx < map_in.shape[0] and 0 <= cy < map_in.shape[1] and map_in[cx][cy] == 0
         ]
-'''
+"""
 )
 
 #: Plans on the map as given: the obstacles are never grown.

@@ -67,9 +67,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="S",
         help=f"seconds the long-path case may take (default {DEFAULT_LONG_TIMEOUT_S:g})",
     )
-    test.add_argument(
-        "--seed", type=int, default=0, help="seed of the random maps (default 0)"
-    )
+    test.add_argument("--seed", type=int, default=0, help="seed of the random maps (default 0)")
     test.add_argument(
         "--random",
         type=int,

@@ -13,13 +13,14 @@ descriptor 1) goes to stderr, or into the reply's ``output`` while a case runs.
 from __future__ import annotations
 
 import contextlib
+import inspect
 import io
 import json
 import os
 import sys
 import time
-import tracemalloc
 import traceback
+import tracemalloc
 from pathlib import Path
 from types import TracebackType
 from typing import Any, TextIO
@@ -27,8 +28,8 @@ from typing import Any, TextIO
 import numpy as np
 
 from dronenav.labkit.judge import path_shape
-from dronenav.errors import DronenavError
-from dronenav.labkit.spec import load_planner_class, parse_spec
+from dronenav.labkit.spec import LabSpecError, lab_spec, load_lab_class
+from dronenav.planning.planners.spec import SpecKind
 
 #: Characters of the planner's printed output kept for a case's report (the last ones).
 OUTPUT_TAIL = 2000
@@ -69,7 +70,7 @@ def _where(exc: BaseException, tb: TracebackType | None, planner_file: Path | No
     if isinstance(exc, SyntaxError) and exc.filename:
         filename, line = exc.filename, exc.lineno
     else:
-        frames = traceback.extract_tb(tb)
+        frames = list(traceback.extract_tb(tb))
         if planner_file is not None:
             frames = [f for f in frames if Path(f.filename).resolve() == planner_file] or frames
         if not frames:
@@ -82,7 +83,7 @@ def _where(exc: BaseException, tb: TracebackType | None, planner_file: Path | No
 
 
 def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
-    if isinstance(exc, DronenavError):  # dronenav's own word on the spec: its message is all
+    if isinstance(exc, LabSpecError):  # dronenav's own word on the spec: its message is all
         return {
             "type": type(exc).__name__,
             "message": str(exc),
@@ -91,10 +92,14 @@ def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
             "assertion": False,
         }
     tb = _frames_from(exc, planner_file)
+    if isinstance(exc, SyntaxError):  # the frames are the importer's; the file and line say it
+        text = "".join(traceback.format_exception_only(type(exc), exc))
+    else:
+        text = "".join(traceback.format_exception(type(exc), exc, tb))
     return {
         "type": type(exc).__name__,
         "message": str(exc),
-        "traceback": "".join(traceback.format_exception(type(exc), exc, tb)),
+        "traceback": text,
         "where": _where(exc, tb, planner_file),
         "assertion": isinstance(exc, AssertionError),
     }
@@ -141,8 +146,12 @@ def main(argv: list[str]) -> int:
     say({"ready": True})
     planner_file: Path | None = None
     try:
-        planner_file = parse_spec(argv[0])[0].resolve()
-        planner_class, planner_file = load_planner_class(argv[0])
+        spec = lab_spec(argv[0])
+        if spec.kind is SpecKind.FILE:
+            planner_file = spec.path.resolve()
+        planner_class = load_lab_class(spec)
+        with contextlib.suppress(TypeError, OSError):
+            planner_file = Path(inspect.getfile(planner_class)).resolve()
     except KeyboardInterrupt:
         raise
     except BaseException as exc:

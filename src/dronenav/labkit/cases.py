@@ -215,7 +215,9 @@ def validation_cases() -> list[LabCase]:
     walls[2][2] = OBSTACLE
     walls[7][7] = OBSTACLE
 
-    def case(name: str, about: str, grid: npt.NDArray[np.float64], drone: Any, goal: Any) -> LabCase:
+    def case(
+        name: str, about: str, grid: npt.NDArray[np.float64], drone: Any, goal: Any
+    ) -> LabCase:
         return LabCase(name, Group.VALIDATION, Kind.REFUSES, about, grid, drone, goal)
 
     return [

@@ -63,9 +63,9 @@ def draw_lab_map(
         chars[cell] = "r"
     for cell in expected_cells & returned_cells:
         chars[cell] = "*"
-    for mark, cell in (("S", drone), ("G", goal)):
-        if cell is not None and _inside(cell, shape):
-            chars[cell[0], cell[1]] = mark
+    for mark, end in (("S", drone), ("G", goal)):
+        if end is not None and _inside(end, shape):
+            chars[end[0], end[1]] = mark
     centre: Sequence[int] = drone if drone is not None and _inside(drone, shape) else (0, 0)
     if returned is not None and focus is not None and 0 <= focus < len(returned):
         bad = returned[focus]

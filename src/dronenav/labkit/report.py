@@ -74,20 +74,18 @@ def report_text(report: LabReport) -> str:
     failures = [r for r in report.results if not r.verdict.passed]
     shown: dict[tuple[str, str, str], str] = {}  # an error already shown in full -> its case
     for result in failures:
-        error = result.run.error
-        key = (error.type, error.message, error.where) if error is not None else None
-        if key is not None and key in shown:
-            lines += ["", f"--- {result.case.name}: the same {error.type} as {shown[key]}"]
-            continue
-        if key is not None:
+        failure = result.run.error
+        if failure is not None:
+            key = (failure.type, failure.message, failure.where)
+            if key in shown:
+                lines += ["", f"--- {result.case.name}: the same {failure.type} as {shown[key]}"]
+                continue
             shown[key] = result.case.name
         lines += ["", *_failure(result)]
     passed = len(report.results) - len(failures)
     lines.append("")
     summary = f"{passed} passed, {len(failures)} failed of {len(report.results)} cases"
-    lines.append(
-        f"{'FAILED' if failures else 'PASSED'}: {summary} in {report.seconds:.1f} s"
-    )
+    lines.append(f"{'FAILED' if failures else 'PASSED'}: {summary} in {report.seconds:.1f} s")
     return "\n".join(lines)
 
 

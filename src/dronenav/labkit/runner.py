@@ -7,6 +7,7 @@ that case only. The child is killed and a fresh one loads the class again for th
 
 from __future__ import annotations
 
+import contextlib
 import json
 import queue
 import subprocess
@@ -19,7 +20,7 @@ from typing import Any
 
 from dronenav.labkit.cases import LabCase
 from dronenav.labkit.judge import PlannerError, Run, Verdict, judge, run_from_reply
-from dronenav.labkit.spec import parse_spec
+from dronenav.labkit.spec import lab_spec
 
 #: Seconds each case's ``plan`` call may take, unless told otherwise.
 DEFAULT_TIMEOUT_S = 10.0
@@ -145,10 +146,9 @@ class _Child:
 
     def close(self) -> None:
         if self.proc.stdin is not None:
-            try:
+            # the child may be gone already: then there is nothing left to tell it
+            with contextlib.suppress(BrokenPipeError, OSError):
                 self.proc.stdin.close()
-            except (BrokenPipeError, OSError):
-                pass  # the child is gone already: nothing left to tell it
         try:
             self.proc.wait(timeout=5)
         except subprocess.TimeoutExpired:
@@ -195,9 +195,9 @@ def run_cases(spec: str, cases: Iterable[LabCase], limits: Limits | None = None)
     """Run ``cases`` against the planner class of ``spec`` and judge each answer.
 
     Raises:
-        LabSpecError: ``spec`` names no Python file.
+        LabSpecError: ``spec`` names no file or module (:func:`~dronenav.labkit.spec.lab_spec`).
     """
-    parse_spec(spec)
+    target = lab_spec(spec).text
     limits = limits or Limits()
     begin = time.perf_counter()
     results: list[CaseResult] = []
@@ -205,7 +205,7 @@ def run_cases(spec: str, cases: Iterable[LabCase], limits: Limits | None = None)
     try:
         for case in cases:
             if child is None:
-                child, load_error = _start(spec, limits)
+                child, load_error = _start(target, limits)
                 if load_error is not None:
                     return LabReport(spec, results, load_error, time.perf_counter() - begin)
             assert child is not None

@@ -1,61 +1,57 @@
-"""Naming the planner under test: ``my_astar.py`` or ``my_astar.py:AStarPlanner``."""
+"""Naming the planner under test: ``my_astar.py``, ``my_astar.py:AStarPlanner`` or
+``mypkg.planning:AStarPlanner``.
+
+The names are dronenav's planner names (:mod:`dronenav.planning.planners.spec`), with one
+shorthand for the lab: a file alone means its class :data:`DEFAULT_CLASS`. The class must have
+the lab's shape (:func:`dronenav.planning.lab_shape.lab_shape_problem`).
+"""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 from dronenav.errors import DronenavError
+from dronenav.planning.errors import PlanningError
+from dronenav.planning.lab_shape import lab_shape_problem
+from dronenav.planning.planners.spec import (
+    PlannerSpec,
+    SpecKind,
+    load_spec_object,
+    parse_planner_spec,
+)
 
 #: The class a file names when the spec gives none: the lab's.
 DEFAULT_CLASS = "AStarPlanner"
 
 
 class LabSpecError(DronenavError):
-    """The planner to test is named wrongly or cannot be found."""
+    """The planner to test is named wrongly, cannot be found, or has not the lab's shape."""
 
 
-def parse_spec(spec: str) -> tuple[Path, str]:
-    """``"dir/my_astar.py:Cls"`` -> ``(Path("dir/my_astar.py"), "Cls")``; the class defaults to
-    :data:`DEFAULT_CLASS`. The file must exist."""
-    file, _, name = spec.rpartition(":")
-    if not (file.endswith(".py") and name.isidentifier()):
-        file, name = spec, DEFAULT_CLASS
-    path = Path(file)
-    if path.suffix != ".py":
+def lab_spec(text: str) -> PlannerSpec:
+    """``text`` parsed as a file or module spec, ``FILE.py`` standing for
+    ``FILE.py:AStarPlanner``. Raises :class:`LabSpecError` for a registered name or a missing file."""
+    if text.endswith(".py"):
+        text = f"{text}:{DEFAULT_CLASS}"
+    try:
+        spec = parse_planner_spec(text)
+    except PlanningError as exc:
+        raise LabSpecError(str(exc)) from None
+    if spec.kind is SpecKind.NAME:
         raise LabSpecError(
-            f"{spec!r}: name a Python file, e.g. my_astar.py or my_astar.py:AStarPlanner"
+            f"{text!r}: name the class to test by its file (my_astar.py, my_astar.py:CLASS) "
+            "or module (mypkg.planning:CLASS); dronenav's own planners need no lab test"
         )
-    if not path.is_file():
-        raise LabSpecError(f"{spec!r}: no file {path}")
-    return path, name
+    return spec
 
 
-def load_planner_class(spec: str) -> tuple[type, Path]:
-    """Import the file of ``spec`` as a module and return its class and the file's resolved path.
-
-    The file's folder goes first on ``sys.path``, as when the file is run as a script, so that
-    it can import its neighbours.
-    """
-    path, name = parse_spec(spec)
-    path = path.resolve()
-    sys.path.insert(0, str(path.parent))
-    module_spec = importlib.util.spec_from_file_location(path.stem, path)
-    if module_spec is None or module_spec.loader is None:
-        raise LabSpecError(f"{spec!r}: cannot import {path}")
-    module = importlib.util.module_from_spec(module_spec)
-    sys.modules[path.stem] = module
-    module_spec.loader.exec_module(module)
-    planner_class = getattr(module, name, None)
-    if not isinstance(planner_class, type):
-        classes = sorted(k for k, v in vars(module).items() if isinstance(v, type))
-        raise LabSpecError(
-            f"{path.name} has no class {name} (its classes: {', '.join(classes) or 'none'})"
-        )
-    if not callable(getattr(planner_class, "plan", None)):
-        raise LabSpecError(
-            f"{path.name}:{name} has no plan method; the lab's class has "
-            "plan(map_data, drone_position, goal_position)"
-        )
-    return planner_class, path
+def load_lab_class(spec: PlannerSpec) -> type:
+    """Import the class ``spec`` names (the user's code runs: its exceptions propagate) and
+    check that it has the lab's shape; :class:`LabSpecError` says what it lacks."""
+    try:
+        planner_class = load_spec_object(spec)
+    except PlanningError as exc:
+        raise LabSpecError(str(exc)) from None
+    why = lab_shape_problem(planner_class)
+    if why is not None:
+        raise LabSpecError(f"{spec.label} is not a planner in the lab's shape: {why}")
+    assert isinstance(planner_class, type)
+    return planner_class
