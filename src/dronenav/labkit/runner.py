@@ -127,6 +127,7 @@ class _Child:
 
     def ended(self) -> str:
         """How the child ended: ``exit status 3`` or ``killed by signal 9``."""
+        self.close()
         code = self.proc.wait()
         return f"killed by signal {-code}" if code < 0 else f"exit status {code}"
 
