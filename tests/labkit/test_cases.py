@@ -221,8 +221,17 @@ def test_path_shape_is_what_the_labs_assert_equal_accepts(value: object, words: 
 
 def test_the_judge_of_runs_that_did_not_return() -> None:
     case = _case("straight_x")
-    error = PlannerError("KeyError", "(5, 5)", "Traceback...", "my_astar.py:42", False)
-    assert judge(case, Run(error=error)).detail == "raised KeyError: (5, 5) (my_astar.py:42)"
+    error = PlannerError(
+        type="KeyError",
+        message="(5, 5)",
+        summary="KeyError: (5, 5) (my_astar.py, line 42, in plan)",
+        traceback="Traceback...",
+        where="my_astar.py:42",
+        assertion=False,
+    )
+    assert judge(case, Run(error=error)).detail == (
+        "raised KeyError: (5, 5) (my_astar.py, line 42, in plan)"
+    )
     assert judge(case, Run(timed_out_s=2.5)).detail == "timed out after 2.5 s"
     assert "ended during the case (exit status 3)" in judge(case, Run(ended="exit status 3")).detail
     assert judge(case, Run(returned=True, cells=None)).detail == (
@@ -233,14 +242,12 @@ def test_the_judge_of_runs_that_did_not_return() -> None:
 
 def test_the_judge_of_refusals() -> None:
     case = _case("goal_is_drone")
-    assertion = PlannerError("AssertionError", "same cell", "", "my_astar.py:9", True)
-    other = PlannerError("IndexError", "out of range", "", "my_astar.py:12", False)
+    assertion = PlannerError("AssertionError", "same cell", "", "", "my_astar.py:9", True)
+    other = PlannerError("IndexError", "out of range", "", "", "my_astar.py:12", False)
     assert judge(case, Run(error=assertion)).passed
     refused = judge(case, Run(error=other))
     assert not refused.passed
-    assert (
-        refused.detail == "raised IndexError: out of range (my_astar.py:12), not an AssertionError"
-    )
+    assert refused.detail == "raised IndexError: out of range, not an AssertionError"
     returned = judge(case, Run(returned=True, cells=[[5, 5]]))
     assert (
         returned.detail == "returned a path of 1 cells instead of refusing with an AssertionError"

@@ -49,7 +49,9 @@ def test_an_exception_names_the_planners_file_and_line(here: Path) -> None:
     first = report.results[0]
     assert first.run.error is not None
     assert first.run.error.where == f"my_astar.py:{line}"
-    assert first.verdict.detail == f"raised TypeError: unhashable type: 'list' (my_astar.py:{line})"
+    assert first.verdict.detail == (
+        f"raised TypeError: unhashable type: 'list' (my_astar.py, line {line}, in plan)"
+    )
     # The traceback starts in the planner's file: none of dronenav's frames.
     trace = first.run.error.traceback
     assert trace.splitlines()[1].strip() == f'File "{path}", line {line}, in plan'
@@ -123,7 +125,7 @@ def test_planners_that_do_not_load(here: Path) -> None:
     planners.write(here, "raise RuntimeError('no map server here')\n", "early.py")
     error = run_cases("early.py", _cases("straight_x")).load_error
     assert error is not None and error.where == "early.py:1"
-    assert error.line() == "RuntimeError: no map server here (early.py:1)"
+    assert error.line() == "RuntimeError: no map server here (early.py, line 1, in <module>)"
 
 
 def test_specs_that_name_no_class_file_are_refused_at_once(here: Path) -> None:

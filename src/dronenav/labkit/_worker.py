@@ -22,7 +22,6 @@ import time
 import traceback
 import tracemalloc
 from pathlib import Path
-from types import TracebackType
 from typing import Any, TextIO
 
 import numpy as np
@@ -30,6 +29,7 @@ import numpy as np
 from dronenav.labkit.judge import path_shape
 from dronenav.labkit.spec import LabSpecError, lab_spec, load_lab_class
 from dronenav.planning.planners.spec import SpecKind
+from dronenav.planning.sandbox import user_traceback
 
 #: Characters of the planner's printed output kept for a case's report (the last ones).
 OUTPUT_TAIL = 2000
@@ -49,28 +49,13 @@ class _Tail(io.TextIOBase):
         return len(s)
 
 
-def _frames_from(exc: BaseException, planner_file: Path | None) -> TracebackType | None:
-    """The traceback from the first frame in the planner's file (if any is), else from the
-    first frame outside this module: what the planner's author needs to see."""
-    first = exc.__traceback__
-    while first is not None and first.tb_frame.f_code.co_filename == __file__:
-        first = first.tb_next
-    if planner_file is not None:
-        tb = first
-        while tb is not None:
-            if Path(tb.tb_frame.f_code.co_filename).resolve() == planner_file:
-                return tb
-            tb = tb.tb_next
-    return first
-
-
-def _where(exc: BaseException, tb: TracebackType | None, planner_file: Path | None) -> str:
-    """``file:line`` of the innermost frame in the planner's file (else the innermost frame of
-    ``tb``), relative to the working folder when it lies under it."""
+def _where(exc: BaseException, planner_file: Path | None) -> str:
+    """``file:line`` of the innermost frame in the planner's file (else the innermost frame
+    outside this module), relative to the working folder when it lies under it."""
     if isinstance(exc, SyntaxError) and exc.filename:
         filename, line = exc.filename, exc.lineno
     else:
-        frames = list(traceback.extract_tb(tb))
+        frames = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename != __file__]
         if planner_file is not None:
             frames = [f for f in frames if Path(f.filename).resolve() == planner_file] or frames
         if not frames:
@@ -84,23 +69,15 @@ def _where(exc: BaseException, tb: TracebackType | None, planner_file: Path | No
 
 def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
     if isinstance(exc, LabSpecError):  # dronenav's own word on the spec: its message is all
-        return {
-            "type": type(exc).__name__,
-            "message": str(exc),
-            "traceback": "",
-            "where": "",
-            "assertion": False,
-        }
-    tb = _frames_from(exc, planner_file)
-    if isinstance(exc, SyntaxError):  # the frames are the importer's; the file and line say it
-        text = "".join(traceback.format_exception_only(type(exc), exc))
-    else:
-        text = "".join(traceback.format_exception(type(exc), exc, tb))
+        summary, text = f"{type(exc).__name__}: {exc}", ""
+    else:  # the planner's failure, told as a failing plan is told when flying it
+        summary, text = user_traceback(exc)
     return {
         "type": type(exc).__name__,
         "message": str(exc),
+        "summary": summary,
         "traceback": text,
-        "where": _where(exc, tb, planner_file),
+        "where": "" if isinstance(exc, LabSpecError) else _where(exc, planner_file),
         "assertion": isinstance(exc, AssertionError),
     }
 

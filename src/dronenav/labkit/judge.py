@@ -41,21 +41,23 @@ class PlannerError:
     Attributes:
         type: the exception's class name (``AssertionError``).
         message: ``str()`` of the exception.
-        traceback: the traceback text, the frames of the planner's own code first-hand.
+        summary: one line, as dronenav reports a failing planner wherever it runs:
+            ``KeyError: (5, 5) (my_astar.py, line 42, in plan)``.
+        traceback: the traceback text, the planner's own frames only.
         where: ``file:line`` of the innermost frame in the planner's file, or "" if none.
         assertion: whether the exception is an ``AssertionError`` (or a subclass).
     """
 
     type: str
     message: str
+    summary: str
     traceback: str
     where: str
     assertion: bool
 
     def line(self) -> str:
-        """``ValueError: bad cell (my_astar.py:42)``."""
-        text = f"{self.type}: {self.message}" if self.message else self.type
-        return f"{text} ({self.where})" if self.where else text
+        """The summary, or ``type: message`` when there is none."""
+        return self.summary or (f"{self.type}: {self.message}" if self.message else self.type)
 
 
 @dataclass(frozen=True)

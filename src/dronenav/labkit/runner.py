@@ -177,7 +177,7 @@ def _start(spec: str, limits: Limits) -> tuple[_Child | None, PlannerError | Non
             if ready == "timeout"
             else f"ended ({child.ended()})"
         )
-        return None, PlannerError("StartError", f"the planner's process {how}", "", "", False)
+        return None, PlannerError("StartError", f"the planner's process {how}", "", "", "", False)
     loaded = child.next_reply(limits.case_s)
     if isinstance(loaded, str):
         message = (
@@ -185,7 +185,7 @@ def _start(spec: str, limits: Limits) -> tuple[_Child | None, PlannerError | Non
             if loaded == "timeout"
             else f"the planner's process ended while importing it ({child.ended()})"
         )
-        return None, PlannerError("LoadError", message, "", "", False)
+        return None, PlannerError("LoadError", message, "", "", "", False)
     if "load_error" in loaded:
         child.close()
         return None, PlannerError(**loaded["load_error"])
