@@ -21,6 +21,7 @@ from dronenav.labkit.judge import path_shape, shortest_path
 from dronenav.labkit.picture import draw_lab_map
 from dronenav.labkit.starter import starter_text
 from dronenav.planning import AStarPlanner
+from tests.labkit import planners
 from tests.planning.reference import priority_queue_astar
 
 
@@ -284,3 +285,35 @@ def test_the_picture_of_a_big_map_is_a_window_round_the_first_wrong_cell() -> No
     assert all(len(r) == len("115 ") + 64 for r in rows[:32])
     assert "!" in text
     assert "showing x 118..181, y 84..115" in rows[-1]
+
+
+def _in_process(source: str) -> type:
+    namespace: dict[str, object] = {}
+    exec(compile(source, "my_astar.py", "exec"), namespace)
+    planner_class = namespace["AStarPlanner"]
+    assert isinstance(planner_class, type)
+    return planner_class
+
+
+def _answer(planner_class: type, case: LabCase) -> Run:
+    value = planner_class(safe_distance=case.safe_distance).plan(*case.inputs())
+    cells, problem = path_shape(value)
+    return Run(returned=True, cells=cells, shape_problem=problem)
+
+
+def test_the_random_comparison_catches_an_overestimating_heuristic() -> None:
+    # A* with the Manhattan distance as its heuristic overestimates diagonal moves: it finds a
+    # path, legal but not always the shortest. The seeded maps are big enough to show it.
+    manhattan = planners.source(
+        planners.TEXTBOOK.replace(
+            "new_cost + math.dist(neighbor, goal)",
+            "new_cost + abs(neighbor[0] - goal[0]) + abs(neighbor[1] - goal[1])",
+        )
+    )
+    textbook, greedy = _in_process(planners.source()), _in_process(manhattan)
+    cases = [random_case(0, k) for k in range(20)]
+    assert all(judge(c, _answer(textbook, c)).passed for c in cases)
+    verdicts = [judge(c, _answer(greedy, c)) for c in cases]
+    longer = [v for v in verdicts if not v.passed]
+    assert len(longer) >= 3, [v.detail for v in verdicts]
+    assert all(" longer)" in v.detail and "the shortest is" in v.detail for v in longer)

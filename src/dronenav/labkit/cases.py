@@ -237,11 +237,11 @@ def validation_cases() -> list[LabCase]:
 
 
 def _random_map(rng: np.random.Generator) -> npt.NDArray[np.float64]:
-    """A map of 8..40 by 8..40 cells (rarely square, so that x and y cannot be swapped
+    """A map of 10..60 by 10..60 cells (rarely square, so that x and y cannot be swapped
     unnoticed) with scattered obstacles and a few walls."""
-    nx, ny = (int(v) for v in rng.integers(8, 41, size=2))
+    nx, ny = (int(v) for v in rng.integers(10, 61, size=2))
     grid = np.where(rng.random((nx, ny)) < rng.uniform(0.05, 0.2), float(OBSTACLE), 0.0)
-    for _ in range(int(rng.integers(0, 4))):
+    for _ in range(int(rng.integers(0, 6))):
         x, y = int(rng.integers(0, nx)), int(rng.integers(0, ny))
         length = int(rng.integers(3, max(nx, ny)))
         if rng.random() < 0.5:
@@ -251,9 +251,16 @@ def _random_map(rng: np.random.Generator) -> npt.NDArray[np.float64]:
     return grid
 
 
+#: Tries at drawing a drone and a goal apart by RANDOM_SPREAD of the map's diagonal.
+_PAIR_TRIES = 50
+#: How far apart a random case's drone and goal are (at least), as a share of the diagonal.
+RANDOM_SPREAD = 0.4
+
+
 def random_case(seed: int, index: int) -> LabCase:
     """The ``index``-th seeded map of run ``seed``: a drone and a goal on free cells (of the
-    map as given) between which a path exists at the case's safe distance (0, 1 or 2)."""
+    map as given), mostly far apart, between which a path exists at the case's safe distance
+    (0, 1 or 2)."""
     rng = np.random.default_rng([seed, index])
     while True:
         grid = _random_map(rng)
@@ -261,7 +268,11 @@ def random_case(seed: int, index: int) -> LabCase:
         free = np.argwhere(grid == 0)
         if len(free) < 2:
             continue
-        a, b = rng.choice(len(free), size=2, replace=False)
+        far = RANDOM_SPREAD * float(np.hypot(*grid.shape))
+        for _ in range(_PAIR_TRIES):
+            a, b = rng.choice(len(free), size=2, replace=False)
+            if float(np.hypot(*(free[a] - free[b]))) >= far:
+                break
         drone = [int(v) for v in free[a]]
         goal = [int(v) for v in free[b]]
         if Reference(safe_distance=safe).plan(grid, drone, goal) is None:

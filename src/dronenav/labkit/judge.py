@@ -217,7 +217,7 @@ def _failure_of(run: Run) -> str:
 
 
 def _summary(cells: Cells, run: Run) -> str:
-    parts = [f"{len(cells):,} cells, length {_length(cells):.3f}"]
+    parts = [f"{len(cells):,} cells, length {_length(cells):,.3f}"]
     if run.peak_bytes is not None:
         parts.append(f"peak memory {run.peak_bytes / 1e6:.1f} MB")
     return ", ".join(parts)
@@ -265,7 +265,7 @@ def judge(case: LabCase, run: Run) -> Verdict:
         what = "the lab's path" if case.kind is Kind.EXACT else "the shortest"
         return Verdict(
             False,
-            f"length {length:.3f}, {what} is {optimum:.3f} ({length - optimum:.3f} longer)",
+            f"length {length:,.3f}, {what} is {optimum:,.3f} ({length - optimum:,.3f} longer)",
             expected,
         )
     if case.kind is Kind.EXACT:
