@@ -88,15 +88,16 @@ def test_a_planner_that_ends_its_process_fails_that_case_only(here: Path) -> Non
 
 def test_what_the_planner_prints_is_kept_and_shown_on_failure(here: Path) -> None:
     noisy = planners.source(
-        "        import os\n\n"
-        "        print('expanding', drone_position)\n"
+        "        import os, sys\n\n"
+        "        print('expanding', drone_position, 'read', repr(sys.stdin.read()))\n"
         "        os.write(1, b'straight to the descriptor\\n')\n"
         "        return [drone_position]\n"
     )
     planners.write(here, noisy)
-    report = run_cases("my_astar.py", _cases("straight_x"))
-    (result,) = report.results
-    assert result.run.output == "expanding [5, 5]\n"
+    report = run_cases("my_astar.py", _cases("straight"))
+    # Neither the planner's output nor its reading of stdin disturbs the requests and replies.
+    result, second = report.results
+    assert second.run.output == result.run.output == "expanding [5, 5] read ''\n"
     assert result.verdict.detail == "the path ends at [5, 5], not at the goal [1, 5]"
     assert "what the planner printed (last lines):\n  expanding [5, 5]" in report_text(report)
 

@@ -5,9 +5,10 @@ The planner is untrusted code: it may raise, print, loop for ever or end the pro
 here, apart from the judge, which can then abandon it at a time limit. The protocol is JSON,
 one object a line: this process says ``{"ready": true}``, then ``{"loaded": ...}`` or
 ``{"load_error": ...}``; then for each request read from stdin (a case's inputs) it answers
-with the call's outcome (see :func:`dronenav.labkit.judge.run_from_reply`). Replies go to a
-copy of the original stdout; the planner's own output (``print``, or C code writing to file
-descriptor 1) goes to stderr, or into the reply's ``output`` while a case runs.
+with the call's outcome (see :func:`dronenav.labkit.judge.run_from_reply`). Requests and
+replies use copies of the original stdin and stdout: the planner reads an empty stdin, and its
+own output (``print``, or C code writing to file descriptor 1) goes to stderr, or into the
+reply's ``output`` while a case runs.
 """
 
 from __future__ import annotations
@@ -114,7 +115,11 @@ def _run_case(planner_class: type, request: dict[str, Any], planner_file: Path |
 def main(argv: list[str]) -> int:
     """Load the planner named by ``argv[0]`` and answer requests until stdin ends."""
     replies: TextIO = os.fdopen(os.dup(1), "w", encoding="utf-8")
+    requests: TextIO = os.fdopen(os.dup(0), "r", encoding="utf-8")
     os.dup2(2, 1)  # from here on, anything written to stdout goes to stderr
+    # and a planner that reads its input (input(), sys.stdin) reads nothing, not the requests
+    with open(os.devnull, "rb") as nothing:
+        os.dup2(nothing.fileno(), 0)
 
     def say(message: dict[str, Any]) -> None:
         replies.write(json.dumps(message) + "\n")
@@ -135,7 +140,7 @@ def main(argv: list[str]) -> int:
         say({"load_error": _error(exc, planner_file)})
         return 0
     say({"loaded": {"class": planner_class.__qualname__}})
-    for line in sys.stdin:
+    for line in requests:
         say(_run_case(planner_class, json.loads(line), planner_file))
     return 0
 
