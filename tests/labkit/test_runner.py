@@ -140,3 +140,24 @@ def test_dronenavs_own_lab_planner_passes_every_case(here: Path) -> None:
     report = run_cases("dronenav.planning.lab:AStarPlanner", lab_cases(random_count=5))
     assert report.passed, report_text(report)
     assert len(report.results) == 4 + 1 + 1 + 12 + 5
+
+
+def test_the_long_path_is_timed_untraced_and_measured_traced(here: Path) -> None:
+    # A planner that never ends while tracemalloc traces it: the plain call's path and time
+    # still count; only the peak memory is missing, and the table says why. (The cases run in
+    # the report's order: straight_x first.)
+    stalls_when_traced = planners.source(
+        "        import tracemalloc\n\n"
+        "        while tracemalloc.is_tracing():\n"
+        "            pass\n" + planners.TEXTBOOK
+    )
+    planners.write(here, stalls_when_traced)
+    report = run_cases("my_astar.py", _cases("long_path", "straight_x"), Limits(long_s=5.0))
+    before, long = report.results
+    assert long.verdict.passed, long.verdict.detail
+    assert long.run.seconds is not None and long.run.seconds < 5.0
+    assert long.run.peak_bytes is None
+    assert long.verdict.detail.endswith(
+        "peak memory not measured: the traced call timed out after 5 s"
+    )
+    assert before.verdict.passed

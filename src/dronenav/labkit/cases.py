@@ -73,7 +73,8 @@ class LabCase:
         goal: the goal's position as passed.
         safe_distance: the ``safe_distance`` the class is constructed with (cells).
         lab_path: for ``EXACT`` cases, the path the lab's test expects.
-        measure: whether the run is timed under tracemalloc for its peak memory.
+        measure: whether the call's peak memory is measured too (by a second call, traced
+            with tracemalloc).
         long: whether the case gets the long time budget instead of the per-case one.
     """
 

@@ -75,7 +75,9 @@ class Run:
         timed_out_s: the time budget, in seconds, when the call did not finish within it.
         ended: how the planner's process ended mid-case (``exit status 3``).
         seconds: wall time of the ``plan`` call, in seconds (None if it did not return).
-        peak_bytes: peak of traced memory during the call, in bytes, for measured cases.
+        peak_bytes: peak of traced memory during the call, in bytes, for measured cases
+            (from a second, traced call: ``seconds`` is the untraced call's).
+        memory_note: why a measured case has no ``peak_bytes``.
         output: the last lines the planner printed during the call.
     """
 
@@ -87,6 +89,7 @@ class Run:
     ended: str = ""
     seconds: float | None = None
     peak_bytes: int | None = None
+    memory_note: str = ""
     output: str = ""
 
 
@@ -220,6 +223,8 @@ def _summary(cells: Cells, run: Run) -> str:
     parts = [f"{len(cells):,} cells, length {_length(cells):,.3f}"]
     if run.peak_bytes is not None:
         parts.append(f"peak memory {run.peak_bytes / 1e6:.1f} MB")
+    if run.memory_note:
+        parts.append(run.memory_note)
     return ", ".join(parts)
 
 

@@ -15,7 +15,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from dronenav.labkit.cases import LabCase
@@ -157,14 +157,20 @@ class _Child:
             self.proc.wait()
 
 
-def _request(case: LabCase) -> dict[str, Any]:
+def _request(case: LabCase, measure: bool) -> dict[str, Any]:
     return {
         "map": case.map_data.tolist(),
         "drone": case.drone,
         "goal": case.goal,
         "safe_distance": case.safe_distance,
-        "measure": case.measure,
+        "measure": measure,
     }
+
+
+def _failure_word(run: Run) -> str:
+    if run.timed_out_s is not None:
+        return f"timed out after {run.timed_out_s:g} s"
+    return f"ended the process ({run.ended})"
 
 
 def _start(spec: str, limits: Limits) -> tuple[_Child | None, PlannerError | None]:
@@ -210,9 +216,21 @@ def run_cases(spec: str, cases: Iterable[LabCase], limits: Limits | None = None)
                 if load_error is not None:
                     return LabReport(spec, results, load_error, time.perf_counter() - begin)
             assert child is not None
-            run = _run_one(child, case, limits.of(case))
+            run = _run_one(child, case, limits.of(case), measure=False)
             if run.timed_out_s is not None or run.ended:
                 child = None  # killed or gone: the next case starts a fresh one
+            elif case.measure and run.returned:
+                # tracemalloc slows a pure-Python search several times over: the time is
+                # that of a plain call, the peak memory that of a second, traced one.
+                traced = _run_one(child, case, limits.of(case), measure=True)
+                if traced.timed_out_s is not None or traced.ended:
+                    child = None
+                    why = _failure_word(traced)
+                    run = replace(
+                        run, memory_note=f"peak memory not measured: the traced call {why}"
+                    )
+                else:
+                    run = replace(run, peak_bytes=traced.peak_bytes)
             results.append(CaseResult(case, run, judge(case, run)))
     finally:
         if child is not None:
@@ -220,8 +238,8 @@ def run_cases(spec: str, cases: Iterable[LabCase], limits: Limits | None = None)
     return LabReport(spec, results, None, time.perf_counter() - begin)
 
 
-def _run_one(child: _Child, case: LabCase, limit_s: float) -> Run:
-    if not child.send(_request(case)):
+def _run_one(child: _Child, case: LabCase, limit_s: float, measure: bool) -> Run:
+    if not child.send(_request(case, measure)):
         return Run(ended=child.ended())
     reply = child.next_reply(limit_s)
     if reply == "timeout":
