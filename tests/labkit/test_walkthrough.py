@@ -93,8 +93,8 @@ class Bridge:
     """A rosbridge client of the running stack: publishes goals, reads the planner's status
     and /rosout."""
 
-    def __init__(self, port: int) -> None:
-        self.ws: ClientConnection = connect(f"ws://127.0.0.1:{port}", open_timeout=20)
+    def __init__(self, ws: ClientConnection) -> None:
+        self.ws = ws
         self.log: list[str] = []
         for topic in ("/uav/planner/status", "/rosout"):
             self.ws.send(json.dumps({"op": "subscribe", "topic": topic}))
@@ -108,24 +108,36 @@ class Bridge:
         message = {"x": x, "y": y, "z": z}
         self.ws.send(json.dumps({"op": "publish", "topic": "/uav/input/goal", "msg": message}))
 
+    def _next(self, deadline: float) -> dict[str, Any] | None:
+        """The next planner status (None for a /rosout line, kept in :attr:`log`)."""
+        reply = json.loads(self.ws.recv(timeout=max(0.1, deadline - time.monotonic())))
+        if reply.get("op") != "publish":
+            return None
+        if reply["topic"] == "/rosout":
+            self.log.append(reply["msg"]["msg"])
+            return None
+        status: dict[str, Any] = json.loads(reply["msg"]["data"])
+        return status
+
     def status(self, states: set[str], timeout_s: float = 60.0) -> dict[str, Any]:
-        """The next planner status in one of ``states`` (the /rosout lines seen meanwhile are
-        kept in :attr:`log`)."""
+        """The next planner status in one of ``states``."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            reply = json.loads(self.ws.recv(timeout=max(0.1, deadline - time.monotonic())))
-            if reply.get("op") != "publish":
-                continue
-            if reply["topic"] == "/rosout":
-                self.log.append(reply["msg"]["msg"])
-            elif reply["topic"] == "/uav/planner/status":
-                status: dict[str, Any] = json.loads(reply["msg"]["data"])
-                if status["state"] in states:
-                    return status
+            status = self._next(deadline)
+            if status is not None and status["state"] in states:
+                return status
         raise AssertionError(f"no planner status in {states} within {timeout_s} s; log: {self.log}")
 
-    def close(self) -> None:
-        self.ws.close()
+    def logged(self, text: str, timeout_s: float = 30.0) -> str:
+        """The first /rosout line (seen so far or next) holding ``text``."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            for entry in self.log:
+                if text in entry:
+                    return entry
+            if time.monotonic() >= deadline:
+                raise AssertionError(f"no /rosout line with {text!r}; log: {self.log}")
+            self._next(deadline)
 
 
 @pytest.fixture
@@ -182,11 +194,11 @@ def test_fly_it_see_it_on_the_page_break_it_and_fix_it(
     path = planners.write(lab_folder, planners.source())
     with urllib.request.urlopen(url + "config.json", timeout=10) as resp:
         config = json.load(resp)
-    # The page's planner list offers the class, selected.
-    assert config["planner"] == SPEC
-    assert SPEC in config["planners"]
-    bridge = Bridge(port)
-    try:
+    # The page's planner list offers the class (by its file's full path), selected.
+    assert config["planner"] == f"{path}:AStarPlanner"
+    assert config["planner"] in config["planners"]
+    with connect(f"ws://127.0.0.1:{port}", open_timeout=20) as ws:
+        bridge = Bridge(ws)
         bridge.goal(-4.0, 0.0)
         assert bridge.status({"following"})["reason"] == ""
         assert bridge.status({"reached"}, timeout_s=90)["state"] == "reached"
@@ -196,17 +208,15 @@ def test_fly_it_see_it_on_the_page_break_it_and_fix_it(
         line = next(n for n, t in enumerate(path.read_text().splitlines(), 1) if "cost[node]" in t)
         bridge.goal(-2.0, 2.0)
         failed = bridge.status({"failed"})
-        assert f"{SPEC} raised TypeError" in failed["reason"]
+        assert "my_astar.py:AStarPlanner raised TypeError" in failed["reason"]
         assert f"(my_astar.py, line {line}, in plan)" in failed["reason"]
-        assert any(f'File "{path}", line {line}, in plan' in entry for entry in bridge.log)
+        bridge.logged(f'File "{path}", line {line}, in plan')
 
         # Fixed: the next goal loads the file afresh and flies.
         planners.write(lab_folder, planners.source())
         bridge.goal(-2.0, 2.0)
         assert bridge.status({"following"})["reason"] == ""
         assert bridge.status({"reached"}, timeout_s=90)["state"] == "reached"
-        assert any("reloaded my_astar.py" in entry for entry in bridge.log)
-        # The terminal shows the traceback too (the node's log).
-        assert err.wait_for(f'File "{path}", line {line}, in plan', timeout_s=10)
-    finally:
-        bridge.close()
+        bridge.logged("reloaded my_astar.py")
+    # The terminal shows the traceback too (the node's log).
+    assert err.wait_for(f'File "{path}", line {line}, in plan', timeout_s=10)
