@@ -17,10 +17,10 @@ from dronenav.labkit.cases import (
     random_case,
     validation_cases,
 )
-from dronenav.labkit.judge import path_shape, shortest_path
+from dronenav.labkit.judge import grown_map, path_shape, shortest_path
 from dronenav.labkit.picture import draw_lab_map
 from dronenav.labkit.starter import starter_text
-from dronenav.planning import AStarPlanner
+from dronenav.planning import AStarPlanner, grid_search, path_length
 from tests.labkit import planners
 from tests.planning.reference import priority_queue_astar
 
@@ -317,3 +317,15 @@ def test_the_random_comparison_catches_an_overestimating_heuristic() -> None:
     longer = [v for v in verdicts if not v.passed]
     assert len(longer) >= 3, [v.detail for v in verdicts]
     assert all(" longer)" in v.detail and "the shortest is" in v.detail for v in longer)
+
+
+def test_the_reference_is_the_exact_optimum_under_the_labs_rules() -> None:
+    # dronenav's exact core on the grown map (the drone's own cell left free, as the lab's
+    # search starts from it; diagonal steps need only their target cell): the same lengths.
+    for case in [random_case(3, k) for k in range(15)] + [cul_de_sac(), long_path()]:
+        grown = grown_map(case) != 0
+        grown[tuple(case.drone)] = False
+        exact = grid_search(grown, tuple(case.drone), tuple(case.goal), corner_cutting=True)
+        reference = shortest_path(case)
+        assert exact.path is not None and reference is not None
+        assert math.isclose(path_length(reference), path_length(exact.path), abs_tol=1e-9)
