@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dronenav.labkit import LabSpecError, Limits, lab_cases, run_cases, select
+from dronenav.labkit import CaseResult, LabSpecError, Limits, lab_cases, run_cases, select
 from dronenav.labkit.report import report_text
 from tests.labkit import planners
 
@@ -68,8 +68,10 @@ def test_a_hung_case_is_abandoned_and_the_next_case_runs(here: Path) -> None:
     )
     planners.write(here, hang_on_x)
     begin = time.monotonic()
-    report = run_cases("my_astar.py", _cases(*STRAIGHT), Limits(case_s=1.0))
+    seen: list[CaseResult] = []  # as each case finished
+    report = run_cases("my_astar.py", _cases(*STRAIGHT), Limits(case_s=1.0), seen.append)
     assert time.monotonic() - begin < 30
+    assert seen == report.results
     x, y = report.results
     assert x.run.timed_out_s == 1.0 and x.verdict.detail == "timed out after 1 s"
     assert y.verdict.passed, y.verdict.detail  # run by a fresh child

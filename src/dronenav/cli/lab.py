@@ -17,10 +17,14 @@ from dronenav.labkit import (
     DEFAULT_LONG_TIMEOUT_S,
     DEFAULT_RANDOM_CASES,
     DEFAULT_TIMEOUT_S,
+    CaseResult,
     Limits,
+    TableRows,
     lab_cases,
+    lab_spec,
+    report_head,
     report_json,
-    report_text,
+    report_tail,
     run_cases,
     select,
     write_starter,
@@ -106,11 +110,23 @@ def run_test(args: argparse.Namespace) -> int:
         limits = Limits(args.timeout, args.long_timeout)
     except ValueError as exc:
         raise LabUsageError(f"--timeout / --long-timeout: {exc}") from None
+    lab_spec(args.planner)  # a name that is no file or module: one line, before any output
     cases = list(select(lab_cases(args.seed, args.random), args.only))
     if not cases:
         raise LabUsageError(f"no case matches -k {' -k '.join(args.only)}")
-    report = run_cases(args.planner, cases, limits)
-    print(report_json(report) if args.json else report_text(report))
+    if args.json:
+        report = run_cases(args.planner, cases, limits)
+        print(report_json(report))
+    else:
+        # Each row as its case finishes: a slow or hanging planner shows where it is.
+        rows = TableRows([c.name for c in cases])
+        print(report_head(args.planner), flush=True)
+
+        def show(result: CaseResult) -> None:
+            print("\n".join(rows.lines(result)), flush=True)
+
+        report = run_cases(args.planner, cases, limits, show)
+        print(report_tail(report))
     return 0 if report.passed else 1
 
 

@@ -5,7 +5,9 @@
 * :func:`run_cases` runs them against a class in the lab's shape, named by its file
   (``my_astar.py:AStarPlanner``), in a child process with a time limit per call, and
   :func:`judge` decides each answer under the lab's rules.
-* :func:`report_text` and :func:`report_json` present the outcome; :func:`write_starter`
+* :func:`report_text` and :func:`report_json` present the outcome (:class:`TableRows`,
+  :func:`report_head` and :func:`report_tail` the text in parts, to print it as it comes);
+  :func:`lab_spec` reads the planner's name; :func:`write_starter`
   writes a starting point (a skeleton class and a unittest file).
 """
 
@@ -18,7 +20,7 @@ from dronenav.labkit.cases import (
     select,
 )
 from dronenav.labkit.judge import LENGTH_TOLERANCE, PlannerError, Run, Verdict, judge
-from dronenav.labkit.report import report_json, report_text
+from dronenav.labkit.report import TableRows, report_head, report_json, report_tail, report_text
 from dronenav.labkit.runner import (
     DEFAULT_LONG_TIMEOUT_S,
     DEFAULT_TIMEOUT_S,
@@ -27,7 +29,7 @@ from dronenav.labkit.runner import (
     Limits,
     run_cases,
 )
-from dronenav.labkit.spec import DEFAULT_CLASS, LabSpecError
+from dronenav.labkit.spec import DEFAULT_CLASS, LabSpecError, lab_spec
 from dronenav.labkit.starter import StarterExistsError, write_starter
 
 __all__ = [
@@ -46,10 +48,14 @@ __all__ = [
     "PlannerError",
     "Run",
     "StarterExistsError",
+    "TableRows",
     "Verdict",
     "judge",
     "lab_cases",
+    "lab_spec",
+    "report_head",
     "report_json",
+    "report_tail",
     "report_text",
     "run_cases",
     "select",

@@ -49,28 +49,54 @@ def _is_cell(value: object) -> bool:
     )
 
 
+class TableRows:
+    """The table's lines, one case at a time (a group's heading before its first case), so
+    that a command can print each row as its case finishes."""
+
+    def __init__(self, names: list[str]) -> None:
+        self.width = max((len(n) for n in names), default=4)
+        self.group: Group | None = None
+
+    def lines(self, result: CaseResult) -> list[str]:
+        """The lines ``result`` adds to the table."""
+        lines = []
+        if result.case.group is not self.group:
+            self.group = result.case.group
+            lines += ["", f"{self.group.value}:"]
+        mark = "pass" if result.verdict.passed else "FAIL"
+        lines.append(
+            f"  {mark}  {result.case.name:<{self.width}}  {_time(result.run.seconds):>9}  "
+            f"{result.verdict.detail}"
+        )
+        return lines
+
+
+def report_head(spec: str) -> str:
+    """The report's first line."""
+    return f"dronenav lab test {spec}"
+
+
 def report_text(report: LabReport) -> str:
     """The table of cases (result, name, time, detail) by group, then each failure with its
     map, paths, traceback and printed output, then the counts."""
-    lines = [f"dronenav lab test {report.spec}"]
+    rows = TableRows([r.case.name for r in report.results])
+    lines = [report_head(report.spec)]
+    for result in report.results:
+        lines += rows.lines(result)
+    return "\n".join([*lines, report_tail(report)])
+
+
+def report_tail(report: LabReport) -> str:
+    """What follows the table: each failure with its map, paths, traceback and output, then
+    the counts (or, for a planner that did not load, why)."""
     if report.load_error is not None:
         error = report.load_error
-        lines += ["", f"could not load the planner: {error.line()}"]
+        lines = ["", f"could not load the planner: {error.line()}"]
         if error.traceback:
             lines += ["", error.traceback.rstrip()]
         lines += ["", "FAILED: the planner did not load, no case ran"]
         return "\n".join(lines)
-    width = max((len(r.case.name) for r in report.results), default=4)
-    group: Group | None = None
-    for result in report.results:
-        if result.case.group is not group:
-            group = result.case.group
-            lines += ["", f"{group.value}:"]
-        mark = "pass" if result.verdict.passed else "FAIL"
-        lines.append(
-            f"  {mark}  {result.case.name:<{width}}  {_time(result.run.seconds):>9}  "
-            f"{result.verdict.detail}"
-        )
+    lines = []
     failures = [r for r in report.results if not r.verdict.passed]
     shown: dict[tuple[str, str, str], str] = {}  # an error already shown in full -> its case
     for result in failures:

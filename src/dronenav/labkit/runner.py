@@ -14,7 +14,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -198,8 +198,14 @@ def _start(spec: str, limits: Limits) -> tuple[_Child | None, PlannerError | Non
     return child, None
 
 
-def run_cases(spec: str, cases: Iterable[LabCase], limits: Limits | None = None) -> LabReport:
-    """Run ``cases`` against the planner class of ``spec`` and judge each answer.
+def run_cases(
+    spec: str,
+    cases: Iterable[LabCase],
+    limits: Limits | None = None,
+    on_result: Callable[[CaseResult], None] | None = None,
+) -> LabReport:
+    """Run ``cases`` against the planner class of ``spec`` and judge each answer; each
+    result is also handed to ``on_result`` as soon as it is known.
 
     Raises:
         LabSpecError: ``spec`` names no file or module (:func:`~dronenav.labkit.spec.lab_spec`).
@@ -231,7 +237,10 @@ def run_cases(spec: str, cases: Iterable[LabCase], limits: Limits | None = None)
                     )
                 else:
                     run = replace(run, peak_bytes=traced.peak_bytes)
-            results.append(CaseResult(case, run, judge(case, run)))
+            result = CaseResult(case, run, judge(case, run))
+            results.append(result)
+            if on_result is not None:
+                on_result(result)
     finally:
         if child is not None:
             child.close()
