@@ -54,7 +54,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "dronenav lab test my_astar.py:AStarPlanner --timeout 5",
     )
     test.add_argument(
-        "planner", help=f"FILE.py or FILE.py:CLASS (the class defaults to {DEFAULT_CLASS})"
+        "planner",
+        help=f"FILE.py (its class {DEFAULT_CLASS}), FILE.py:CLASS or MODULE:CLASS",
     )
     test.add_argument("--json", action="store_true", help="print JSON instead of the table")
     test.add_argument(
