@@ -138,12 +138,14 @@ def test_specs_that_name_no_class_file_are_refused_at_once(here: Path) -> None:
         run_cases("astar", _cases("straight_x"))
 
 
+@pytest.mark.slow
 def test_dronenavs_own_lab_planner_passes_every_case(here: Path) -> None:
     report = run_cases("dronenav.planning.lab:AStarPlanner", lab_cases(random_count=5))
     assert report.passed, report_text(report)
     assert len(report.results) == 4 + 1 + 1 + 12 + 5
 
 
+@pytest.mark.slow
 def test_the_long_path_is_timed_untraced_and_measured_traced(here: Path) -> None:
     # A planner that never ends while tracemalloc traces it: the plain call's path and time
     # still count; only the peak memory is missing, and the table says why. (The cases run in

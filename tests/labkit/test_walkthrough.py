@@ -45,6 +45,7 @@ def lab_folder(
     return folder
 
 
+@pytest.mark.slow
 def test_write_the_class_test_it_and_break_it(
     lab_folder: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
