@@ -35,7 +35,9 @@ def test_a_textbook_lab_planner_in_a_file_is_flown(tmp_path: Path) -> None:
         xy = rig.path_xy()
         assert xy[0] == (0.5, 0.5) and xy[-1] == (7.5, 0.5)
         assert max(y for _, y in xy) == 5.5
-        assert "my_astar.py:AStarPlanner runs in a worker process" in rig.probe.log_text()
+        log = rig.probe.log_text()
+        assert "my_astar.py:AStarPlanner runs in a worker process" in log
+        assert "planner my_astar.py:AStarPlanner loaded (the lab's shape)" in log
     finally:
         rig.node.close()
     assert rig.node.worker is None
@@ -117,23 +119,27 @@ def test_no_path_from_the_users_planner_fails_the_goal(tmp_path: Path) -> None:
         rig.node.close()
 
 
+@pytest.mark.slow
 def test_a_hanging_plan_is_abandoned_after_planner_timeout_on_a_simulated_clock(
     tmp_path: Path,
 ) -> None:
     rig = user_rig(write_planner(tmp_path, HANGING), planner_timeout=1.5)
     try:
+        assert rig.node.worker is not None
+        pid = rig.node.worker.pid
         began = time.monotonic()
         rig.goal(7.5, 0.5, 5.0)
         waited = time.monotonic() - began
         assert rig.status()["state"] == "failed"
         assert "took longer than planner_timeout = 1.5 s" in rig.status()["reason"]
         assert 1.4 < waited < 6.0
-        # The worker was killed; the next goal gets a new one (and is abandoned again).
-        assert rig.node.worker is not None and rig.node.worker.pid is None
+        # The worker was killed and a new one started for the next goal.
+        assert rig.node.worker is not None and rig.node.worker.pid != pid
     finally:
         rig.node.close()
 
 
+@pytest.mark.slow
 def test_on_a_wall_clock_a_hanging_plan_stalls_neither_the_executor_nor_the_clock(
     tmp_path: Path,
 ) -> None:
@@ -193,3 +199,22 @@ def test_a_bad_planner_parameter_is_refused_naming_it(tmp_path: Path) -> None:
         graph.set_param("/path_planner", params)
         with pytest.raises(ParameterError, match=re.escape(text)):
             PathPlanner(graph)
+
+
+@pytest.mark.slow
+def test_a_mission_flies_the_labs_checkpoint_with_the_users_planner(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dronenav.stack import MissionConfig, run_mission
+
+    write_planner(tmp_path, TEXTBOOK_ASTAR)
+    monkeypatch.chdir(tmp_path)  # named as a user would: relative to the current folder
+    config = MissionConfig(
+        map_file="small0",
+        goals=[(-4.0, 0.0, 5.0), (-2.0, 2.0, 5.0), (4.0, -2.0, 5.0)],
+        planner="my_astar.py:AStarPlanner",
+    )
+    assert config.planner == f"{tmp_path / 'my_astar.py'}:AStarPlanner"
+    report = run_mission(config)
+    assert report.success, [g.reason for g in report.goals]
+    assert report.collisions == 0

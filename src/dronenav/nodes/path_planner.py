@@ -606,7 +606,10 @@ class PathPlanner(StackNode):
         """(Wall clock) take the worker's answer when it is there; abandon a plan that has
         taken longer than ``~planner_timeout``."""
         worker = self.worker
-        if worker is None or not worker.busy:
+        if worker is None:
+            return
+        self._log_load_report()
+        if not worker.busy:
             return
         answer = worker.collect(0.0)
         if answer is None and worker.busy_seconds > self.params.planner_timeout:
@@ -614,12 +617,25 @@ class PathPlanner(StackNode):
         if answer is not None:
             self._on_answer(answer)
 
+    def _log_load_report(self) -> None:
+        """Say in the log how loading the user's planner went, once per worker process."""
+        report = self.worker.load_report() if self.worker is not None else None
+        if isinstance(report, PlannerFailure):
+            self.log.error(f"cannot load the planner: {report}\n{report.traceback}")
+        elif report is not None and self.worker is not None:
+            self.log.info(f"planner {self.worker.label} loaded ({report})")
+
     def _on_answer(self, answer: WorkerAnswer) -> None:
+        self._log_load_report()
         job, self.job = self.job, None
-        if answer.reloaded:
+        # Said before a failure (the failure is the last word) or after a plan (the page's log
+        # line then ends with it).
+        if answer.reloaded and answer.error is not None:
             self.log.info(f"reloaded {answer.reloaded}")
         if job is None or self.replan or job.goal != self.goal or self.grid is None:
             # The goal, the map or the planner changed meanwhile: this answer is for nothing.
+            if answer.reloaded and answer.error is None:
+                self.log.info(f"reloaded {answer.reloaded}")
             self._plan()
             return
         if answer.error is not None:
@@ -633,6 +649,8 @@ class PathPlanner(StackNode):
         assert answer.result is not None
         self.search.publish(search_message(answer.result, self.grid.info.width))
         self._follow(answer.result, job.goal, job.goal_cell)
+        if answer.reloaded:
+            self.log.info(f"reloaded {answer.reloaded}")
 
     def _follow(self, result: PlanResult, goal: Vec, goal_cell: tuple[int, int]) -> None:
         if self.grid is None or self.cost is None:

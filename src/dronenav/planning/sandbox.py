@@ -24,6 +24,7 @@ import json
 import os
 import subprocess
 import sys
+import threading
 import time
 import traceback
 import zlib
@@ -178,10 +179,18 @@ def _outcome_cells(
 def _serve(jobs: Connection, answers: Connection, spec: str) -> None:
     """The worker's loop: load the planner, then answer plan jobs until told to stop."""
     loaded = _Loaded(spec)
+    # Load now, so that the first job does not wait for it, and say how it went (job 0).
+    report: dict[str, Any] = {"job": 0, "ok": True}
     try:
-        loaded.current()  # load now, so that the first job does not wait for it
-    except BaseException:  # reported with the first job, which loads it again
+        cls, _ = loaded.current()
+        report["shape"] = (
+            "the lab's shape" if issubclass(cls, LabShapePlanner) else "a dronenav Planner"
+        )
+    except BaseException as exc:  # reported now, and with each job, which loads it again
         loaded = _Loaded(spec)
+        line, text = user_traceback(exc)
+        report.update(ok=False, error=line, traceback=text)
+    answers.send_bytes(json.dumps(report).encode())
     classes: np.ndarray | None = None
     occupancy: np.ndarray | None = None
     while True:
@@ -239,8 +248,17 @@ def main(argv: list[str]) -> int:
     jobs = Connection(int(argv[0]), writable=False)
     answers = Connection(int(argv[1]), readable=False)
     sys.stdout = sys.stderr
+    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), daemon=True).start()
     _serve(jobs, answers, argv[2])
     return 0
+
+
+def _exit_with_parent(parent: int, period_s: float = 0.5) -> None:
+    """End this process once its parent has gone (it is then adopted: another parent id),
+    even while the user's code spins in a loop that never reads the pipe again."""
+    while os.getppid() == parent:
+        time.sleep(period_s)
+    os._exit(1)
 
 
 # --- the caller's side ----------------------------------------------------------------------
@@ -251,8 +269,10 @@ class PlannerWorker:
 
     One job at a time: :meth:`submit` a :class:`SearchProblem`, then :meth:`collect` its
     answer (waiting at most ``timeout`` seconds); :meth:`abandon` kills a job that takes too
-    long (the next :meth:`submit` starts a new process). The process starts at once (loading
-    the planner) so that the first job does not wait for Python to start.
+    long and starts a new process. A process starts at once (loading the planner) so that the
+    next job does not wait for Python to start; a job's time counts from its submission, so a
+    job sent to a process still starting waits for that too. A worker whose caller has gone
+    ends itself, even in the middle of a plan.
 
     Args:
         spec: the planner, as :func:`~dronenav.planning.planners.spec.parse_planner_spec`
@@ -272,6 +292,7 @@ class PlannerWorker:
         self._sent_map: tuple[Any, ...] | None = None
         self._job = 0
         self._busy: tuple[int, SearchProblem, float] | None = None
+        self._load_reports: list[dict[str, Any]] = []
         self.start()
 
     def start(self) -> None:
@@ -324,8 +345,8 @@ class PlannerWorker:
         classes = np.ascontiguousarray(problem.classes, dtype=np.uint8)
         key = (
             classes.shape,
-            zlib.crc32(memoryview(classes).cast("B")),
-            None if occ16 is None else zlib.crc32(memoryview(occ16).cast("B")),
+            zlib.crc32(classes.data),
+            None if occ16 is None else zlib.crc32(occ16.data),
         )
         self._job += 1
         header = {
@@ -360,15 +381,37 @@ class PlannerWorker:
         if self._busy is None or self._conn is None:
             return None
         job, problem, _ = self._busy
+        deadline = time.monotonic() + max(timeout, 0.0)
         try:
-            if not self._conn.poll(max(timeout, 0.0)):
-                return None
-            reply = json.loads(self._conn.recv_bytes())
+            while True:
+                if not self._conn.poll(max(deadline - time.monotonic(), 0.0)):
+                    return None
+                reply = json.loads(self._conn.recv_bytes())
+                if reply.get("job") != 0:
+                    break
+                self._load_reports.append(reply)
             payload = self._conn.recv_bytes() if reply.get("ok") and reply.get("count") else b""
         except (EOFError, OSError, ValueError):
             return self._died(job)
         self._busy = None
         return self._answer(job, problem, reply, payload)
+
+    def load_report(self) -> str | PlannerFailure | None:
+        """How loading the planner went in a worker process that started since the last call:
+        what it is (``"the lab's shape"``) or the :class:`PlannerFailure`; None when there is
+        no news. Never waits."""
+        if self._busy is None and self._conn is not None:
+            try:
+                while self._conn.poll(0):
+                    self._load_reports.append(json.loads(self._conn.recv_bytes()))
+            except (EOFError, OSError, ValueError):
+                pass  # a process that died says so on the next job
+        if not self._load_reports:
+            return None
+        report = self._load_reports.pop(0)
+        if report.get("ok"):
+            return str(report.get("shape", ""))
+        return PlannerFailure(f"{self.label} raised {report['error']}", report["traceback"])
 
     def _died(self, job: int) -> WorkerAnswer:
         code = None
@@ -422,13 +465,15 @@ class PlannerWorker:
         return SearchOutcome(cells=cells, expanded=expanded)
 
     def abandon(self) -> None:
-        """Kill the worker with its job (it is started again on the next :meth:`submit`)."""
+        """Kill the worker with its job, and start a new one at once (loading the planner
+        meanwhile, so that the next job does not wait for it)."""
         self._busy = None
         if self._process is not None:
             self._process.kill()
             self._process.wait()
         self._process = None
         self._close_pipe()
+        self.start()
 
     def plan(self, problem: SearchProblem, timeout: float) -> WorkerAnswer:
         """Submit ``problem`` and wait for its answer at most ``timeout`` seconds; a job that
