@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -165,3 +167,38 @@ def test_the_long_path_is_timed_untraced_and_measured_traced(here: Path) -> None
         "peak memory not measured: the traced call timed out after 5 s"
     )
     assert before.verdict.passed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"  # a zombie has ended; only its parent's wait is missing
+
+
+def test_the_planners_process_ends_when_dronenav_lab_test_is_killed(here: Path) -> None:
+    spin = planners.source(
+        "        import os, pathlib\n\n"
+        "        pathlib.Path('worker.pid').write_text(str(os.getpid()))\n"
+        "        while True:\n            pass\n"
+    )
+    planners.write(here, spin)
+    parent = subprocess.Popen(
+        [sys.executable, "-m", "dronenav", "lab", "test", "my_astar.py", "-k", "straight_x"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while not (here / "worker.pid").exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        worker = int((here / "worker.pid").read_text())
+        assert _alive(worker)
+    finally:
+        parent.kill()
+        parent.wait(timeout=10)
+    deadline = time.monotonic() + 10
+    while _alive(worker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(worker), "the planner's process outlived dronenav lab test"

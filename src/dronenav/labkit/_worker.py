@@ -19,6 +19,7 @@ import io
 import json
 import os
 import sys
+import threading
 import time
 import traceback
 import tracemalloc
@@ -112,8 +113,22 @@ def _run_case(planner_class: type, request: dict[str, Any], planner_file: Path |
     return reply
 
 
+def _end_with_parent(period_s: float = 0.5) -> None:
+    """End this process as soon as the process that started it is gone, even while the
+    planner's code spins (a pure-Python loop still lets this thread run)."""
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(period_s)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="end-with-parent", daemon=True).start()
+
+
 def main(argv: list[str]) -> int:
     """Load the planner named by ``argv[0]`` and answer requests until stdin ends."""
+    _end_with_parent()
     replies: TextIO = os.fdopen(os.dup(1), "w", encoding="utf-8")
     requests: TextIO = os.fdopen(os.dup(0), "r", encoding="utf-8")
     os.dup2(2, 1)  # from here on, anything written to stdout goes to stderr

@@ -109,7 +109,11 @@ class _Child:
         assert self.proc.stdout is not None
         with self.proc.stdout:
             for line in self.proc.stdout:
-                self.replies.put(json.loads(line))
+                try:
+                    self.replies.put(json.loads(line))
+                except ValueError:  # not the worker's words: treat the child as gone
+                    self.proc.kill()
+                    break
         self.replies.put(_ENDED)
 
     def next_reply(self, timeout_s: float) -> dict[str, Any] | str:
