@@ -112,6 +112,7 @@ def test_planners_that_do_not_load(here: Path) -> None:
     assert report.results == [] and report.load_error is not None
     assert report.load_error.type == "SyntaxError"
     assert report.load_error.where == "syntax.py:1"
+    assert report.load_error.traceback.startswith(f'  File "{here / "syntax.py"}", line 1')
     assert "could not load the planner: SyntaxError" in report_text(report)
 
     planners.write(here, "class Planner:\n    pass\n", "other.py")
@@ -131,6 +132,12 @@ def test_planners_that_do_not_load(here: Path) -> None:
     error = run_cases("early.py", _cases("straight_x")).load_error
     assert error is not None and error.where == "early.py:1"
     assert error.line() == "RuntimeError: no map server here (early.py, line 1, in <module>)"
+    # The traceback is the file's own: not the importer's frames.
+    assert (
+        error.traceback.splitlines()[1].strip()
+        == f'File "{here / "early.py"}", line 1, in <module>'
+    )
+    assert "frozen" not in error.traceback
 
 
 def test_specs_that_name_no_class_file_are_refused_at_once(here: Path) -> None:

@@ -24,6 +24,7 @@ import time
 import traceback
 import tracemalloc
 from pathlib import Path
+from types import TracebackType
 from typing import Any, TextIO
 
 import numpy as np
@@ -69,11 +70,25 @@ def _where(exc: BaseException, planner_file: Path | None) -> str:
     return f"{path}:{line}"
 
 
+def _first_own_frame(exc: BaseException, planner_file: Path | None) -> TracebackType | None:
+    """The traceback from its first frame in the planner's file on (None if it has none)."""
+    tb = exc.__traceback__
+    while planner_file is not None and tb is not None:
+        if Path(tb.tb_frame.f_code.co_filename).resolve() == planner_file:
+            return tb
+        tb = tb.tb_next
+    return None
+
+
 def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
     if isinstance(exc, LabSpecError):  # dronenav's own word on the spec: its message is all
         summary, text = f"{type(exc).__name__}: {exc}", ""
     else:  # the planner's failure, told as a failing plan is told when flying it
         summary, text = user_traceback(exc)
+        if isinstance(exc, SyntaxError):  # the frames are the importer's: file and line say it
+            text = "".join(traceback.format_exception_only(type(exc), exc))
+        elif (first := _first_own_frame(exc, planner_file)) is not None:
+            text = "".join(traceback.format_exception(type(exc), exc, first))
     return {
         "type": type(exc).__name__,
         "message": str(exc),
