@@ -153,14 +153,15 @@ def test_on_a_wall_clock_a_hanging_plan_stalls_neither_the_executor_nor_the_cloc
     Rig.__init__(rig, None, graph=graph)
     try:
         rig.goal(7.5, 0.5, 5.0)
-        assert rig.status()["state"] == "waiting"
-        assert "planning with my_astar.py:AStarPlanner" in rig.status()["reason"]
+        graph.spin(0.2)  # the plan is due once the "planning" status is out
+        assert rig.status()["state"] == "planning"
+        assert rig.status()["reason"] == "planning with my_astar.py:AStarPlanner"
         began = time.monotonic()
         graph.spin(1.0)
         # The other node's timer kept firing at its rate while the user's plan hung.
         during = [t for t in ticks if t >= began]
         assert len(during) >= 10, len(during)
-        assert rig.status()["state"] == "waiting"
+        assert rig.status()["state"] == "planning"
         graph.spin(1.5, until=lambda: rig.status()["state"] == "failed")
         assert "took longer than planner_timeout = 2 s" in rig.status()["reason"]
     finally:
