@@ -6,7 +6,7 @@ The occupancy grid is what a map says (``-1`` unknown, ``0..100`` occupancy, as 
 :data:`BLOCKED` (an obstacle). The two are kept apart: planning never writes into the map.
 
 Arrays are indexed ``grid[i, j]``: row ``i``, column ``j``; distances are in cells.
-Inflation is a distance transform cut off at the radius (:mod:`dronenav.planning._distance`),
+Inflation is a distance transform cut off at the radius (:mod:`dronenav.planning._kernels.inflate`),
 linear in the number of cells whatever the radius; :func:`obstacle_distance` is scipy's full
 transform (chessboard or Euclidean).
 """
@@ -20,7 +20,7 @@ import numpy.typing as npt
 from scipy import ndimage
 
 from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
-from dronenav.planning._distance import inflate_cutoff
+from dronenav.planning._kernels.inflate import inflate_cutoff
 from dronenav.planning.errors import InvalidMapError, InvalidOptionError
 from dronenav.planning.options import (
     Inflation,

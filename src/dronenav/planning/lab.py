@@ -10,7 +10,7 @@ diagonal step needing only its target cell free), the Euclidean distance to the 
 heuristic, and the tie-breaking of a priority queue of ``(f, [x, y])`` entries: among equal
 ``f`` the smaller ``[x, y]`` is expanded first, a cell's parent changes only for a strictly
 cheaper cost, and the goal test is made when the goal is taken off the queue. The search runs
-in the numba kernel shared with the ``astar`` plugin, on arrays owned by the query.
+in the compiled best-first kernel shared with the ``astar`` plugin.
 
 This class keeps the lab's strict rule: a goal inside the grown obstacles is unreachable
 (``None``). The safe-distance-aware planning of the rest of the stack is

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
 
+from dronenav.planning._kernels.shortcut import line_of_sight as _line_of_sight
+from dronenav.planning._kernels.shortcut import shortcut_keep
 from dronenav.planning.errors import InvalidMapError, InvalidPositionError
-from dronenav.planning.planners._common import line_clear
 
 
 def _as_cells(cells: npt.ArrayLike) -> npt.NDArray[np.int64]:
@@ -70,25 +70,8 @@ def line_of_sight(mask: npt.ArrayLike, a: tuple[int, int], b: tuple[int, int]) -
     """Whether the segment between the centres of cells ``a`` and ``b`` touches no masked cell."""
     ends = _as_cells([a, b])
     grid = _as_mask(mask, ends)
-    return bool(line_clear(grid, ends[0, 0], ends[0, 1], ends[1, 0], ends[1, 1], 0))
-
-
-@njit(cache=True, nogil=True)
-def _shortcut(grid: np.ndarray, path: np.ndarray) -> np.ndarray:
-    """Greedy string pulling: from each kept vertex, go as far along the path as sight allows."""
-    n = path.shape[0]
-    keep = np.zeros(n, dtype=np.bool_)
-    keep[0] = True
-    anchor = 0
-    while anchor < n - 1:
-        k = anchor + 1
-        while k + 1 < n and line_clear(
-            grid, path[anchor, 0], path[anchor, 1], path[k + 1, 0], path[k + 1, 1], 0
-        ):
-            k += 1
-        keep[k] = True
-        anchor = k
-    return path[keep]
+    (i0, j0), (i1, j1) = ends.tolist()
+    return bool(_line_of_sight(grid, i0, j0, i1, j1, 0))
 
 
 def shortcut_path(cells: npt.ArrayLike, mask: npt.ArrayLike) -> npt.NDArray[np.int64]:
@@ -96,7 +79,7 @@ def shortcut_path(cells: npt.ArrayLike, mask: npt.ArrayLike) -> npt.NDArray[np.i
     path = _as_cells(cells)
     if len(path) <= 2:
         return path.copy()
-    return np.asarray(_shortcut(_as_mask(mask, path), np.ascontiguousarray(path)))
+    return path[shortcut_keep(_as_mask(mask, path), np.ascontiguousarray(path))]
 
 
 def simplify_path(cells: npt.ArrayLike, mask: npt.ArrayLike | None = None) -> npt.NDArray[np.int64]:
