@@ -134,7 +134,7 @@ def test_the_workspace_is_reused_across_sizes_and_stamps() -> None:
         for g in grids
     ]
     workspace = best_first.thread_workspace()
-    workspace.stamp = 2**31 - 3  # the next queries wrap it
+    workspace.stamp = 2**30 - 3  # the next queries wrap it
     for classes, before in zip(grids, first, strict=True):
         theta_star.compiled_theta_star_search(
             classes, 0, classes.size - 1, False, False, True, True

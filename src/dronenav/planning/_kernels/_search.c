@@ -49,24 +49,32 @@ static inline int row_less(const Row *a, const Row *b) {
 
 /* ------------------------------------------------------------------------ workspace */
 
+/* The state of a search node, one cache-line half: length so far (cells), mark (the query's
+ * stamp << 2 | unverified << 1 | closed; another stamp means untouched), parent state (-1
+ * none), and the straight and diagonal step counts of the length and of the zone cost. */
+typedef struct {
+    double g;
+    uint32_t mark;
+    int32_t parent;
+    int32_t ga, gb, za, zb;
+} Node;
+
 typedef struct {
     PyObject_HEAD
-    uint32_t stamp;  /* of the current query, 1 .. 2**31 - 2 */
-    uint32_t *mark;  /* per state: stamp << 1 | closed; another stamp = untouched */
-    int64_t n_mark;
-    double *g, *gz;  /* length and zone cost, cells */
-    int64_t n_g, n_gz;
-    int32_t *parent; /* parent state, -1 none */
-    int64_t n_parent;
-    int32_t *ga, *gb, *za, *zb; /* straight and diagonal step counts of g and of the zone cost */
-    int64_t n_ga, n_gb, n_za, n_zb;
-    uint8_t *flag; /* Theta*: the shortcut to the grandparent is still unverified */
-    int64_t n_flag;
+    uint32_t stamp; /* of the current query, 1 .. 2**30 - 2 */
+    Node *node;
+    int64_t n_node;
+    double *gz; /* zone cost, cells (only for queries with an end in the zone) */
+    int64_t n_gz;
     Row *heap;
     int64_t n_heap;
     int64_t *order; /* the expansion order, when recorded */
     int64_t n_order;
 } Workspace;
+
+#define CLOSED 1u
+#define UNVERIFIED 2u
+#define STAMP_LIMIT (((uint32_t)1 << 30) - 1)
 
 /* Makes *ptr hold at least need items (contents undefined); 0, or -1 out of memory. */
 static int reserve(void **ptr, int64_t *len, int64_t need, size_t item) {
@@ -92,37 +100,26 @@ static int regrow(void **ptr, int64_t *len, int64_t used, size_t item) {
     return 0;
 }
 
-/* Starts a query on n_states states: marks with room (a fresh array is zero: untouched), the
- * next stamp, and room for the arrays the query uses. 0, or -1 out of memory. */
-static int begin_query(Workspace *ws, int64_t n_states, int zone_mode, int counted, int flags) {
-    if (ws->n_mark < n_states) {
-        free(ws->mark);
+/* Starts a query on n_states states: nodes with room (a fresh array is zero: untouched), the
+ * next stamp, and room for the zone costs when the query needs them. 0, or -1 out of memory. */
+static int begin_query(Workspace *ws, int64_t n_states, int zone_mode) {
+    if (ws->n_node < n_states) {
+        free(ws->node);
         /* calloc: fresh zero pages, paged in only where a query touches them */
-        ws->mark = calloc((size_t)n_states, sizeof(uint32_t));
-        if (ws->mark == NULL) {
-            ws->n_mark = 0;
+        ws->node = calloc((size_t)n_states, sizeof(Node));
+        if (ws->node == NULL) {
+            ws->n_node = 0;
             return -1;
         }
-        ws->n_mark = n_states;
+        ws->n_node = n_states;
         ws->stamp = 0;
     }
     ws->stamp++;
-    if (ws->stamp >= ((uint32_t)1 << 31) - 1) {
-        memset(ws->mark, 0, (size_t)ws->n_mark * sizeof(uint32_t));
+    if (ws->stamp >= STAMP_LIMIT) {
+        for (int64_t s = 0; s < ws->n_node; s++) ws->node[s].mark = 0;
         ws->stamp = 1;
     }
-    if (reserve((void **)&ws->g, &ws->n_g, n_states, sizeof(double)) < 0) return -1;
-    if (reserve((void **)&ws->parent, &ws->n_parent, n_states, sizeof(int32_t)) < 0) return -1;
     if (zone_mode && reserve((void **)&ws->gz, &ws->n_gz, n_states, sizeof(double)) < 0) return -1;
-    if (counted) {
-        if (reserve((void **)&ws->ga, &ws->n_ga, n_states, sizeof(int32_t)) < 0) return -1;
-        if (reserve((void **)&ws->gb, &ws->n_gb, n_states, sizeof(int32_t)) < 0) return -1;
-    }
-    if (zone_mode) {
-        if (reserve((void **)&ws->za, &ws->n_za, n_states, sizeof(int32_t)) < 0) return -1;
-        if (reserve((void **)&ws->zb, &ws->n_zb, n_states, sizeof(int32_t)) < 0) return -1;
-    }
-    if (flags && reserve((void **)&ws->flag, &ws->n_flag, n_states, 1) < 0) return -1;
     if (ws->n_heap < 1024 && reserve((void **)&ws->heap, &ws->n_heap, 1024, sizeof(Row)) < 0)
         return -1;
     if (ws->n_order < 1024 && reserve((void **)&ws->order, &ws->n_order, 1024, sizeof(int64_t)) < 0)
@@ -133,34 +130,36 @@ static int begin_query(Workspace *ws, int64_t n_states, int zone_mode, int count
 /* One query's view of the workspace. */
 typedef struct {
     Workspace *ws;
-    uint32_t cur; /* stamp << 1 */
-    int zone_mode, counted, flags;
+    uint32_t cur; /* stamp << 2 */
+    int zone_mode;
     int64_t size;  /* rows on the heap */
     int64_t count; /* recorded expansions */
 } Query;
 
 /* Gives state s its initial values the first time the query meets it. */
 static inline void touch(Query *q, int64_t s) {
-    Workspace *ws = q->ws;
-    if ((ws->mark[s] & ~(uint32_t)1) == q->cur) return;
-    ws->mark[s] = q->cur;
-    ws->g[s] = INFINITY;
-    ws->parent[s] = -1;
-    if (q->zone_mode) {
-        ws->gz[s] = INFINITY;
-        ws->za[s] = 0;
-        ws->zb[s] = 0;
-    }
-    if (q->counted) {
-        ws->ga[s] = 0;
-        ws->gb[s] = 0;
-    }
-    if (q->flags) ws->flag[s] = 0;
+    Node *n = &q->ws->node[s];
+    if ((n->mark & ~(CLOSED | UNVERIFIED)) == q->cur) return;
+    n->mark = q->cur;
+    n->g = INFINITY;
+    n->parent = -1;
+    n->ga = n->gb = n->za = n->zb = 0;
+    if (q->zone_mode) q->ws->gz[s] = INFINITY;
 }
 
-static inline int is_closed(const Query *q, int64_t s) { return q->ws->mark[s] == (q->cur | 1); }
-static inline void set_closed(Query *q, int64_t s) { q->ws->mark[s] = q->cur | 1; }
-static inline void set_open(Query *q, int64_t s) { q->ws->mark[s] = q->cur; }
+/* Closed in this query (a mark of another stamp is untouched, whatever its flags). */
+static inline int is_closed(const Query *q, int64_t s) {
+    return (q->ws->node[s].mark & ~UNVERIFIED) == (q->cur | CLOSED);
+}
+static inline void set_closed(Query *q, int64_t s) { q->ws->node[s].mark |= CLOSED; }
+static inline void set_open(Query *q, int64_t s) { q->ws->node[s].mark &= ~CLOSED; }
+static inline int is_unverified(const Query *q, int64_t s) {
+    return (q->ws->node[s].mark & UNVERIFIED) != 0;
+}
+static inline void set_unverified(Query *q, int64_t s, int on) {
+    Node *n = &q->ws->node[s];
+    n->mark = on ? (n->mark | UNVERIFIED) : (n->mark & ~UNVERIFIED);
+}
 
 /* Pushes a row; 0, or -1 out of memory. */
 static int push(Query *q, double zk, double key, double tie, int64_t state) {
@@ -305,16 +304,16 @@ static PyObject *empty_bytes(void) { return PyBytes_FromStringAndSize(NULL, 0); 
 /* Flat cells from the start to `goal_state` along the parents, as bytes of int64. */
 static PyObject *read_path(Query *q, int64_t goal_state, int64_t n_cells) {
     if (goal_state < 0) return empty_bytes();
-    const int32_t *parent = q->ws->parent;
+    const Node *nd = q->ws->node;
     int64_t count = 0;
-    for (int64_t s = goal_state; s >= 0; s = parent[s]) count++;
+    for (int64_t s = goal_state; s >= 0; s = nd[s].parent) count++;
     PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(count * 8));
     if (out == NULL) return NULL;
     int64_t *cells = (int64_t *)PyBytes_AS_STRING(out);
     int64_t s = goal_state;
     for (int64_t k = count - 1; k >= 0; k--) {
         cells[k] = s % n_cells;
-        s = parent[s];
+        s = nd[s].parent;
     }
     return out;
 }
@@ -324,7 +323,7 @@ static PyObject *layered_result(Query *q, Outcome out, int64_t n_cells, int reco
     const Workspace *ws = q->ws;
     double length = INFINITY, zone_length = INFINITY;
     if (out.found >= 0) {
-        length = ws->g[out.found];
+        length = ws->node[out.found].g;
         zone_length = q->zone_mode ? ws->gz[out.found] : 0.0;
     }
     PyObject *path = read_path(q, out.found, n_cells);
@@ -359,12 +358,12 @@ static Outcome best_first(Query *q, const uint8_t *classes, const BestFirstArgs 
     const int64_t height = a->height, width = a->width, n_cells = height * width;
     const int64_t layers = (a->start_zone && a->goal_zone) ? 2 : 1;
     const int zone_mode = q->zone_mode, exact = a->exact;
-    double *g = ws->g, *gz = ws->gz;
-    int32_t *parent = ws->parent, *ga = ws->ga, *gb = ws->gb, *za = ws->za, *zb = ws->zb;
+    Node *nd = ws->node;
+    double *gz = ws->gz;
     Outcome out = {-1, 0, 0};
     const int64_t start = a->start, goal = a->goal;
     touch(q, start);
-    g[start] = 0.0;
+    nd[start].g = 0.0;
     if (zone_mode) gz[start] = 0.0;
     const int64_t gi = goal / width, gj = goal % width;
     const double h0 = heuristic(gi - start / width, gj - start % width, a->octile);
@@ -398,41 +397,41 @@ static Outcome best_first(Query *q, const uint8_t *classes, const BestFirstArgs 
             const int da = diagonal ? 0 : 1, db = 1 - da;
             double ng, nz;
             if (exact) {
-                ng = (double)(ga[s] + da) + (double)(gb[s] + db) * SQRT2;
+                ng = (double)(nd[s].ga + da) + (double)(nd[s].gb + db) * SQRT2;
                 if (penalised)
-                    nz = (double)(za[s] + da) + (double)(zb[s] + db) * SQRT2;
+                    nz = (double)(nd[s].za + da) + (double)(nd[s].zb + db) * SQRT2;
                 else
                     nz = zone_mode ? gz[s] : 0.0;
             } else {
                 const double step = diagonal ? SQRT2 : 1.0;
-                ng = g[s] + step;
+                ng = nd[s].g + step;
                 nz = penalised ? gz[s] + step : (zone_mode ? gz[s] : 0.0);
             }
             touch(q, t);
-            const int better = zone_mode ? (nz < gz[t] || (nz == gz[t] && ng < g[t])) : ng < g[t];
+            const int better = zone_mode ? (nz < gz[t] || (nz == gz[t] && ng < nd[t].g)) : ng < nd[t].g;
             if (!better) continue;
             if (is_closed(q, t)) {
                 if (!a->reopen) continue;
                 set_open(q, t);
             }
-            g[t] = ng;
+            nd[t].g = ng;
             if (zone_mode) gz[t] = nz;
             if (exact) {
-                ga[t] = ga[s] + da;
-                gb[t] = gb[s] + db;
+                nd[t].ga = nd[s].ga + da;
+                nd[t].gb = nd[s].gb + db;
             }
             if (exact && zone_mode) {
-                za[t] = za[s] + (penalised ? da : 0);
-                zb[t] = zb[s] + (penalised ? db : 0);
+                nd[t].za = nd[s].za + (penalised ? da : 0);
+                nd[t].zb = nd[s].zb + (penalised ? db : 0);
             }
-            parent[t] = (int32_t)s;
+            nd[t].parent = (int32_t)s;
             const int64_t ai = iabs(gi - ni), aj = iabs(gj - nj);
             double h, key;
             if (exact && a->octile) {
                 /* h = (max - min) + min * sqrt(2) in counts; f from the summed counts */
                 const int64_t ha = imax(ai, aj) - imin(ai, aj), hb = imin(ai, aj);
                 h = (double)ha + (double)hb * SQRT2;
-                key = (double)(ga[t] + ha) + (double)(gb[t] + hb) * SQRT2;
+                key = (double)(nd[t].ga + ha) + (double)(nd[t].gb + hb) * SQRT2;
             } else {
                 h = heuristic(ai, aj, a->octile);
                 key = a->w_g * ng + a->w_h * h;
@@ -459,7 +458,7 @@ static void settle(Query *q, const uint8_t *classes, int64_t height, int64_t wid
     Workspace *ws = q->ws;
     const int64_t n_cells = height * width;
     const int64_t ci = s / width, cj = s % width;
-    const int64_t p = ws->parent[s];
+    const int64_t p = ws->node[s].parent;
     if (line_clear(classes, width, p / width, p % width, ci, cj, FREE)) return;
     double best_g = INFINITY, best_z = INFINITY;
     int64_t best_p = -1;
@@ -477,12 +476,12 @@ static void settle(Query *q, const uint8_t *classes, int64_t height, int64_t wid
             if (classes[ni * width + cj] > limit || classes[ci * width + nj] > limit) continue;
         }
         const double step = diagonal ? SQRT2 : 1.0;
-        const double cand_g = ws->g[n] + step;
+        const double cand_g = ws->node[n].g + step;
         double cand_z = 0.0;
         if (q->zone_mode) {
             cand_z = ws->gz[n];
             if (phase != 1)
-                cand_z = zone_length(ws->za[n] + (diagonal ? 0 : 1), ws->zb[n] + diagonal);
+                cand_z = zone_length(ws->node[n].za + (diagonal ? 0 : 1), ws->node[n].zb + diagonal);
         }
         if (cand_z < best_z || (cand_z == best_z && cand_g < best_g)) {
             best_g = cand_g;
@@ -491,14 +490,14 @@ static void settle(Query *q, const uint8_t *classes, int64_t height, int64_t wid
         }
     }
     if (best_p < 0) return; /* cannot happen: the cell that reached s qualifies */
-    ws->parent[s] = (int32_t)best_p;
-    ws->g[s] = best_g;
+    ws->node[s].parent = (int32_t)best_p;
+    ws->node[s].g = best_g;
     if (q->zone_mode) {
         ws->gz[s] = best_z;
         const int phase = phase_of(best_p, classes, n_cells, start_zone);
         const int diagonal = best_p / width != ci && best_p % width != cj;
-        ws->za[s] = ws->za[best_p] + ((diagonal || phase == 1) ? 0 : 1);
-        ws->zb[s] = ws->zb[best_p] + ((diagonal && phase != 1) ? 1 : 0);
+        ws->node[s].za = ws->node[best_p].za + ((diagonal || phase == 1) ? 0 : 1);
+        ws->node[s].zb = ws->node[best_p].zb + ((diagonal && phase != 1) ? 1 : 0);
     }
 }
 
@@ -509,12 +508,11 @@ static Outcome theta_star(Query *q, const uint8_t *classes, int64_t height, int6
     const int64_t n_cells = height * width;
     const int64_t layers = (start_zone && goal_zone) ? 2 : 1;
     const int zone_mode = q->zone_mode;
-    double *g = ws->g, *gz = ws->gz;
-    int32_t *parent = ws->parent, *za = ws->za, *zb = ws->zb;
-    uint8_t *unverified = ws->flag;
+    Node *nd = ws->node;
+    double *gz = ws->gz;
     Outcome out = {-1, 0, 0};
     touch(q, start);
-    g[start] = 0.0;
+    nd[start].g = 0.0;
     if (zone_mode) gz[start] = 0.0;
     const int64_t gi = goal / width, gj = goal % width;
     if (push(q, 0.0, euclid(gi - start / width, gj - start % width), 0.0, start) < 0) goto oom;
@@ -522,9 +520,9 @@ static Outcome theta_star(Query *q, const uint8_t *classes, int64_t height, int6
         const int64_t s = pop(q);
         if (is_closed(q, s)) continue;
         const int64_t cell = s % n_cells;
-        if (unverified[s]) {
+        if (is_unverified(q, s)) {
             settle(q, classes, height, width, s, start_zone, cut);
-            unverified[s] = 0;
+            set_unverified(q, s, 0);
         }
         if (cell == goal) {
             out.found = s;
@@ -535,7 +533,7 @@ static Outcome theta_star(Query *q, const uint8_t *classes, int64_t height, int6
         if (record_on && record(q, cell) < 0) goto oom;
         const int phase = phase_of(s, classes, n_cells, start_zone);
         const int64_t ci = cell / width, cj = cell % width;
-        const int64_t p = parent[s];
+        const int64_t p = nd[s].parent;
         /* the grandparent shortcut applies only between free cells (phase 1 on both ends) */
         const int p_free = p >= 0 && p < n_cells && classes[p] == FREE && phase == 1;
         const int64_t pi = p >= 0 ? p / width : 0, pj = p >= 0 ? p % width : 0;
@@ -559,32 +557,32 @@ static Outcome theta_star(Query *q, const uint8_t *classes, int64_t height, int6
             double ng, nz;
             if (lazy) {
                 new_parent = p;
-                ng = g[p] + euclid(ni - pi, nj - pj);
+                ng = nd[p].g + euclid(ni - pi, nj - pj);
                 nz = zone_mode ? gz[p] : 0.0;
             } else {
                 new_parent = s;
-                ng = g[s] + (diagonal ? SQRT2 : 1.0);
+                ng = nd[s].g + (diagonal ? SQRT2 : 1.0);
                 penalised = zone_mode && (phase != 1 || cn == ZONE);
                 if (penalised)
-                    nz = zone_length(za[s] + (diagonal ? 0 : 1), zb[s] + diagonal);
+                    nz = zone_length(nd[s].za + (diagonal ? 0 : 1), nd[s].zb + diagonal);
                 else
                     nz = zone_mode ? gz[s] : 0.0;
             }
-            const int better = zone_mode ? (nz < gz[t] || (nz == gz[t] && ng < g[t])) : ng < g[t];
+            const int better = zone_mode ? (nz < gz[t] || (nz == gz[t] && ng < nd[t].g)) : ng < nd[t].g;
             if (!better) continue;
-            g[t] = ng;
+            nd[t].g = ng;
             if (zone_mode) {
                 gz[t] = nz;
                 if (lazy) {
-                    za[t] = za[p];
-                    zb[t] = zb[p];
+                    nd[t].za = nd[p].za;
+                    nd[t].zb = nd[p].zb;
                 } else {
-                    za[t] = za[s] + ((penalised && !diagonal) ? 1 : 0);
-                    zb[t] = zb[s] + ((penalised && diagonal) ? 1 : 0);
+                    nd[t].za = nd[s].za + ((penalised && !diagonal) ? 1 : 0);
+                    nd[t].zb = nd[s].zb + ((penalised && diagonal) ? 1 : 0);
                 }
             }
-            parent[t] = (int32_t)new_parent;
-            unverified[t] = (uint8_t)lazy;
+            nd[t].parent = (int32_t)new_parent;
+            set_unverified(q, t, lazy);
             const double h = euclid(gi - ni, gj - nj);
             if (push(q, nz, ng + h, h, t) < 0) goto oom;
         }
@@ -711,11 +709,10 @@ static inline int64_t sign_of(int64_t x) { return (x > 0) - (x < 0); }
 static Outcome recorded_jps(Query *q, const Jgrid *m, int64_t start, int64_t goal, int record_on) {
     Workspace *ws = q->ws;
     const int64_t width = m->width;
-    double *g = ws->g;
-    int32_t *parent = ws->parent, *ga = ws->ga, *gb = ws->gb;
+    Node *nd = ws->node;
     Outcome out = {-1, 0, 0};
     touch(q, start);
-    g[start] = 0.0;
+    nd[start].g = 0.0;
     const int64_t gi = goal / width, gj = goal % width;
     if (push(q, 0.0, octile_distance(gi - start / width, gj - start % width), 0.0, start) < 0)
         goto oom;
@@ -731,13 +728,13 @@ static Outcome recorded_jps(Query *q, const Jgrid *m, int64_t start, int64_t goa
         if (record_on && record(q, s) < 0) goto oom;
         const int64_t ci = s / width, cj = s % width;
         int64_t di = 0, dj = 0;
-        if (parent[s] >= 0) {
-            di = sign_of(ci - parent[s] / width);
-            dj = sign_of(cj - parent[s] % width);
+        if (nd[s].parent >= 0) {
+            di = sign_of(ci - nd[s].parent / width);
+            dj = sign_of(cj - nd[s].parent % width);
         }
         int64_t dirs[8][2];
-        const int nd = directions(m, ci, cj, di, dj, dirs);
-        for (int k = 0; k < nd; k++) {
+        const int n_dirs = directions(m, ci, cj, di, dj, dirs);
+        for (int k = 0; k < n_dirs; k++) {
             const int64_t t = jump(m, ci, cj, dirs[k][0], dirs[k][1], gi, gj);
             if (t < 0) continue;
             const int64_t ji = t / width, jj = t % width;
@@ -745,14 +742,14 @@ static Outcome recorded_jps(Query *q, const Jgrid *m, int64_t start, int64_t goa
             if (is_closed(q, t)) continue;
             const int64_t steps = imax(iabs(ji - ci), iabs(jj - cj));
             const int diagonal = ji != ci && jj != cj;
-            const int64_t na = ga[s] + (diagonal ? 0 : steps);
-            const int64_t nb = gb[s] + (diagonal ? steps : 0);
+            const int64_t na = nd[s].ga + (diagonal ? 0 : steps);
+            const int64_t nb = nd[s].gb + (diagonal ? steps : 0);
             const double ng = (double)na + (double)nb * SQRT2;
-            if (ng < g[t]) {
-                g[t] = ng;
-                ga[t] = (int32_t)na;
-                gb[t] = (int32_t)nb;
-                parent[t] = (int32_t)s;
+            if (ng < nd[t].g) {
+                nd[t].g = ng;
+                nd[t].ga = (int32_t)na;
+                nd[t].gb = (int32_t)nb;
+                nd[t].parent = (int32_t)s;
                 const int64_t ai = iabs(gi - ji), aj = iabs(gj - jj);
                 const int64_t ha = imax(ai, aj) - imin(ai, aj), hb = imin(ai, aj);
                 const double h = (double)ha + (double)hb * SQRT2;
@@ -770,10 +767,10 @@ oom:
 /* The path through the jump points, filled in cell by cell, as bytes of int64. */
 static PyObject *jps_path(Query *q, int64_t found, int64_t width) {
     if (found < 0) return empty_bytes();
-    const int32_t *parent = q->ws->parent;
+    const Node *nd = q->ws->node;
     int64_t count = 1;
-    for (int64_t s = found; parent[s] >= 0; s = parent[s]) {
-        const int64_t p = parent[s];
+    for (int64_t s = found; nd[s].parent >= 0; s = nd[s].parent) {
+        const int64_t p = nd[s].parent;
         count += imax(iabs(s / width - p / width), iabs(s % width - p % width));
     }
     PyObject *out = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)(count * 8));
@@ -781,8 +778,8 @@ static PyObject *jps_path(Query *q, int64_t found, int64_t width) {
     int64_t *path = (int64_t *)PyBytes_AS_STRING(out);
     int64_t k = count - 1, s = found;
     path[k] = s;
-    while (parent[s] >= 0) {
-        const int64_t p = parent[s];
+    while (nd[s].parent >= 0) {
+        const int64_t p = nd[s].parent;
         int64_t si = s / width, sj = s % width;
         const int64_t di = sign_of(p / width - si), dj = sign_of(p % width - sj);
         const int64_t steps = imax(iabs(p / width - si), iabs(p % width - sj));
@@ -841,13 +838,13 @@ static PyObject *Workspace_best_first(Workspace *self, PyObject *args) {
     const int64_t n_cells = a.height * a.width;
     const int zone_mode = a.start_zone || a.goal_zone;
     const int64_t n_states = n_cells * ((a.start_zone && a.goal_zone) ? 2 : 1);
-    Query q = {self, 0, zone_mode, a.exact, 0, 0, 0};
+    Query q = {self, 0, zone_mode, 0, 0};
     Outcome out = {-1, 0, 1};
     int ok;
     Py_BEGIN_ALLOW_THREADS
-    ok = begin_query(self, n_states, zone_mode, a.exact, 0) == 0;
+    ok = begin_query(self, n_states, zone_mode) == 0;
     if (ok) {
-        q.cur = self->stamp << 1;
+        q.cur = self->stamp << 2;
         out = best_first(&q, (const uint8_t *)view.buf, &a);
     }
     Py_END_ALLOW_THREADS
@@ -873,13 +870,13 @@ static PyObject *Workspace_theta_star(Workspace *self, PyObject *args) {
     const int64_t n_cells = height * width;
     const int zone_mode = start_zone || goal_zone;
     const int64_t n_states = n_cells * ((start_zone && goal_zone) ? 2 : 1);
-    Query q = {self, 0, zone_mode, 0, 1, 0, 0};
+    Query q = {self, 0, zone_mode, 0, 0};
     Outcome out = {-1, 0, 1};
     int ok;
     Py_BEGIN_ALLOW_THREADS
-    ok = begin_query(self, n_states, zone_mode, 0, 1) == 0;
+    ok = begin_query(self, n_states, zone_mode) == 0;
     if (ok) {
-        q.cur = self->stamp << 1;
+        q.cur = self->stamp << 2;
         out = theta_star(&q, (const uint8_t *)view.buf, height, width, start, goal, start_zone,
                          goal_zone, cut, record_on);
     }
@@ -902,14 +899,14 @@ static PyObject *Workspace_jump_points(Workspace *self, PyObject *args) {
     int64_t height, width;
     if (read_grid(grid, &view, &height, &width, start, goal) < 0) return NULL;
     const int64_t n_cells = height * width;
-    Query q = {self, 0, 0, 1, 0, 0, 0};
+    Query q = {self, 0, 0, 0, 0};
     const Jgrid m = {(const uint8_t *)view.buf, height, width, cut};
     Outcome out = {-1, 0, 1};
     int ok;
     Py_BEGIN_ALLOW_THREADS
-    ok = begin_query(self, n_cells, 0, 1, 0) == 0;
+    ok = begin_query(self, n_cells, 0) == 0;
     if (ok) {
-        q.cur = self->stamp << 1;
+        q.cur = self->stamp << 2;
         out = recorded_jps(&q, &m, start, goal, record_on);
     }
     Py_END_ALLOW_THREADS
@@ -917,7 +914,7 @@ static PyObject *Workspace_jump_points(Workspace *self, PyObject *args) {
     if (!ok || out.failed) {
         PyErr_NoMemory();
     } else {
-        const double length = out.found >= 0 ? self->g[out.found] : INFINITY;
+        const double length = out.found >= 0 ? self->node[out.found].g : INFINITY;
         PyObject *path = jps_path(&q, out.found, width);
         PyObject *order = record_on ? PyBytes_FromStringAndSize((const char *)self->order,
                                                                 (Py_ssize_t)(q.count * 8))
@@ -936,15 +933,8 @@ static PyObject *Workspace_jump_points(Workspace *self, PyObject *args) {
 }
 
 static void Workspace_dealloc(Workspace *self) {
-    free(self->mark);
-    free(self->g);
+    free(self->node);
     free(self->gz);
-    free(self->parent);
-    free(self->ga);
-    free(self->gb);
-    free(self->za);
-    free(self->zb);
-    free(self->flag);
     free(self->heap);
     free(self->order);
     Py_TYPE(self)->tp_free((PyObject *)self);
@@ -963,8 +953,8 @@ static int Workspace_set_stamp(Workspace *self, PyObject *value, void *closure) 
     }
     const unsigned long v = PyLong_AsUnsignedLong(value);
     if (PyErr_Occurred()) return -1;
-    if (v >= ((unsigned long)1 << 31) - 1) {
-        PyErr_SetString(PyExc_ValueError, "the stamp must be below 2**31 - 1");
+    if (v >= STAMP_LIMIT) {
+        PyErr_SetString(PyExc_ValueError, "the stamp must be below 2**30 - 1");
         return -1;
     }
     self->stamp = (uint32_t)v;
@@ -973,7 +963,7 @@ static int Workspace_set_stamp(Workspace *self, PyObject *value, void *closure) 
 
 static PyObject *Workspace_get_states(Workspace *self, void *closure) {
     (void)closure;
-    return PyLong_FromLongLong((long long)self->n_mark);
+    return PyLong_FromLongLong((long long)self->n_node);
 }
 
 static PyMethodDef Workspace_methods[] = {
@@ -992,8 +982,8 @@ static PyMethodDef Workspace_methods[] = {
 
 static PyGetSetDef Workspace_getset[] = {
     {"stamp", (getter)Workspace_get_stamp, (setter)Workspace_set_stamp,
-     "The stamp of the latest query (1 .. 2**31 - 2); the marks are cleared when it wraps.", NULL},
-    {"states", (getter)Workspace_get_states, NULL, "States the marks have room for.", NULL},
+     "The stamp of the latest query (1 .. 2**30 - 2); the marks are cleared when it wraps.", NULL},
+    {"states", (getter)Workspace_get_states, NULL, "States the workspace has room for.", NULL},
     {NULL, NULL, NULL, NULL, NULL},
 };
 
