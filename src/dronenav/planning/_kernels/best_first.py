@@ -19,6 +19,7 @@ import heapq
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.planning._kernels import warn_reference
 from dronenav.planning._kernels.layered import (
     OFFSETS,
     SQRT2,
@@ -235,6 +236,7 @@ def compiled_best_first_search(
 try:
     from dronenav.planning._kernels.workspace import thread_workspace
 except ImportError:  # the compiled core was not built: the reference is the kernel
+    warn_reference()
     COMPILED = False
     best_first_search = reference_best_first_search
 else:

@@ -27,6 +27,8 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.planning._kernels import warn_reference
+
 
 def chord_half_widths(radius: int, disc: bool) -> npt.NDArray[np.int64]:
     """``half[d]``: the half-width, in cells, of the shape's chord at vertical offset ``d``."""
@@ -75,6 +77,7 @@ def compiled_inflate_cutoff(
 try:
     from dronenav.planning._kernels import _raster
 except ImportError:  # the compiled core was not built: the reference is the kernel
+    warn_reference()
     COMPILED = False
     inflate_cutoff = reference_inflate_cutoff
 else:

@@ -28,6 +28,7 @@ import heapq
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.planning._kernels import warn_reference
 from dronenav.planning._kernels.layered import FREE, counted_length, octile_distance
 
 #: ``(path, length, expanded, expansion_order, open_cells)``, arrays of flat int64 cells.
@@ -223,6 +224,7 @@ def compiled_jump_point_search(
 try:
     from dronenav.planning._kernels.workspace import thread_workspace
 except ImportError:  # the compiled core was not built: the reference is the kernel
+    warn_reference()
     COMPILED = False
     jump_point_search = reference_jump_point_search
 else:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.planning._kernels import warn_reference
 from dronenav.planning._kernels.layered import line_clear
 
 
@@ -67,6 +68,7 @@ def compiled_shortcut_keep(
 try:
     from dronenav.planning._kernels import _raster
 except ImportError:  # the compiled core was not built: the reference is the kernel
+    warn_reference()
     COMPILED = False
     line_of_sight = reference_line_of_sight
     shortcut_keep = reference_shortcut_keep

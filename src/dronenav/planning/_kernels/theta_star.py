@@ -23,6 +23,7 @@ import heapq
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.planning._kernels import warn_reference
 from dronenav.planning._kernels.best_first import SearchReturn
 from dronenav.planning._kernels.layered import (
     FREE,
@@ -231,6 +232,7 @@ def compiled_theta_star_search(
 try:
     from dronenav.planning._kernels.workspace import thread_workspace
 except ImportError:  # the compiled core was not built: the reference is the kernel
+    warn_reference()
     COMPILED = False
     theta_star_search = reference_theta_star_search
 else:
