@@ -220,8 +220,9 @@ def plan(
 
 
 def warm_up(planners: Sequence[str] | None = None) -> float:
-    """Compile (or load from numba's disk cache) the kernels of ``planners`` (default: all),
-    so that a node's first real query is not slowed by compilation. Returns the seconds spent.
+    """Run the kernels of ``planners`` (default: all) once on a tiny map, so that a node's
+    first real query finds every module imported and its workspace made. Returns the seconds
+    spent (milliseconds: the kernels are compiled when the package is installed).
     """
     began = time.perf_counter()
     grid = np.zeros((6, 6), dtype=np.int8)
