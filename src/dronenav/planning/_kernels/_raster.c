@@ -12,6 +12,29 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(_MSC_VER)
+#define restrict __restrict
+#endif
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+/* A large scratch array, on huge pages where the system offers them (as numpy does): a fresh
+ * 4 KiB page costs a fault when first touched, a 2 MiB one the same for 512 times the memory. */
+static void *scratch(size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const size_t huge = (size_t)1 << 21;
+    if (bytes >= 4 * huge) {
+        void *p = NULL;
+        if (posix_memalign(&p, huge, bytes) != 0) return NULL;
+        madvise(p, bytes, MADV_HUGEPAGE);
+        return p;
+    }
+#endif
+    return malloc(bytes);
+}
+
 static int read_mask(PyObject *obj, Py_buffer *view, const char *name) {
     if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_ND) < 0) return -1;
     if (view->ndim != 2 || view->itemsize != 1) {
@@ -28,26 +51,24 @@ static void inflate(const uint8_t *blocked, int64_t height, int64_t width, int64
                     int disc, int32_t *g, int64_t *half, int32_t *marks, uint8_t *out) {
     const int32_t far = (int32_t)(radius + 1);
     /* down and up each column: the distance to the nearest obstacle in it, capped at far */
+    /* (branch-free loops, which the compiler turns into vector instructions) */
     for (int64_t j = 0; j < width; j++) g[j] = blocked[j] ? 0 : far;
     for (int64_t i = 1; i < height; i++) {
-        const uint8_t *b = blocked + i * width;
-        const int32_t *up = g + (i - 1) * width;
-        int32_t *row = g + i * width;
+        const uint8_t *restrict b = blocked + i * width;
+        const int32_t *restrict up = g + (i - 1) * width;
+        int32_t *restrict row = g + i * width;
         for (int64_t j = 0; j < width; j++) {
-            if (b[j]) {
-                row[j] = 0;
-            } else {
-                const int32_t d = up[j] + 1;
-                row[j] = d < far ? d : far;
-            }
+            int32_t d = up[j] + 1;
+            d = d < far ? d : far;
+            row[j] = b[j] ? 0 : d;
         }
     }
     for (int64_t i = height - 2; i >= 0; i--) {
-        const int32_t *dn = g + (i + 1) * width;
-        int32_t *row = g + i * width;
+        const int32_t *restrict dn = g + (i + 1) * width;
+        int32_t *restrict row = g + i * width;
         for (int64_t j = 0; j < width; j++) {
             const int32_t d = dn[j] + 1;
-            if (d < row[j]) row[j] = d;
+            row[j] = d < row[j] ? d : row[j];
         }
     }
     /* half[d]: the half-width of the shape's chord at vertical offset d */
@@ -77,10 +98,10 @@ static void inflate(const uint8_t *blocked, int64_t height, int64_t width, int64
             }
         }
         int32_t running = 0;
-        uint8_t *o = out + i * width;
+        uint8_t *restrict o = out + i * width;
         for (int64_t j = 0; j < width; j++) {
             running += marks[j];
-            o[j] = running > 0;
+            o[j] = (uint8_t)(running > 0);
         }
     }
 }
@@ -99,7 +120,7 @@ static PyObject *py_inflate_cutoff(PyObject *module, PyObject *args) {
     if (read_mask(obj, &view, "blocked") < 0) return NULL;
     const int64_t height = view.shape[0], width = view.shape[1];
     PyObject *result = PyByteArray_FromStringAndSize(NULL, (Py_ssize_t)(height * width));
-    int32_t *g = malloc((size_t)(height * width > 0 ? height * width : 1) * sizeof(int32_t));
+    int32_t *g = scratch((size_t)(height * width > 0 ? height * width : 1) * sizeof(int32_t));
     int64_t *half = malloc((size_t)(radius + 1) * sizeof(int64_t));
     int32_t *marks = malloc((size_t)(width + 1) * sizeof(int32_t));
     if (result == NULL || g == NULL || half == NULL || marks == NULL) {
