@@ -20,7 +20,7 @@ def test_json_report_and_success(capsys: pytest.CaptureFixture[str]) -> None:
     assert all(g["reached"] and g["reason"] == "" for g in doc["goals"])
     assert doc["collisions"] == 0 and doc["cage_violations"] == 0
     first = doc["goals"][0]
-    assert first["path"][0] == [0.5, 0.5] and first["path"][-1] == [-4.0, 0.0]
+    assert first["path"][0] == [0.0, 0.0] and first["path"][-1] == [-4.0, 0.0]
     assert first["sim_time_s"] > 0 and first["flown_m"] > 4.0 and first["min_clearance_m"] > 0.3
 
 
@@ -31,6 +31,19 @@ def test_text_report(capsys: pytest.CaptureFixture[str]) -> None:
     assert "goal 1 (0, 7, 5): reached" in out
     assert "min clearance" in out and "collisions 0, cage violations 0" in out
     assert out.strip().endswith("mission succeeded")
+
+
+def test_a_goal_the_drone_stops_short_of_says_where_and_why(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # (-5, 5) lies within the safe distance of gap's long wall: its cell's centre is flown
+    assert main(["mission", "--map", "gap", "--goal", "-5", "5"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == (
+        "goal 1 (-5, 5, 5): reached; stopped at (-4.50, 5.50, 5), 0.71 m from the goal "
+        "(-5, 5, 5): the goal is within the safe distance (1 cell) of an obstacle, so the path "
+        "ends at the centre of its cell"
+    )
 
 
 def test_a_missed_goal_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
