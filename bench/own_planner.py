@@ -2,7 +2,7 @@
 
 Run: python bench/own_planner.py [--size 1000] [--repeat 5] [--fly]
 
-* adapter: dronenav's own lab-shape ``AStarPlanner`` (numba kernel) on a SIZE x SIZE map of
+* adapter: dronenav's own lab-shape ``AStarPlanner`` (compiled kernel) on a SIZE x SIZE map of
   rooms, called directly on ``map_data[x][y]`` and through the lab-shape adapter
   (``plan_on_cost_grid`` with the class adapted: the map transposed, the end points swapped, the
   returned list read and checked, the cells swapped back, the result's costs). The difference is
