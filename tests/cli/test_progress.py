@@ -21,6 +21,7 @@ import pytest
 from dronenav.cli._progress import MIN_INTERVAL_S, ProgressLine, wants_progress
 from dronenav.graph import Node
 from dronenav.msgs import String
+from tests.labkit import planners
 from tests.web.bridge_stack import Stack, running_stack
 
 ERASE = "\r\x1b[K"
@@ -109,10 +110,14 @@ def _env() -> dict[str, str]:
     return {**env, "TERM": "xterm", "COLUMNS": "200"}
 
 
-def run_on_a_terminal(*args: str, timeout_s: float = 90) -> tuple[int, str]:
+def run_on_a_terminal(
+    *args: str, timeout_s: float = 90, cwd: Path | None = None
+) -> tuple[int, str]:
     """Run dronenav with stdin, stdout and stderr on a new pseudo-terminal; all it wrote."""
     master, slave = pty.openpty()
-    proc = subprocess.Popen(_command(*args), stdin=slave, stdout=slave, stderr=slave, env=_env())
+    proc = subprocess.Popen(
+        _command(*args), stdin=slave, stdout=slave, stderr=slave, env=_env(), cwd=cwd
+    )
     os.close(slave)
     chunks: list[bytes] = []
     deadline = time.monotonic() + timeout_s
@@ -218,3 +223,28 @@ def test_a_bounded_echo_in_a_pipe_prints_no_line(few: Stack) -> None:
     assert done.stderr == (
         "dronenav topic echo: 1 of 3 messages arrived on /cli/few within --timeout 1.5 s\n"
     )
+
+
+LAB_TEST = ("lab", "test", "my_astar.py", "-k", "published", "--random", "0")
+
+
+def test_lab_test_on_a_terminal_names_the_case_running(tmp_path: Path) -> None:
+    planners.write(tmp_path, planners.source())
+    status, text = run_on_a_terminal(*LAB_TEST, cwd=tmp_path)
+    assert status == 0, text
+    assert f"{ERASE}case 1 of 4 running: " in text and f"{ERASE}case 4 of 4 running: " in text
+    # every row is whole: the line is erased before it, and gone before the verdict
+    lines = [r.removeprefix(ERASE) for r in text.split("\r\n")]
+    row = next(r for r in lines if r.lstrip().startswith("pass") and "straight_x" in r)
+    assert row.endswith("5 cells, length 4.000") and "\x1b" not in row
+    assert text.rstrip().split("\r\n")[-1].startswith("PASSED: 4 passed, 0 failed of 4 cases")
+
+
+def test_lab_test_in_a_pipe_prints_no_line(tmp_path: Path) -> None:
+    planners.write(tmp_path, planners.source())
+    done = subprocess.run(
+        _command(*LAB_TEST), capture_output=True, text=True, timeout=90, env=_env(), cwd=tmp_path
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "\x1b" not in done.stdout + done.stderr and "running:" not in done.stdout
+    assert done.stdout.startswith("dronenav lab test my_astar.py\n")

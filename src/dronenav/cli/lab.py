@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dronenav.cli._progress import ProgressLine
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.errors import DronenavError
 from dronenav.labkit import (
@@ -119,14 +120,28 @@ def run_test(args: argparse.Namespace) -> int:
         report = run_cases(args.planner, cases, limits)
         print(report_json(report))
     else:
-        # Each row as its case finishes: a slow or hanging planner shows where it is.
+        # Each row as its case finishes: a slow or hanging planner shows where it is; on a
+        # terminal, a line below the rows names the case running (erased before each row).
         rows = TableRows([c.name for c in cases])
         print(report_head(args.planner), flush=True)
+        line = ProgressLine()
+        finished = 0
+
+        def running() -> None:
+            if finished < len(cases):
+                name = cases[finished].name
+                line.show(f"case {finished + 1} of {len(cases)} running: {name}", force=True)
 
         def show(result: CaseResult) -> None:
+            nonlocal finished
+            line.clear()
             print("\n".join(rows.lines(result)), flush=True)
+            finished += 1
+            running()
 
-        report = run_cases(args.planner, cases, limits, show)
+        with line:
+            running()
+            report = run_cases(args.planner, cases, limits, show)
         print(report_tail(report))
     return 0 if report.passed else 1
 
