@@ -2,7 +2,8 @@
 
 msgs, maps, planning and sim are pure layers; above them graph, then nodes, then launch, then
 stack (with web and ros1, the transports' own floors, beside it), then cli. A module may import only from its own floor or below; the
-package's ``__init__`` and ``errors``, beneath every floor, import none. No module but the cli's
+package's ``__init__``, ``errors`` and ``inputs`` (the bounds on untrusted input), beneath every
+floor, import none. No module but the cli's
 sub-command loader imports a dronenav module by a string.
 """
 
@@ -29,6 +30,7 @@ TOP = ("cli", "__main__")
 FORBIDDEN: dict[str, tuple[str, ...]] = {
     "": (*PURE, *UPPER),
     "errors": (*PURE, *UPPER),
+    "inputs": (*PURE, *UPPER),
     "msgs": UPPER,
     "maps": UPPER,
     "planning": UPPER,

@@ -5,7 +5,7 @@
 convert between cells and world metres (REP 103). See ``docs/maps.md``.
 """
 
-from dronenav.maps.errors import MapError, MapExistsError
+from dronenav.maps.errors import MapError, MapExistsError, NotAMapFileError
 from dronenav.maps.grid import (
     array_to_grid,
     cell_counts,
@@ -27,8 +27,13 @@ from dronenav.maps.metadata import (
     DEFAULT_FREE_THRESH,
     DEFAULT_OCCUPIED_THRESH,
     DEFAULT_OCCUPIED_THRESHOLD,
+    MAX_MAP_METRES,
     MODES,
+    ORIGIN_LIMIT,
+    RESOLUTION_RANGE,
+    YAW_LIMIT,
     MapMetadata,
+    geometry_problem,
     read_metadata,
 )
 from dronenav.maps.movingai import Scenario, read_movingai_map, read_movingai_scenarios
@@ -42,12 +47,17 @@ __all__ = [
     "DEFAULT_OCCUPIED_THRESH",
     "DEFAULT_OCCUPIED_THRESHOLD",
     "FLAVORS",
+    "MAX_MAP_METRES",
     "MODES",
+    "ORIGIN_LIMIT",
+    "RESOLUTION_RANGE",
+    "YAW_LIMIT",
     "DecodedImage",
     "LoadedMap",
     "MapError",
     "MapExistsError",
     "MapMetadata",
+    "NotAMapFileError",
     "Scenario",
     "array_to_grid",
     "cell_counts",
@@ -55,6 +65,7 @@ __all__ = [
     "cells_to_world",
     "data_dir",
     "decode_image",
+    "geometry_problem",
     "grid_to_array",
     "image_to_cells",
     "in_bounds",

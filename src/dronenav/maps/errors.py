@@ -15,3 +15,8 @@ class MapError(DronenavError, ValueError):
 
 class MapExistsError(MapError, FileExistsError):
     """Saving would replace a file that is already there (and nothing was written)."""
+
+
+class NotAMapFileError(MapError):
+    """The path names no map YAML file: missing, not a regular file, unreadable, or not a YAML
+    mapping. Its messages say which, but quote nothing of the file's content."""

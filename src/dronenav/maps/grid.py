@@ -23,6 +23,7 @@ from typing import TypeVar
 import numpy as np
 import numpy.typing as npt
 
+from dronenav.inputs import quote
 from dronenav.maps.errors import MapError
 from dronenav.maps.metadata import check_resolution
 from dronenav.msgs import Header, MapMetaData, OccupancyGrid, Point, Pose, Quaternion, Time
@@ -107,7 +108,7 @@ def make_grid(
         array = array.astype(np.int8)
     check_resolution(float(resolution), "map")
     if len(origin) != 3 or not all(math.isfinite(float(v)) for v in origin):
-        raise MapError(f"map origin must be three finite numbers (x, y, yaw), got {origin!r}")
+        raise MapError(f"map origin must be three finite numbers (x, y, yaw), got {quote(origin)}")
     x, y, yaw = (float(v) for v in origin)
     when = stamp if stamp is not None else Time()
     height, width = array.shape

@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 from PIL import Image, UnidentifiedImageError
 
+from dronenav.inputs import file_problem
 from dronenav.maps.errors import MapError
 
 #: Largest image, in pixels, that the loader decodes unless told otherwise (decompression
@@ -92,14 +93,14 @@ def decode_image(path: str | Path, max_pixels: int = DEFAULT_MAX_PIXELS) -> Deco
     if isinstance(max_pixels, bool) or not isinstance(max_pixels, int) or max_pixels < 1:
         raise MapError(f"max_pixels must be a positive integer, got {max_pixels!r}")
     path = Path(path)
-    if not path.is_file():
-        what = "is a folder" if path.is_dir() else "not found"
-        raise MapError(f"{path}: image file {what}")
+    problem = file_problem(path)  # a fifo or device would block the read, or never end
+    if problem is not None:
+        raise MapError(f"{path}: image file {problem}")
     try:
         with path.open("rb") as handle:
             head = handle.read(2)
     except OSError as exc:
-        raise MapError(f"{path}: cannot read the image: {exc}") from None
+        raise MapError(f"{path}: cannot read the image: {exc.strerror}") from None
     if not head:
         raise MapError(f"{path}: image file is empty")
     if head in (b"P2", b"P3", b"P5", b"P6"):

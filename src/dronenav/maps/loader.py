@@ -11,7 +11,7 @@ import numpy.typing as npt
 from dronenav.maps.errors import MapError
 from dronenav.maps.grid import make_grid
 from dronenav.maps.image import DEFAULT_MAX_PIXELS, decode_image
-from dronenav.maps.metadata import MapMetadata, read_metadata
+from dronenav.maps.metadata import MapMetadata, geometry_problem, read_metadata
 from dronenav.maps.occupancy import FLAVORS, Flavor, image_to_cells
 from dronenav.maps.packaged import resolve_map
 from dronenav.msgs import OccupancyGrid, Time
@@ -63,6 +63,9 @@ def load_map_array(
         image = decode_image(meta.image, max_pixels=max_pixels)
     except MapError as exc:
         raise MapError(f"{yaml_path}: {exc}") from None
+    problem = geometry_problem(image.width, image.height, meta.resolution, meta.origin)
+    if problem is not None:
+        raise MapError(f"{yaml_path}: {problem}")
     return LoadedMap(image_to_cells(image, meta, flavor), meta)
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from dronenav.maps.errors import MapError
+from dronenav.inputs import file_problem, shorten
+from dronenav.maps.errors import NotAMapFileError
 
 
 def data_dir() -> Path:
@@ -25,10 +26,12 @@ def resolve_map(name: str | Path) -> Path:
     ``"medium0.yaml"`` (no folder part) fall back to the packaged map of that name.
 
     Raises:
-        MapError: neither a file nor a packaged map; the message lists the packaged names.
+        NotAMapFileError: neither a file nor a packaged map (the message lists the packaged
+            names), or something there that is not a regular file (a folder, fifo, device).
     """
     path = Path(name)
-    if path.is_file():
+    problem = file_problem(path)
+    if problem is None:
         return path
     text = str(name)
     if path.name == text and text:
@@ -36,8 +39,11 @@ def resolve_map(name: str | Path) -> Path:
         candidate = data_dir() / f"{stem}.yaml"
         if candidate.is_file():
             return candidate
-    if path.is_dir():
-        raise MapError(f"{path}: is a folder, not a map YAML file")
-    raise MapError(
-        f"{text}: map file not found (and not a packaged map: {', '.join(packaged_maps())})"
-    )
+    if problem == "is a folder":
+        raise NotAMapFileError(f"{path}: is a folder, not a map YAML file")
+    if problem.startswith("not found"):
+        raise NotAMapFileError(
+            f"{shorten(text)}: map file not found (and not a packaged map: "
+            f"{', '.join(packaged_maps())})"
+        )
+    raise NotAMapFileError(f"{shorten(text)}: map file {problem}")
