@@ -122,7 +122,9 @@ class _BoundedComposer(yaml.SafeLoader):
         finally:
             self._depth -= 1
         size = self._sizes.get(id(node))
-        if size is None:  # a new node (an alias gives back its anchor's node, already counted)
+        if (
+            node is not None and size is None
+        ):  # a new node (an alias gives back its anchor's node, already counted)
             size = 1
             if isinstance(node, yaml.SequenceNode):
                 size += sum(self._sizes.get(id(item), 1) for item in node.value)

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 from dronenav import __version__
 from dronenav.errors import DronenavError
+from dronenav.inputs import clip_line
 
 EXIT_USAGE = 2
 
@@ -82,7 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         status = func(args)
     except DronenavError as exc:
-        print(f"dronenav {args.command}: error: {exc}", file=sys.stderr)
+        print(f"dronenav {args.command}: error: {clip_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print(f"dronenav {args.command}: interrupted", file=sys.stderr)

@@ -23,6 +23,7 @@ import yaml
 from dronenav.errors import DronenavError
 from dronenav.graph import Transport
 from dronenav.graph import open_transport as open_named_transport
+from dronenav.inputs import load_yaml, quote, yaml_problem
 from dronenav.msgs import Message, get_message_class
 from dronenav.msgs._base import FieldSpec
 from dronenav.web.access import TOKEN_ENV, given_token
@@ -124,10 +125,9 @@ def stamp(seconds: float) -> dict[str, int]:
 def parse_yaml(text: str, what: str) -> Any:
     """``text`` parsed as YAML (as rostopic pub and rosparam set read their arguments)."""
     try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
-        detail = " ".join(str(exc).split())
-        raise InputError(f"{what} is not valid YAML: {detail}: {text!r}") from None
+        raise InputError(f"{what} is not valid YAML: {yaml_problem(exc)}: {quote(text)}") from None
 
 
 def parse_values(texts: list[str], what: str) -> Any:
@@ -270,7 +270,7 @@ def field_spec(cls: type[Message], path: list[str]) -> FieldSpec | None:
         fields = {f.name: f for f in current._spec.fields}
         if part not in fields:
             raise InputError(
-                f"{current._type} has no field {part!r}; its fields: {', '.join(fields)}"
+                f"{current._type} has no field {quote(part)}; its fields: {', '.join(fields)}"
             )
         spec = fields[part]
         nested = not spec.is_builtin and not spec.is_array

@@ -11,6 +11,7 @@ from dronenav.graph.errors import ParameterError
 from dronenav.graph.names import check_name, join, normalize, resolve
 from dronenav.graph.params import load_params, param_name
 from dronenav.graph.transport import Handle, PublisherHandle, Transport
+from dronenav.inputs import clip_line
 from dronenav.msgs import Header, Log, Message, ServiceType, Time
 
 M = TypeVar("M", bound=Message)
@@ -30,6 +31,7 @@ class NodeLogger:
         self._py = logging.getLogger("dronenav" + node.name.replace("/", "."))
 
     def _emit(self, level: int, text: str) -> None:
+        text = clip_line(text)  # a line may quote input: /rosout gets a few KB of it at most
         self._py.log(_PY_LEVELS[level], "[%s] %s", self._node.name, text)
         self._node._publish_log(level, text)
 

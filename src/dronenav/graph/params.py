@@ -13,6 +13,7 @@ from typing import Any, TypeVar
 
 from dronenav.graph.errors import ParameterError
 from dronenav.graph.names import normalize
+from dronenav.inputs import quote
 
 P = TypeVar("P")
 
@@ -103,29 +104,31 @@ def _check_value(owner: str, name: str, hint: Any, value: Any) -> Any:
     if hint is bool:
         if isinstance(value, bool):
             return value
-        raise ParameterError(f"{where} must be true or false, got {value!r}")
+        raise ParameterError(f"{where} must be true or false, got {quote(value)}")
     if hint is int:
         if isinstance(value, int) and not isinstance(value, bool):
             return value
-        raise ParameterError(f"{where} must be an integer, got {value!r}")
+        raise ParameterError(f"{where} must be an integer, got {quote(value)}")
     if hint is float:
-        if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value):
-            return float(value)
-        raise ParameterError(f"{where} must be a finite number, got {value!r}")
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) < 2**1023:
+            return float(value)  # (math.isfinite of a larger int would overflow)
+        if isinstance(value, float) and math.isfinite(value):
+            return value
+        raise ParameterError(f"{where} must be a finite number, got {quote(value)}")
     if hint is str:
         if isinstance(value, str):
             return value
-        raise ParameterError(f"{where} must be a string, got {value!r}")
+        raise ParameterError(f"{where} must be a string, got {quote(value)}")
     if isinstance(hint, type) and issubclass(hint, enum.Enum):
         try:
             return hint(value)
         except ValueError:
             choices = ", ".join(str(m.value) for m in hint)
-            raise ParameterError(f"{where} must be one of {choices}, got {value!r}") from None
+            raise ParameterError(f"{where} must be one of {choices}, got {quote(value)}") from None
     if origin in (tuple, list):
         (item,) = typing.get_args(hint)[:1] or (Any,)
         if not isinstance(value, list | tuple):
-            raise ParameterError(f"{where} must be a list, got {value!r}")
+            raise ParameterError(f"{where} must be a list, got {quote(value)}")
         items = [v if item is Any else _check_value(owner, name, item, v) for v in value]
         return tuple(items) if origin is tuple else items
     return value
@@ -138,7 +141,7 @@ def load_params(cls: type[P], lookup: Mapping[str, Any], owner: str) -> P:
     the dataclass's own ``__post_init__`` checks (ValueError) are re-raised naming ``owner``.
     """
     if not dataclasses.is_dataclass(cls):
-        raise TypeError(f"{cls!r} is not a dataclass")
+        raise TypeError(f"{quote(cls)} is not a dataclass")
     hints = typing.get_type_hints(cls)
     kwargs: dict[str, Any] = {}
     for field in dataclasses.fields(cls):

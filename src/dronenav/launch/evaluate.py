@@ -15,6 +15,7 @@ import operator
 from collections.abc import Callable
 from typing import Any
 
+from dronenav.inputs import MAX_DEPTH, quote
 from dronenav.launch.values import convert_value
 
 _BIN: dict[type[ast.operator], Callable[[Any, Any], Any]] = {
@@ -54,6 +55,18 @@ _CONSTANTS = {"True": True, "False": False, "None": None, "true": True, "false":
 _MAX_LEN = 100_000
 
 
+def _depth(tree: ast.AST) -> int:
+    """How many levels the syntax tree ``tree`` has (counted without recursing)."""
+    deepest = 0
+    level: list[ast.AST] = [tree]
+    while level:
+        deepest += 1
+        if deepest > MAX_DEPTH:
+            return deepest
+        level = [child for node in level for child in ast.iter_child_nodes(node)]
+    return deepest
+
+
 class EvalError(ValueError):
     """An expression outside the supported subset, or one that fails; the text says which."""
 
@@ -68,6 +81,10 @@ def evaluate(
         tree = ast.parse(expression.strip(), mode="eval")
     except SyntaxError as exc:
         raise EvalError(f"invalid expression: {exc.msg}") from None
+    except (MemoryError, RecursionError):  # the parser's own stack, on thousands of levels
+        raise EvalError(f"the expression is nested deeper than {MAX_DEPTH} levels") from None
+    if _depth(tree) > MAX_DEPTH:  # the evaluation below recurses once per level
+        raise EvalError(f"the expression is nested deeper than {MAX_DEPTH} levels")
 
     def arg(name: str) -> Any:
         if name not in args:
@@ -141,9 +158,9 @@ def evaluate(
                 target = ev(node.func.value)
                 if isinstance(target, str):
                     return getattr(target, node.func.attr)(*positional)
-                raise EvalError(f".{node.func.attr}() works on strings only, not {target!r}")
-            raise EvalError(f"unsupported call in {ast.unparse(node)!r}")
-        raise EvalError(f"unsupported expression {ast.unparse(node)!r}")
+                raise EvalError(f".{node.func.attr}() works on strings only, not {quote(target)}")
+            raise EvalError(f"unsupported call in {quote(ast.unparse(node))}")
+        raise EvalError(f"unsupported expression {quote(ast.unparse(node))}")
 
     try:
         text = str(ev(tree))

@@ -12,6 +12,7 @@ from typing import Any, Protocol
 
 from dronenav.errors import DronenavError
 from dronenav.graph.transport import Transport
+from dronenav.inputs import quote
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.loader import load_plan
 from dronenav.launch.plan import LaunchPlan, NodeSpec
@@ -65,7 +66,7 @@ def find_launch_file(file_or_name: str | Path) -> Path:
         raise LaunchError(f"{path} is a folder, not a launch file")
     known = ", ".join(packaged_launch_files()) or "none"
     raise LaunchError(
-        f"no launch file {text!r}: no such file, and no packaged launch file of that name "
+        f"no launch file {quote(text)}: no such file, and no packaged launch file of that name "
         f"(packaged: {known})"
     )
 

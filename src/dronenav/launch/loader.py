@@ -22,6 +22,7 @@ import yaml
 
 from dronenav.graph.errors import GraphError
 from dronenav.graph.names import check_name, join, normalize
+from dronenav.inputs import load_yaml, quote, yaml_problem
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.plan import LaunchPlan, NodeSpec
 from dronenav.launch.substitution import SubstitutionContext, SubstitutionError, substitute
@@ -142,7 +143,7 @@ class _Loader:
                     return to_bool(text) == want
                 except ValueError:
                     raise self.fail(
-                        scope, tag, f"attribute {key}: {text!r} is not true, false, 1 or 0"
+                        scope, tag, f"attribute {key}: {quote(text)} is not true, false, 1 or 0"
                     ) from None
         return True
 
@@ -153,7 +154,7 @@ class _Loader:
             return to_bool(values[key])
         except ValueError:
             raise self.fail(
-                scope, tag, f"attribute {key}: {values[key]!r} is not true or false"
+                scope, tag, f"attribute {key}: {quote(values[key])} is not true or false"
             ) from None
 
     def check_graph_name(self, scope: _Scope, tag: Tag, what: str, name: str) -> None:
@@ -253,7 +254,7 @@ class _Loader:
             return
         name = values["name"]
         if not name or any(c.isspace() or c in "$()" for c in name):
-            raise self.fail(scope, tag, f"invalid arg name {name!r}")
+            raise self.fail(scope, tag, f"invalid arg name {quote(name)}")
         if "value" in values and "default" in values:
             raise self.fail(scope, tag, "an <arg> takes value= or default=, not both")
         fa = scope.file_args
@@ -265,8 +266,8 @@ class _Loader:
                 raise self.fail(
                     scope,
                     tag,
-                    f"arg '{name}' is fixed to {values['value']!r} (value=) and cannot be set "
-                    f"to {fa.passed[name]!r}",
+                    f"arg '{name}' is fixed to {quote(values['value'])} (value=) and cannot be set "
+                    f"to {quote(fa.passed[name])}",
                 )
             scope.args[name] = values["value"]
         else:
@@ -325,7 +326,7 @@ class _Loader:
             raise self.fail(
                 scope,
                 tag,
-                f"command={command!r} is not supported (only load); "
+                f"command={quote(command)} is not supported (only load); "
                 "dump and delete act on a running parameter server, not on a launch",
             )
         if "file" in values:
@@ -341,12 +342,9 @@ class _Loader:
         if self.flag(scope, tag, values, "subst_value"):
             text = self.sub(scope, tag, "(text)", text)
         try:
-            value = yaml.safe_load(text)
+            value = load_yaml(text)
         except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" (line {first_line + mark.line})" if mark is not None else ""
-            problem = getattr(exc, "problem", None) or str(exc)
-            raise self.fail(scope, tag, f"invalid YAML{where}: {problem}") from None
+            raise self.fail(scope, tag, f"invalid YAML: {yaml_problem(exc, first_line)}") from None
         ns, param = values.get("ns", ""), values.get("param", "")
         # ns= is roslaunch's older spelling of a prefix for param=; either may be absent.
         name = param if not ns or param.startswith(("/", "~")) else f"{ns.rstrip('/')}/{param}"
@@ -410,7 +408,7 @@ class _Loader:
             return
         name = values["name"]
         if not name or "/" in name or name.startswith("~"):
-            raise self.fail(scope, tag, f"node name {name!r} must be a base name (no / or ~)")
+            raise self.fail(scope, tag, f"node name {quote(name)} must be a base name (no / or ~)")
         self.check_graph_name(scope, tag, "node name", name)
         if values["pkg"] not in self.packages:
             raise self.fail(
@@ -421,7 +419,7 @@ class _Loader:
             )
         if values.get("output", "log") not in ("log", "screen"):
             raise self.fail(
-                scope, tag, f"attribute output: {values['output']!r} is not log or screen"
+                scope, tag, f"attribute output: {quote(values['output'])} is not log or screen"
             )
         for key in ("respawn", "required"):
             self.flag(scope, tag, values, key)  # validated; every node lives in this process

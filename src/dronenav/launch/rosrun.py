@@ -10,6 +10,7 @@ import yaml
 
 from dronenav.graph.errors import GraphError
 from dronenav.graph.names import check_name, join, normalize
+from dronenav.inputs import load_yaml, shorten, yaml_problem
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.plan import LaunchPlan, NodeSpec
 
@@ -60,9 +61,11 @@ def rosrun_plan(pkg: str, type_name: str, words: Sequence[str], *, default_name:
         elif key.startswith("_"):
             _check(word, "~" + key[1:])
             try:
-                private[key[1:]] = yaml.safe_load(value) if value else ""
+                private[key[1:]] = load_yaml(value) if value else ""
             except yaml.YAMLError as exc:
-                raise LaunchError(f"{word}: the value is not valid YAML: {exc}") from None
+                raise LaunchError(
+                    f"{shorten(word)}: the value is not valid YAML: {yaml_problem(exc)}"
+                ) from None
         else:
             _check(word, key)
             _check(word, value)

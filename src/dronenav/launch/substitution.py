@@ -13,6 +13,7 @@ from collections.abc import Callable, Mapping, MutableMapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from dronenav.inputs import quote, shorten
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.evaluate import EvalError, evaluate
 
@@ -57,7 +58,7 @@ def substitute(text: str, ctx: SubstitutionContext) -> str:
             return "".join(out)
         end = text.find(")", start)
         if end < 0:
-            raise SubstitutionError(f"unterminated substitution {text[start:]!r}: missing ')'")
+            raise SubstitutionError(f"unterminated substitution {quote(text[start:])}: missing ')'")
         out.append(text[pos:start])
         out.append(_one(text[start + 2 : end], ctx))
         pos = end + 1
@@ -127,7 +128,7 @@ def _eval(expression: str, ctx: SubstitutionContext) -> str:
     try:
         return evaluate(expression, dict(ctx.args), functions)
     except EvalError as exc:
-        raise SubstitutionError(f"$(eval {expression.strip()}): {exc}") from None
+        raise SubstitutionError(f"$(eval {shorten(expression.strip())}): {exc}") from None
 
 
 def _exactly(here: str, words: list[str], n: int, what: str) -> list[str]:

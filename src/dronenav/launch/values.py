@@ -6,6 +6,8 @@ from typing import Any
 
 import yaml
 
+from dronenav.inputs import load_yaml, quote, yaml_problem
+
 TYPES = ("auto", "str", "string", "int", "double", "bool", "boolean", "yaml")
 
 
@@ -37,13 +39,13 @@ def convert_value(text: str, type_name: str = "auto") -> Any:
             return True
         if flag in ("false", "0"):
             return False
-        raise ValueError(f"{text!r} is not a bool (true, false, 1 or 0)")
+        raise ValueError(f"{quote(text)} is not a bool (true, false, 1 or 0)")
     if kind == "yaml":
         try:
-            return yaml.safe_load(text)
+            return load_yaml(text)
         except yaml.YAMLError as exc:
-            raise ValueError(f"invalid YAML: {exc}") from None
-    raise ValueError(f"unknown param type {type_name!r}; known: {', '.join(TYPES[1:])}")
+            raise ValueError(f"invalid YAML: {yaml_problem(exc)}") from None
+    raise ValueError(f"unknown param type {quote(type_name)}; known: {', '.join(TYPES[1:])}")
 
 
 def to_bool(text: str) -> bool:

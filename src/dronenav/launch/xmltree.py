@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
 
+from dronenav.inputs import MAX_DEPTH, shorten
 from dronenav.launch.errors import LaunchError
 
 
@@ -37,6 +38,12 @@ def parse_xml(text: str | bytes, file: Path) -> Tag:
     roots: list[Tag] = []
 
     def start(name: str, attrs: dict[str, str]) -> None:
+        if len(stack) >= MAX_DEPTH:  # the loader walks the tree recursively
+            raise LaunchError(
+                f"<{shorten(name)}> is nested deeper than {MAX_DEPTH} levels",
+                file,
+                parser.CurrentLineNumber,
+            )
         tag = Tag(name, dict(attrs), parser.CurrentLineNumber)
         if stack:
             stack[-1].children.append(tag)
@@ -64,7 +71,9 @@ def parse_xml(text: str | bytes, file: Path) -> Tag:
         ) from None
     root = roots[0]
     if root.name != "launch":
-        raise LaunchError(f"the root tag must be <launch>, not <{root.name}>", file, root.line)
+        raise LaunchError(
+            f"the root tag must be <launch>, not <{shorten(root.name)}>", file, root.line
+        )
     return root
 
 

@@ -34,6 +34,7 @@ from dronenav.maps.metadata import (
     YAW_LIMIT,
     MapMetadata,
     geometry_problem,
+    origin_problem,
     read_metadata,
 )
 from dronenav.maps.movingai import Scenario, read_movingai_map, read_movingai_scenarios
@@ -74,6 +75,7 @@ __all__ = [
     "make_grid",
     "map_to_world",
     "origin_pose",
+    "origin_problem",
     "packaged_maps",
     "read_metadata",
     "read_movingai_map",

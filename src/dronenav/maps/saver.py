@@ -37,6 +37,7 @@ from dronenav.maps.metadata import (
     DEFAULT_OCCUPIED_THRESH,
     MODES,
     check_thresholds,
+    geometry_problem,
 )
 from dronenav.msgs import OccupancyGrid
 
@@ -224,6 +225,10 @@ def save_map(
     if mode == "scale" and fmt != "png":
         raise MapError(f"scale mode needs transparency for unknown cells: use png, not {fmt}")
     check_thresholds(free_thresh, occupied_thresh, "save_map")
+    info = grid.info
+    problem = geometry_problem(info.width, info.height, info.resolution, origin_pose(grid))
+    if problem is not None:  # a map file that the loader would refuse is never written
+        raise MapError(f"save_map: {problem}")
     pixels = map_image(grid, mode, free_thresh, occupied_thresh)
     if mode == "trinary":
         # What map_saver writes: these read its three grey levels back exactly.

@@ -23,6 +23,7 @@ from typing import Any, ClassVar, TypeVar, dataclass_transform
 import numpy as np
 
 from dronenav.errors import DronenavError
+from dronenav.inputs import quote
 
 
 class MessageError(DronenavError, ValueError):
@@ -118,7 +119,7 @@ def parse_definition(type_name: str, text: str) -> MessageSpec:
         line = line.split("#", 1)[0].strip()
         match = _FIELD_RE.match(line)
         if match is None:
-            raise MessageError(f"{type_name}: cannot parse definition line {raw!r}")
+            raise MessageError(f"{type_name}: cannot parse definition line {quote(raw)}")
         length = match["len"]
         fields.append(
             FieldSpec(
@@ -244,7 +245,7 @@ def get_message_class(type_name: str) -> type[Message]:
     cls = _REGISTRY.get(type_name)
     if cls is None:
         known = ", ".join(sorted(_REGISTRY))
-        raise MessageError(f"unknown message type {type_name!r}; known types: {known}")
+        raise MessageError(f"unknown message type {quote(type_name)}; known types: {known}")
     return cls
 
 
@@ -267,21 +268,21 @@ def _coerce_scalar(owner: str, spec: FieldSpec, value: Any) -> Any:
             return bool(value)
         if isinstance(value, int) and value in (0, 1):
             return bool(value)
-        raise MessageError(f"{_where(owner, spec)} must be a bool, got {value!r}")
+        raise MessageError(f"{_where(owner, spec)} must be a bool, got {quote(value)}")
     if base in _INT_RANGES:
         if isinstance(value, bool) or not isinstance(value, int | np.integer):
-            raise MessageError(f"{_where(owner, spec)} must be an integer, got {value!r}")
+            raise MessageError(f"{_where(owner, spec)} must be an integer, got {quote(value)}")
         lo, hi = _INT_RANGES[base]
         if not lo <= int(value) <= hi:
-            raise MessageError(f"{_where(owner, spec)} must be in [{lo}, {hi}], got {value!r}")
+            raise MessageError(f"{_where(owner, spec)} must be in [{lo}, {hi}], got {quote(value)}")
         return int(value)
     if base in _FLOATS:
         if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-            raise MessageError(f"{_where(owner, spec)} must be a number, got {value!r}")
+            raise MessageError(f"{_where(owner, spec)} must be a number, got {quote(value)}")
         return float(value)
     if base == "string":
         if not isinstance(value, str):
-            raise MessageError(f"{_where(owner, spec)} must be a string, got {value!r}")
+            raise MessageError(f"{_where(owner, spec)} must be a string, got {quote(value)}")
         return value
     if base in ("time", "duration"):
         if isinstance(value, Time):
@@ -290,13 +291,15 @@ def _coerce_scalar(owner: str, spec: FieldSpec, value: Any) -> Any:
             return _time_from_plain(owner, spec, value)
         if isinstance(value, int | float) and not isinstance(value, bool):
             return Time.from_sec(float(value))
-        raise MessageError(f"{_where(owner, spec)} must be a time {{secs, nsecs}}, got {value!r}")
+        raise MessageError(
+            f"{_where(owner, spec)} must be a time {{secs, nsecs}}, got {quote(value)}"
+        )
     cls = get_message_class(spec.type)
     if isinstance(value, cls):
         return value
     if isinstance(value, Mapping):
         return _from_plain(cls, value, f"{owner}.{spec.name}")
-    raise MessageError(f"{_where(owner, spec)} must be a {spec.type}, got {value!r}")
+    raise MessageError(f"{_where(owner, spec)} must be a {spec.type}, got {quote(value)}")
 
 
 def _coerce(owner: str, spec: FieldSpec, value: Any) -> Any:
@@ -320,7 +323,7 @@ def _coerce(owner: str, spec: FieldSpec, value: Any) -> Any:
         out = _numeric_array(owner, spec, value, dtype)
     else:
         if isinstance(value, str | bytes | Mapping) or not hasattr(value, "__iter__"):
-            raise MessageError(f"{_where(owner, spec)} must be a list, got {value!r}")
+            raise MessageError(f"{_where(owner, spec)} must be a list, got {quote(value)}")
         item = dataclasses.replace(spec, is_array=False, array_length=None)
         out = [_coerce_scalar(owner, item, v) for v in value]
     if spec.array_length is not None and len(out) != spec.array_length:
@@ -340,11 +343,15 @@ def _numeric_array(owner: str, spec: FieldSpec, value: Any, dtype: Any) -> np.nd
         source = value
     else:
         if isinstance(value, str | bytes | Mapping):
-            raise MessageError(f"{_where(owner, spec)} must be a list of numbers, got {value!r}")
+            raise MessageError(
+                f"{_where(owner, spec)} must be a list of numbers, got {quote(value)}"
+            )
         try:
             source = np.asarray(list(value))
         except TypeError:
-            raise MessageError(f"{_where(owner, spec)} must be a list, got {value!r}") from None
+            raise MessageError(
+                f"{_where(owner, spec)} must be a list, got {quote(value)}"
+            ) from None
         if source.size == 0:
             return np.zeros(0, dtype)
     if dtype.kind in "iu":
@@ -379,13 +386,13 @@ def _from_plain(cls: type[M], data: Mapping[str, Any] | None, owner: str) -> M:
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
-        raise MessageError(f"{owner} must be a mapping of fields, got {data!r}")
+        raise MessageError(f"{owner} must be a mapping of fields, got {quote(data)}")
     names = {f.name for f in cls._spec.fields}
     unknown = [k for k in data if k not in names]
     if unknown:
         fields_list = ", ".join(f.name for f in cls._spec.fields) or "(none)"
         raise MessageError(
-            f"{cls._type} has no field {unknown[0]!r} (at {owner}); its fields: {fields_list}"
+            f"{cls._type} has no field {quote(unknown[0])} (at {owner}); its fields: {fields_list}"
         )
     kwargs: dict[str, Any] = {}
     for spec in cls._spec.fields:

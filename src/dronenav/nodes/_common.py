@@ -6,8 +6,27 @@ import math
 from collections.abc import Mapping, Sequence
 
 from dronenav.graph import Node, ParameterError, Transport
+from dronenav.inputs import quote, range_problem
+from dronenav.maps import geometry_problem
 from dronenav.msgs import OccupancyGrid, PoseStamped, Vector3
 from dronenav.sim.world import ObstacleField
+
+#: A parameter's physical range: ``(low, high, unit)``, both ends included.
+Range = tuple[float, float, str]
+
+
+def check_ranges(params: object, ranges: Mapping[str, Range]) -> None:
+    """Raise ValueError naming the range for the first of ``params``' fields (by attribute
+    name, a None value skipped) that lies outside its range in ``ranges``. Node parameters
+    are checked here wherever they come from: a launch file or its args, ``rosparam``, the
+    bridge, a reconfigure."""
+    for name, (low, high, unit) in ranges.items():
+        value = getattr(params, name)
+        if value is None:
+            continue
+        problem = range_problem(name, value, low, high, unit)
+        if problem is not None:
+            raise ValueError(problem)
 
 
 class StackNode(Node):
@@ -78,7 +97,7 @@ class StackNode(Node):
     def reject_args(self, args: tuple[str, ...]) -> None:
         """Refuse launch-file ``args=`` for a node that takes none."""
         if args:
-            raise ParameterError(f"{self.name}: takes no args, got {' '.join(args)!r}")
+            raise ParameterError(f"{self.name}: takes no args, got {quote(' '.join(args))}")
 
 
 def vector_problem(v: Vector3) -> str | None:
@@ -86,7 +105,7 @@ def vector_problem(v: Vector3) -> str | None:
     for axis in ("x", "y", "z"):
         value = getattr(v, axis)
         if not isinstance(value, int | float) or not math.isfinite(value):
-            return f"{axis} is {value!r}, not a finite number of metres"
+            return f"{axis} is {quote(value)}, not a finite number of metres"
     return None
 
 
@@ -95,14 +114,14 @@ def grid_problem(grid: OccupancyGrid) -> str | None:
     info = grid.info
     if info.width <= 0 or info.height <= 0:
         return f"map is {info.width} x {info.height} cells"
-    if not (math.isfinite(info.resolution) and info.resolution > 0):
-        return f"resolution {info.resolution!r} is not a positive number of metres per cell"
     if len(grid.data) != info.width * info.height:
         return (
             f"data holds {len(grid.data)} cells, not width x height = "
             f"{info.width} x {info.height} = {info.width * info.height}"
         )
     position = info.origin.position
-    if not all(math.isfinite(v) for v in (position.x, position.y)):
-        return f"origin ({position.x}, {position.y}) is not finite"
-    return None
+    if not all(math.isfinite(v) for v in (position.x, position.y, info.resolution)):
+        return f"origin ({position.x}, {position.y}) or resolution {info.resolution} is not finite"
+    yaw = info.origin.orientation.yaw()
+    # the loader's ranges, so that a map published by any client is held to them too
+    return geometry_problem(info.width, info.height, info.resolution, (position.x, position.y, yaw))

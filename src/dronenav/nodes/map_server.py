@@ -7,6 +7,11 @@ packaged map) or the ``~map_file`` parameter. It is published latched on ``/map`
 node's namespace, so ``/change_map``) loads another map at run time; a map that cannot be read
 is answered with LoadMap's result code and logged, and the old map stays; ``static_map``
 (nav_msgs/GetMap) returns the current map.
+
+``change_map`` can be called by any client of the graph, with any path: where the path names
+no map YAML file (missing, a folder, a device, unreadable, not YAML), the answer and the log
+line are the same whatever is there, so that the service tells nothing about the machine's
+files; a map file's own errors are reported as they are.
 """
 
 from __future__ import annotations
@@ -14,7 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from dronenav.graph import ParameterError
-from dronenav.maps import MapError, load_map, read_metadata, resolve_map
+from dronenav.inputs import quote
+from dronenav.maps import MapError, NotAMapFileError, load_map, read_metadata, resolve_map
 from dronenav.msgs import (
     GetMap,
     LoadMap,
@@ -79,14 +85,22 @@ class MapServer(StackNode):
         self.create_service("static_map", GetMap, self._on_static_map)
         self._publish(grid)
 
-    def _read(self, source: str) -> OccupancyGrid:
-        """Load ``source``, or raise :class:`MapLoadError` with the LoadMap result code."""
+    def _read(self, source: str, *, private: bool = False) -> OccupancyGrid:
+        """Load ``source``, or raise :class:`MapLoadError` with the LoadMap result code.
+
+        ``private``: a request from the graph, so a path that names no map file is answered
+        without saying what is there instead (see the module docstring).
+        """
         try:
             path = resolve_map(source)
-        except MapError as exc:
-            raise MapLoadError(str(exc), LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST) from None
-        try:
             read_metadata(path)
+        except NotAMapFileError as exc:
+            message = str(exc)
+            if private:
+                message = (
+                    f"{quote(source)}: no map file there (a map YAML file or a packaged map's name)"
+                )
+            raise MapLoadError(message, LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST) from None
         except MapError as exc:
             raise MapLoadError(str(exc), LoadMapResponse.RESULT_INVALID_MAP_METADATA) from None
         try:
@@ -103,11 +117,11 @@ class MapServer(StackNode):
 
     def _on_change_map(self, request: LoadMapRequest) -> LoadMapResponse:
         try:
-            grid = self._read(request.map_url)
+            grid = self._read(request.map_url, private=True)
         except MapLoadError as exc:
-            self.log.error(f"change_map: cannot load {request.map_url!r}, keeping the map: {exc}")
+            self.log.error(f"change_map: cannot load the map, keeping the old one: {exc}")
             return LoadMapResponse(result=exc.code)
-        self.log.info(f"change_map: loading {request.map_url}")
+        self.log.info(f"change_map: loading {quote(request.map_url)}")
         self.map_file = request.map_url
         self._publish(grid)
         return LoadMapResponse(map=grid, result=LoadMapResponse.RESULT_SUCCESS)

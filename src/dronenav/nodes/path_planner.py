@@ -33,6 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from dronenav.graph import ParameterError
+from dronenav.inputs import range_problem
 from dronenav.maps import (
     MapError,
     cells_to_world,
@@ -60,6 +61,7 @@ from dronenav.msgs import (
 from dronenav.nodes._common import StackNode, grid_problem, vector_problem
 from dronenav.planning import (
     FREE,
+    SAFE_DISTANCE_RANGE,
     CostGrid,
     GoalOccupiedError,
     Inflation,
@@ -107,8 +109,9 @@ class PathPlannerParams:
     min_clearance: float = 0.35
 
     def __post_init__(self) -> None:
-        if self.safe_distance < 0:
-            raise ValueError(f"safe_distance must be >= 0 cells, got {self.safe_distance}")
+        problem = range_problem("safe_distance", self.safe_distance, *SAFE_DISTANCE_RANGE, "cells")
+        if problem is not None:
+            raise ValueError(problem)
         if self.planner not in planner_names():
             known = ", ".join(planner_names())
             raise ValueError(f"planner must be one of {known}, got {self.planner!r}")

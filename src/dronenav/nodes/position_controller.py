@@ -18,9 +18,20 @@ import math
 from dataclasses import dataclass
 
 from dronenav.msgs import Bool, PoseStamped, Twist, Vector3
-from dronenav.nodes._common import StackNode, vector_problem
+from dronenav.nodes._common import Range, StackNode, check_ranges, vector_problem
 
 Vec = tuple[float, float, float]
+
+
+#: The physical ranges of the controller's parameters (a 1e20 m/s speed limit is no limit).
+_CONTROLLER_RANGES: dict[str, Range] = {
+    "max_speed": (0.01, 50.0, "m/s"),
+    "waypoint_tolerance": (0.001, 100.0, "m"),
+    "rate": (1.0, 1000.0, "Hz"),
+    "lookahead": (0.01, 1000.0, "m"),
+    "cross_track_slowdown": (0.001, 1000.0, "m"),
+    "integral_limit": (0.0, 1000.0, "m s"),
+}
 
 
 @dataclass(frozen=True)
@@ -56,6 +67,7 @@ class PositionControllerParams:
     integral_limit: float = 2.0
 
     def __post_init__(self) -> None:
+        check_ranges(self, _CONTROLLER_RANGES)
         for name in ("p", "i", "d", "integral_limit"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")

@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from dronenav.maps import ORIGIN_LIMIT
 from dronenav.msgs import Bool, OccupancyGrid, Point, Pose, PoseStamped, Quaternion, Twist
-from dronenav.nodes._common import StackNode
+from dronenav.nodes._common import Range, StackNode, check_ranges
 from dronenav.sim.quadrotor import (
     GRAVITY,
     Quadrotor,
@@ -27,6 +28,20 @@ from dronenav.sim.world import ObstacleField
 _PHYSICS = QuadrotorParams()
 #: The node parameters that are physics constants under the same name (all but ``step``).
 PHYSICS_PARAMETERS = tuple(f.name for f in fields(QuadrotorParams) if f.name != "step")
+
+
+#: The physical ranges of the simulator's parameters; the physics constants are checked by
+#: :class:`~dronenav.sim.quadrotor.QuadrotorParams`.
+_SIM_RANGES: dict[str, Range] = {
+    "physics_rate": (50.0, 100_000.0, "Hz"),
+    "rate": (50.0, 10_000.0, "Hz"),
+    "start_x": (-ORIGIN_LIMIT, ORIGIN_LIMIT, "m"),
+    "start_y": (-ORIGIN_LIMIT, ORIGIN_LIMIT, "m"),
+    "start_z": (0.0, 1000.0, "m"),
+    "radius": (0.0, 100.0, "m"),
+    "hard_landing_speed": (0.0, 1000.0, "m/s"),
+    "command_timeout": (0.0, 3600.0, "s"),
+}
 
 
 @dataclass(frozen=True)
@@ -68,6 +83,7 @@ class QuadrotorSimParams:
     command_timeout: float = 0.5
 
     def __post_init__(self) -> None:
+        check_ranges(self, _SIM_RANGES)
         if not self.rate >= 50:
             raise ValueError(f"rate must be at least 50 Hz, got {self.rate}")
         if not self.physics_rate >= self.rate:

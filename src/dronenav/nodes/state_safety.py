@@ -18,7 +18,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from dronenav.maps import world_bounds
+from dronenav.inputs import range_problem
+from dronenav.maps import MAX_MAP_METRES, world_bounds
 from dronenav.msgs import (
     MapMetaData,
     PoseStamped,
@@ -38,6 +39,12 @@ MOVING = "MOVING"
 DEFAULT_CAGE_HEIGHT = 10.0
 
 
+#: The cage's physical ranges: half extents as large as the largest map, 1 km up.
+_CAGE_SIDE = (0.1, MAX_MAP_METRES, "m")
+_CAGE_HEIGHT = (0.1, 1000.0, "m")
+_ACCEPTANCE = (0.001, 100.0, "m")
+
+
 @dataclass(frozen=True)
 class StateSafetyParams:
     """Parameters of state_safety (private, ``~name``).
@@ -54,6 +61,15 @@ class StateSafetyParams:
     acceptance_range: float = 0.5
 
     def __post_init__(self) -> None:
+        for name, value, (low, high, unit) in (
+            ("virtual_cage/x", self.cage_x, _CAGE_SIDE),
+            ("virtual_cage/y", self.cage_y, _CAGE_SIDE),
+            ("virtual_cage/z", self.cage_z, _CAGE_HEIGHT),
+            ("acceptance_range", self.acceptance_range, _ACCEPTANCE),
+        ):
+            problem = None if value is None else range_problem(name, value, low, high, unit)
+            if problem is not None:
+                raise ValueError(problem)
         for name, value in (
             ("virtual_cage/x", self.cage_x),
             ("virtual_cage/y", self.cage_y),

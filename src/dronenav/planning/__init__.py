@@ -40,6 +40,7 @@ from dronenav.planning.errors import (
 from dronenav.planning.grid_path import GridSearch, grid_path, grid_search
 from dronenav.planning.lab import AStarPlanner
 from dronenav.planning.options import (
+    SAFE_DISTANCE_RANGE,
     Inflation,
     PlanOptions,
     Unknown,
@@ -59,6 +60,7 @@ __all__ = [
     "BLOCKED",
     "DEFAULT_OCCUPIED_THRESHOLD",
     "FREE",
+    "SAFE_DISTANCE_RANGE",
     "ZONE",
     "AStarPlanner",
     "CellLike",

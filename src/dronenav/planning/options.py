@@ -6,10 +6,14 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import TypeVar
 
+from dronenav.inputs import range_problem
 from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning.errors import InvalidOptionError
 
 E = TypeVar("E", bound=StrEnum)
+#: The obstacle inflation radius a plan may use, cells (an inflation larger than any map is
+#: no plan at all, and past int64 it overflows the kernels).
+SAFE_DISTANCE_RANGE = (0, 1000)
 
 
 class Inflation(StrEnum):
@@ -81,8 +85,9 @@ class PlanOptions:
             raise InvalidOptionError(
                 f"safe_distance must be an integer number of cells, got {self.safe_distance!r}"
             )
-        if self.safe_distance < 0:
-            raise InvalidOptionError(f"safe_distance must be >= 0 cells, got {self.safe_distance}")
+        problem = range_problem("safe_distance", self.safe_distance, *SAFE_DISTANCE_RANGE, "cells")
+        if problem is not None:
+            raise InvalidOptionError(problem)
         object.__setattr__(self, "inflation", _enum_value(Inflation, self.inflation, "inflation"))
         object.__setattr__(self, "unknown", _enum_value(Unknown, self.unknown, "unknown"))
         if not isinstance(self.corner_cutting, bool):

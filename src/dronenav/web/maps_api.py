@@ -23,7 +23,17 @@ import numpy as np
 import numpy.typing as npt
 
 from dronenav.errors import DronenavError
-from dronenav.maps import MapError, data_dir, load_map_array, make_grid, save_map
+from dronenav.inputs import quote, range_problem
+from dronenav.maps import (
+    RESOLUTION_RANGE,
+    MapError,
+    data_dir,
+    geometry_problem,
+    load_map_array,
+    make_grid,
+    origin_problem,
+    save_map,
+)
 
 #: The root names under which map folders are served.
 PACKAGED = "packaged"
@@ -62,14 +72,14 @@ def resolve_under(root: Path, relative: str) -> Path:
     real path (symbolic links followed) is outside ``root``'s real path.
     """
     if not relative or "\x00" in relative or "\\" in relative or relative.startswith("/"):
-        raise WebError(403, f"refused path {relative!r}: not a plain path inside the folder")
+        raise WebError(403, f"refused path {quote(relative)}: not a plain path inside the folder")
     parts = relative.split("/")
     if any(p in ("", ".", "..") for p in parts):
-        raise WebError(403, f"refused path {relative!r}: it leaves its folder")
+        raise WebError(403, f"refused path {quote(relative)}: it leaves its folder")
     real_root = root.resolve()
     target = real_root.joinpath(*parts).resolve()
     if not target.is_relative_to(real_root):
-        raise WebError(403, f"refused path {relative!r}: it points outside its folder")
+        raise WebError(403, f"refused path {quote(relative)}: it points outside its folder")
     return target
 
 
@@ -131,7 +141,7 @@ def split_map_id(map_id: str, roots: Mapping[str, Path]) -> Path:
     root_name, _, rel = map_id.partition("/")
     root = roots.get(root_name)
     if root is None:
-        raise WebError(404, f"unknown map folder {root_name!r}; folders: {', '.join(roots)}")
+        raise WebError(404, f"unknown map folder {quote(root_name)}; folders: {', '.join(roots)}")
     return resolve_under(root, rel)
 
 
@@ -176,7 +186,7 @@ def _field(body: Mapping[str, Any], key: str, kind: type | tuple[type, ...]) -> 
         raise WebError(400, f"save map: missing key {key!r}")
     value = body[key]
     if (isinstance(value, bool) and kind is not bool) or not isinstance(value, kind):
-        raise _refuse(key, f"has the wrong type: {value!r:.60}")
+        raise _refuse(key, f"has the wrong type: {quote(value)}")
     return value
 
 
@@ -185,7 +195,7 @@ def _name(body: Mapping[str, Any]) -> str:
     if not MAP_NAME.fullmatch(name) or name.endswith((*MAP_YAML_SUFFIXES, ".png")):
         raise _refuse(
             "name",
-            f"{name!r:.70} must be 1-64 letters, digits, '_', '-' or '.', "
+            f"{quote(name)} must be 1-64 letters, digits, '_', '-' or '.', "
             "starting with a letter or digit, without a file suffix",
         )
     return name
@@ -204,10 +214,11 @@ def _size(body: Mapping[str, Any]) -> tuple[int, int]:
 
 
 def _resolution(body: Mapping[str, Any]) -> float:
-    resolution = float(_field(body, "resolution", (int, float)))
-    if not math.isfinite(resolution) or resolution <= 0:
-        raise _refuse("resolution", f"must be > 0 metres per cell, got {resolution!r}")
-    return resolution
+    value = _field(body, "resolution", (int, float))
+    problem = range_problem("resolution", value, *RESOLUTION_RANGE, "metres per cell")
+    if problem is not None:
+        raise _refuse("resolution", problem.removeprefix("resolution "))
+    return float(value)
 
 
 def _origin(body: Mapping[str, Any]) -> tuple[float, float, float]:
@@ -215,8 +226,12 @@ def _origin(body: Mapping[str, Any]) -> tuple[float, float, float]:
     if len(raw) != 3 or not all(
         isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in raw
     ):
-        raise _refuse("origin", f"must be three finite numbers, got {raw!r:.60}")
-    return float(raw[0]), float(raw[1]), float(raw[2])
+        raise _refuse("origin", f"must be three finite numbers, got {quote(raw)}")
+    origin = (float(raw[0]), float(raw[1]), float(raw[2]))
+    problem = origin_problem(origin)
+    if problem is not None:
+        raise _refuse("origin", problem)
+    return origin
 
 
 def _cells(body: Mapping[str, Any], width: int, height: int) -> npt.NDArray[np.int8]:
@@ -244,16 +259,19 @@ def parse_upload(body: Any) -> MapUpload:
     unknown = sorted(str(key) for key in body if key not in UPLOAD_KEYS)
     if unknown:
         raise WebError(
-            400, f"save map: unknown key {unknown[0]!r:.40}; keys: {', '.join(UPLOAD_KEYS)}"
+            400, f"save map: unknown key {quote(unknown[0])}; keys: {', '.join(UPLOAD_KEYS)}"
         )
     name = _name(body)
     width, height = _size(body)
     resolution = _resolution(body)
     origin = _origin(body)
+    problem = geometry_problem(width, height, resolution, origin)
+    if problem is not None:
+        raise WebError(400, f"save map: {problem}")
     cells = _cells(body, width, height)
     overwrite = body.get("overwrite", False)
     if not isinstance(overwrite, bool):
-        raise _refuse("overwrite", f"must be true or false, got {overwrite!r:.60}")
+        raise _refuse("overwrite", f"must be true or false, got {quote(overwrite)}")
     return MapUpload(name, width, height, resolution, origin, cells, overwrite)
 
 
@@ -287,7 +305,7 @@ def save_upload(upload: MapUpload, maps_dir: Path) -> dict[str, Any]:
     files = (maps_dir / f"{upload.name}.yaml", maps_dir / f"{upload.name}.png")
     existing = [p for p in files if p.exists()]
     if existing and not upload.overwrite:
-        raise WebError(409, f"map {upload.name!r} already exists: {existing[0]}")
+        raise WebError(409, f"map {quote(upload.name)} already exists: {existing[0]}")
     grid = make_grid(upload.cells, upload.resolution, upload.origin)
     try:
         yaml_path, image_path = save_map(grid, stem, "trinary", "png", overwrite=upload.overwrite)

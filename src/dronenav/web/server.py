@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from dronenav.errors import DronenavError
+from dronenav.inputs import json_depth_problem
 from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.bridge.protocol import DEFAULT_HOST
 from dronenav.web.maps_api import (
@@ -283,6 +284,9 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         if not 0 < length <= MAX_BODY:
             raise WebError(413, f"request body of {length} bytes; at most {MAX_BODY}")
         raw = self.rfile.read(length)
+        too_deep = json_depth_problem(raw)
+        if too_deep is not None:
+            raise WebError(400, f"save map: the body is not a map: {too_deep}")
         try:
             body = json.loads(raw)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:

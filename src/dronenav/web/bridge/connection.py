@@ -22,6 +22,7 @@ from websockets.exceptions import ConnectionClosed
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Transport
+from dronenav.inputs import clip_line
 from dronenav.web.bridge.frames import FrameCache
 from dronenav.web.bridge.operations import ON_ARRIVAL, QUEUED, SUPPORTED
 from dronenav.web.bridge.protocol import LEVELS, level_field
@@ -78,6 +79,7 @@ class Connection:
 
     async def status(self, level: str, text: str, op_id: Any = None) -> None:
         """Log ``text`` and tell the client, if it listens at ``level``."""
+        text = clip_line(text)  # it may quote what the client sent
         log = _log.info if level == "error" else _log.debug
         log("client %d: %s", self.number, text)
         if LEVELS[level] < LEVELS[self.status_level]:

@@ -12,6 +12,7 @@ from types import MappingProxyType
 from typing import Any
 
 from dronenav.graph import resolve
+from dronenav.inputs import quote
 from dronenav.msgs import Message, MessageError
 from dronenav.web.bridge.errors import ProtocolError
 
@@ -30,7 +31,7 @@ def text_field(msg: dict[str, Any], key: str, *, required: bool = True) -> str:
     if value is None and not required:
         return ""
     if not isinstance(value, str) or (required and not value):
-        raise ProtocolError(f'"{msg["op"]}" needs a "{key}" string, got {value!r}')
+        raise ProtocolError(f'"{msg["op"]}" needs a "{key}" string, got {quote(value)}')
     return value
 
 
@@ -40,7 +41,7 @@ def count_field(msg: dict[str, Any], key: str) -> int:
     if value is None:
         return 0
     if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
-        raise ProtocolError(f'"{msg["op"]}": "{key}" must be a number >= 0, got {value!r}')
+        raise ProtocolError(f'"{msg["op"]}": "{key}" must be a number >= 0, got {quote(value)}')
     return int(value)
 
 
@@ -53,7 +54,7 @@ def level_field(msg: dict[str, Any]) -> str:
     """The status level a ``set_level`` asks for."""
     level = msg.get("level")
     if level not in LEVELS:
-        raise ProtocolError(f"level must be one of {', '.join(LEVELS)}, got {level!r}")
+        raise ProtocolError(f"level must be one of {', '.join(LEVELS)}, got {quote(level)}")
     return str(level)
 
 
@@ -62,7 +63,7 @@ def compression_field(msg: dict[str, Any]) -> str:
     compression = msg.get("compression") or "none"
     if compression not in COMPRESSIONS:
         raise ProtocolError(
-            f"compression {compression!r} is not supported by this server; "
+            f"compression {quote(compression)} is not supported by this server; "
             f"use one of {', '.join(COMPRESSIONS)}"
         )
     return str(compression)
