@@ -102,7 +102,7 @@ def test_simplify_prints_fewer_waypoints(capsys: pytest.CaptureFixture[str]) -> 
         ),
         (["--goal", "50", "3"], "goal (50, 3) m"),
         (["--goal", "3", "3", "--planner", "rrt"], "unknown planner 'rrt'; registered: astar"),
-        (["--goal", "3", "3", "--safe-distance", "-1"], "safe_distance must be >= 0"),
+        (["--goal", "3", "3", "--safe-distance", "-1"], "safe_distance must lie in"),
     ],
 )
 def test_user_errors_are_one_line(

@@ -223,7 +223,7 @@ def test_bad_positions_are_named(start: object, error: type[Exception], words: s
 @pytest.mark.parametrize(
     ("options", "words"),
     [
-        ({"safe_distance": -1}, "safe_distance must be >= 0"),
+        ({"safe_distance": -1}, r"safe_distance must lie in \[0, 1000\] cells, got -1"),
         ({"safe_distance": 1.5}, "integer number of cells"),
         ({"inflation": "hexagon"}, "inflation must be one of 'square', 'circle'"),
         ({"unknown": "maybe"}, "unknown must be one of 'obstacle', 'free'"),

@@ -37,7 +37,7 @@ def resolve_map(name: str | Path) -> Path:
     if path.name == text and text:
         stem = text[:-5] if text.endswith(".yaml") else text
         candidate = data_dir() / f"{stem}.yaml"
-        if candidate.is_file():
+        if file_problem(candidate) is None:  # (is_file raises on a name too long)
             return candidate
     if problem == "is a folder":
         raise NotAMapFileError(f"{path}: is a folder, not a map YAML file")
