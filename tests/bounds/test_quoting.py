@@ -108,7 +108,9 @@ def test_cli_errors_are_one_bounded_line(capsys: pytest.CaptureFixture[str]) -> 
 @pytest.mark.bridge
 def test_a_goal_with_a_huge_field_comes_back_as_a_short_status() -> None:
     with running_stack() as stack, RawClient(stack.port) as client:
-        client.send({"op": "advertise", "topic": "/uav/input/goal", "type": "geometry_msgs/Vector3"})
+        client.send(
+            {"op": "advertise", "topic": "/uav/input/goal", "type": "geometry_msgs/Vector3"}
+        )
         big = "7" * 2_000_000
         start = time.monotonic()
         client.send(

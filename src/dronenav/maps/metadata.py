@@ -235,7 +235,7 @@ def read_metadata(yaml_path: str | Path) -> MapMetadata:
 
     Raises:
         NotAMapFileError: the file is missing, not a regular file, unreadable, larger than
-            :data:`MAX_YAML_BYTES`, or not a YAML mapping.
+            :data:`MAX_YAML_BYTES`, not a YAML mapping, or a mapping with none of the keys.
         MapError: a key is missing or has a wrong value; the message names the file and the key.
     """
     path = Path(yaml_path)
@@ -266,4 +266,8 @@ def read_metadata(yaml_path: str | Path) -> MapMetadata:
     if not isinstance(doc, Mapping):
         kind = "empty" if doc is None else type(doc).__name__
         raise NotAMapFileError(f"{path}: a map YAML file must be a mapping of keys, got {kind}")
+    if not any(key in doc for key in REQUIRED_KEYS):
+        raise NotAMapFileError(
+            f"{path}: not a map YAML file: it has none of the keys {', '.join(REQUIRED_KEYS)}"
+        )
     return parse_metadata(doc, path)
