@@ -8,8 +8,30 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 from tests.support import DEFAULT_PORTS, LAB_MAPS, MOVINGAI, require
+
+# Property tests and the fuzz suite (tests/fuzz) run on a fixed budget with a fixed seed, the
+# same examples on every run and machine ("ci", the default); ``--hypothesis-profile=long``
+# spends a hundred times as many, freshly drawn, for a nightly-style search.
+settings.register_profile(
+    "ci",
+    max_examples=100,  # Hypothesis's own default: the property tests keep their budget
+    derandomize=True,
+    deadline=None,
+    database=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile(
+    "long",
+    max_examples=10_000,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile("ci")
 
 
 class DefaultPortGuard:

@@ -22,6 +22,7 @@ any path).
 
 from __future__ import annotations
 
+import errno
 import math
 import re
 import reprlib
@@ -34,6 +35,7 @@ import yaml
 __all__ = [
     "LINE_CHARS",
     "MAX_DEPTH",
+    "MAX_FILE_BYTES",
     "MAX_YAML_NODES",
     "QUOTE_CHARS",
     "clip_line",
@@ -42,6 +44,8 @@ __all__ = [
     "load_yaml",
     "quote",
     "range_problem",
+    "read_bounded",
+    "read_text_bounded",
     "shorten",
     "yaml_problem",
 ]
@@ -52,6 +56,9 @@ QUOTE_CHARS = 200
 LINE_CHARS = 2000
 #: Levels of nesting a YAML, JSON or XML document, or a ``$(eval)`` expression, may have.
 MAX_DEPTH = 100
+#: Bytes of a launch file, or of a file a launch file reads in (``textfile=``, ``<rosparam
+#: file=>``), read at most.
+MAX_FILE_BYTES = 10_000_000
 #: Values (scalars, sequences, mappings) a YAML document may hold once its aliases are
 #: expanded: far above any map or parameter file, far below what hangs a walk over it.
 MAX_YAML_NODES = 1_000_000
@@ -228,6 +235,33 @@ def file_problem(path: Path) -> str | None:
         else "not a file"
     )
     return f"is not a regular file ({kind})"
+
+
+def read_bounded(path: Path, max_bytes: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of the regular file ``path``, at most ``max_bytes`` of them.
+
+    Raises:
+        OSError: as ``open`` does, and also (``strerror`` saying which) for a path that is not a
+            regular file (a fifo or device would block, or never end) or a file larger than
+            ``max_bytes``.
+    """
+    problem = file_problem(path)
+    if problem is not None and problem.startswith("is "):
+        raise OSError(errno.EINVAL, problem.removeprefix("is "), str(path))
+    with path.open("rb") as handle:
+        data = handle.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise OSError(errno.EFBIG, f"larger than {max_bytes} bytes", str(path))
+    return data
+
+
+def read_text_bounded(path: Path, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """:func:`read_bounded` decoded as UTF-8; text that is not UTF-8 is an OSError too."""
+    data = read_bounded(path, max_bytes)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise OSError(errno.EILSEQ, f"not UTF-8 text (byte {exc.start})", str(path)) from None
 
 
 # --- physical ranges --------------------------------------------------------------------------

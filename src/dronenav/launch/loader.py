@@ -22,7 +22,7 @@ import yaml
 
 from dronenav.graph.errors import GraphError
 from dronenav.graph.names import check_name, join, normalize
-from dronenav.inputs import load_yaml, quote, yaml_problem
+from dronenav.inputs import load_yaml, quote, read_text_bounded, yaml_problem
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.plan import LaunchPlan, NodeSpec
 from dronenav.launch.substitution import SubstitutionContext, SubstitutionError, substitute
@@ -293,7 +293,7 @@ class _Loader:
         if sources[0] == "textfile":
             path = self.path(scope, values["textfile"])
             try:
-                text = path.read_text()
+                text = read_text_bounded(path)
             except OSError as exc:
                 raise self.fail(scope, tag, f"textfile {path}: {exc.strerror}") from None
             type_name = values.get("type", "str")
@@ -332,7 +332,7 @@ class _Loader:
         if "file" in values:
             path = self.path(scope, values["file"])
             try:
-                text = path.read_text()
+                text = read_text_bounded(path)
             except OSError as exc:
                 raise self.fail(scope, tag, f"file {path}: {exc.strerror}") from None
             first_line = 1

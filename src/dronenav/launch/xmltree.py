@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
 
-from dronenav.inputs import MAX_DEPTH, shorten
+from dronenav.inputs import MAX_DEPTH, read_bounded, shorten
 from dronenav.launch.errors import LaunchError
 
 
@@ -80,7 +80,7 @@ def parse_xml(text: str | bytes, file: Path) -> Tag:
 def read_xml(file: Path) -> Tag:
     """Read and parse ``file``; an unreadable file is a :class:`LaunchError` naming it."""
     try:
-        data = file.read_bytes()
+        data = read_bounded(file)
     except OSError as exc:
         raise LaunchError(f"cannot read the launch file: {exc.strerror}", file) from None
     return parse_xml(data, file)
