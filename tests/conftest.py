@@ -32,6 +32,16 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.load_profile("ci")
+#: Seconds a test may take under ``--hypothesis-profile=long`` (pyproject's 120 s is for "ci").
+LONG_PROFILE_TIMEOUT = 3600
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if config.getoption("hypothesis_profile", None) == "long":
+        for item in items:
+            inner = "fuzz" in item.path.parts  # the fuzz tests' @given may sit inside them
+            if inner or getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
+                item.add_marker(pytest.mark.timeout(LONG_PROFILE_TIMEOUT))
 
 
 class DefaultPortGuard:

@@ -219,6 +219,8 @@ def file_problem(path: Path) -> str | None:
         return "not found (a parent is not a folder)"
     except OSError as exc:
         return f"cannot be read: {exc.strerror}"
+    except ValueError:  # a NUL character: no file has such a name
+        return "not found (a path holds no NUL character)"
     if stat.S_ISREG(mode):
         return None
     if stat.S_ISDIR(mode):

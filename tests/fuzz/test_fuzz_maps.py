@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -100,7 +101,9 @@ def _encode(width: int, height: int, mode: str, fmt: str) -> bytes:
     image = Image.new(mode, (width, height))
     buffer = io.BytesIO()
     try:
-        image.save(buffer, format=fmt)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # Pillow on "I" mode PNG
+            image.save(buffer, format=fmt)
     except (OSError, ValueError, KeyError):
         return b""
     return buffer.getvalue()

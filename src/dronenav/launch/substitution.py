@@ -69,7 +69,7 @@ def _one(body: str, ctx: SubstitutionContext) -> str:
     if not words:
         raise SubstitutionError("empty substitution $()")
     command, rest = words[0], words[1:]
-    here = f"$({body})"
+    here = f"$({shorten(body)})"
     if command == "arg":
         (name,) = _exactly(here, rest, 1, "an arg name")
         if name not in ctx.args:
