@@ -57,6 +57,14 @@ def test_message_conversion_quotes_a_huge_field_short() -> None:
     assert len(str(nested.value)) < 400
 
 
+def test_an_integer_beyond_float64_is_a_message_error() -> None:
+    with pytest.raises(
+        MessageError,
+        match=r"Vector3.x \(float64\) must be a number within float64, got <an integer of 1329 bits>",
+    ):
+        Vector3.from_dict({"x": 10**400})
+
+
 def test_unknown_field_names_are_quoted_short() -> None:
     with pytest.raises(MessageError) as info:
         Vector3.from_dict({"q" * 1_000_000: 1})

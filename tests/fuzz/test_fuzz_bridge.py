@@ -35,6 +35,7 @@ MSGS = st.one_of(
     message_dicts(Vector3),
     message_dicts(PoseStamped),
     message_dicts(SetBoolRequest),
+    st.fixed_dictionaries({"x": st.integers() | st.sampled_from([10**400, -(10**400)])}),
     JSON_VALUES,
 )
 FIELDS: dict[str, st.SearchStrategy[Any]] = {

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from dronenav.errors import DronenavError
+from dronenav.inputs import clip_line
 
 
 class LaunchError(DronenavError):
@@ -21,4 +22,4 @@ class LaunchError(DronenavError):
         where = ""
         if file is not None:
             where = f"{file}:{line}: " if line else f"{file}: "
-        super().__init__(where + message)
+        super().__init__(clip_line(where + message))  # file and message may quote input

@@ -22,7 +22,7 @@ import yaml
 
 from dronenav.graph.errors import GraphError
 from dronenav.graph.names import check_name, join, normalize
-from dronenav.inputs import load_yaml, quote, read_text_bounded, yaml_problem
+from dronenav.inputs import load_yaml, quote, read_text_bounded, shorten, yaml_problem
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.plan import LaunchPlan, NodeSpec
 from dronenav.launch.substitution import SubstitutionContext, SubstitutionError, substitute
@@ -259,7 +259,7 @@ class _Loader:
             raise self.fail(scope, tag, "an <arg> takes value= or default=, not both")
         fa = scope.file_args
         if name in scope.args and not fa.lenient:
-            raise self.fail(scope, tag, f"arg '{name}' is declared twice")
+            raise self.fail(scope, tag, f"arg '{shorten(name)}' is declared twice")
         fa.used.add(name)
         if "value" in values:
             if name in fa.passed and not fa.lenient and fa.passed[name] != values["value"]:
@@ -302,7 +302,7 @@ class _Loader:
         try:
             value = convert_value(text, type_name)
         except ValueError as exc:
-            raise self.fail(scope, tag, f"param {name}: {exc}") from None
+            raise self.fail(scope, tag, f"param {shorten(name)}: {exc}") from None
         self.place_param(scope, name, value, node)
 
     def place_param(self, scope: _Scope, name: str, value: Any, node: str | None) -> None:
@@ -414,7 +414,7 @@ class _Loader:
             raise self.fail(
                 scope,
                 tag,
-                f"unknown package '{values['pkg']}'; known packages: "
+                f"unknown package '{shorten(values['pkg'])}'; known packages: "
                 + ", ".join(sorted(self.packages)),
             )
         if values.get("output", "log") not in ("log", "screen"):

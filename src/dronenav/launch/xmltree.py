@@ -27,7 +27,9 @@ class Tag:
     def describe(self) -> str:
         """``<node name="x">`` style label for error messages."""
         name = self.attrs.get("name")
-        return f'<{self.name} name="{name}">' if name is not None else f"<{self.name}>"
+        if name is None:
+            return f"<{self.name}>"
+        return f'<{self.name} name="{shorten(name)}">'
 
 
 def parse_xml(text: str | bytes, file: Path) -> Tag:

@@ -279,7 +279,12 @@ def _coerce_scalar(owner: str, spec: FieldSpec, value: Any) -> Any:
     if base in _FLOATS:
         if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
             raise MessageError(f"{_where(owner, spec)} must be a number, got {quote(value)}")
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:  # an integer beyond float64
+            raise MessageError(
+                f"{_where(owner, spec)} must be a number within float64, got {quote(value)}"
+            ) from None
     if base == "string":
         if not isinstance(value, str):
             raise MessageError(f"{_where(owner, spec)} must be a string, got {quote(value)}")
