@@ -6,6 +6,7 @@ import re
 from collections.abc import Mapping
 
 from dronenav.graph.errors import GraphError
+from dronenav.inputs import quote
 
 _VALID = re.compile(r"^[~/]?([A-Za-z][\w]*)?(/[A-Za-z][\w]*)*/?$")
 
@@ -20,7 +21,7 @@ def check_name(name: str) -> None:
     """Raise :class:`GraphError` unless ``name`` is a legal ROS graph name."""
     if not name or not _VALID.match(name):
         raise GraphError(
-            f"invalid graph name {name!r}: names are letters, digits and '_' separated by '/', "
+            f"invalid graph name {quote(name)}: names are letters, digits and '_' separated by '/', "
             "each part starting with a letter"
         )
 
@@ -46,7 +47,7 @@ def resolve(
         resolved = normalize(name)
     elif name.startswith("~"):
         if node_name is None:
-            raise GraphError(f"private name {name!r} needs a node")
+            raise GraphError(f"private name {quote(name)} needs a node")
         resolved = join(node_name, name[1:])
     else:
         resolved = join(namespace, name)

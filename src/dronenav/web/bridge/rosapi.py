@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from dronenav.graph import Node, Transport, resolve
+from dronenav.inputs import quote
 from dronenav.msgs import Message, MessageError, Time, get_message_class, get_service_type
 from dronenav.msgs import rosapi_srvs as api
 
@@ -228,7 +229,7 @@ class RosapiNode:
         except ValueError as exc:
             raise MessageError(
                 f"set_param {req.name}: the value must be JSON text (as rosapi takes it), "
-                f"got {req.value!r}: {exc}"
+                f"got {quote(req.value)}: {exc}"
             ) from None
         self.graph.set_param(_global(req.name), value)
         return api.SetParamResponse()
