@@ -76,13 +76,16 @@ def clip_line(text: str) -> str:
     return shorten(text, LINE_CHARS)
 
 
-_REPR = reprlib.Repr()
-_REPR.maxlevel = 3
-_REPR.maxstring = QUOTE_CHARS
-_REPR.maxother = QUOTE_CHARS
-_REPR.maxlong = 40
-for _attr in ("maxlist", "maxtuple", "maxdict", "maxset", "maxfrozenset", "maxdeque", "maxarray"):
-    setattr(_REPR, _attr, 8)
+class _Quoting(reprlib.Repr):
+    """``repr`` that shows a few items and levels of a container, and cuts long values."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.maxlevel = 3
+        self.maxstring = self.maxother = QUOTE_CHARS
+        self.maxlong = 40
+        self.maxlist = self.maxtuple = self.maxdict = self.maxset = 8
+        self.maxfrozenset = self.maxdeque = self.maxarray = 8
 
 
 def quote(value: object) -> str:
@@ -100,7 +103,7 @@ def quote(value: object) -> str:
         if value.bit_length() > 128:  # str() of a huge int is slow, and refused past 4300 digits
             return f"<an integer of {value.bit_length()} bits>"
         return shorten(repr(value))
-    return shorten(_REPR.repr(value))
+    return shorten(_Quoting().repr(value))
 
 
 # --- YAML -------------------------------------------------------------------------------------
