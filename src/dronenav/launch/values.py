@@ -6,7 +6,7 @@ from typing import Any
 
 import yaml
 
-from dronenav.inputs import load_yaml, quote, yaml_problem
+from dronenav.inputs import load_yaml, quote, shorten, yaml_problem
 
 TYPES = ("auto", "str", "string", "int", "double", "bool", "boolean", "yaml")
 
@@ -29,10 +29,11 @@ def convert_value(text: str, type_name: str = "auto") -> Any:
         return text
     if kind in ("str", "string"):
         return text
-    if kind == "int":
-        return int(text)
-    if kind == "double":
-        return float(text)
+    if kind in ("int", "double"):
+        try:
+            return int(text) if kind == "int" else float(text)
+        except ValueError as exc:  # Python's words, which quote the whole text
+            raise ValueError(shorten(str(exc))) from None
     if kind in ("bool", "boolean"):
         flag = text.strip().lower()
         if flag in ("true", "1"):
