@@ -19,6 +19,7 @@ most a few hundred characters of a value and never a line of the file.
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Mapping
@@ -189,7 +190,15 @@ def parse_metadata(doc: Any, yaml_path: Path) -> MapMetadata:
         raise MapError(f"{where}: a map YAML file must be a mapping of keys, got {kind}")
     missing = [key for key in REQUIRED_KEYS if key not in doc]
     if missing:
-        raise MapError(f"{where}: missing key {', '.join(repr(k) for k in missing)}")
+        # a misspelt key is the likely cause: name it, with the key it was meant to be
+        unknown = [k for k in doc if isinstance(k, str) and k not in (*REQUIRED_KEYS, "mode")]
+        typos = [
+            f"unknown key {quote(k)} (did you mean {close[0]!r}?)"
+            for k in unknown
+            if (close := difflib.get_close_matches(k, missing, n=1, cutoff=0.6))
+        ]
+        lead = "; ".join(typos[:3]) + "; " if typos else ""
+        raise MapError(f"{where}: {lead}missing key {', '.join(repr(k) for k in missing)}")
 
     image = doc["image"]
     if not isinstance(image, str):

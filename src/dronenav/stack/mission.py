@@ -86,9 +86,10 @@ class GoalReport:
     Attributes:
         goal: (x, y, z) metres.
         reached: whether the planner reported the last waypoint reached.
-        reason: why not ("" when reached).
+        reason: why not; when reached, "" or where the drone stopped short of the goal and why
+            (a goal within the safe distance of an obstacle is flown to its cell's centre).
         sim_time_s: simulated seconds from sending the goal to its outcome.
-        path: the planned waypoints [[x, y], ...] in metres (the last plan for this goal).
+        path: the last plan for this goal, [[x, y], ...] in metres, from where the drone was.
         flown_m: distance flown toward this goal (3-D), metres.
         min_clearance_m: smallest distance between the drone's x, y and an occupied cell's
             boundary during this leg, metres (``inf`` on a map without obstacles).
@@ -156,7 +157,10 @@ class _Commander:
         self.statuses.append(json.loads(msg.data))
 
     def _on_path(self, msg: Path) -> None:
-        self.path = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
+        # The planner withdraws its path (an empty one) once the goal is reached or given up:
+        # the report keeps the last plan.
+        if msg.poses:
+            self.path = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
 
     def plans(self) -> int:
         """How many plans the planner has made so far (its status counts them)."""
@@ -236,7 +240,7 @@ def _fly_goal(
         reached, reason = False, f"not reached within {timeout_s:g} s of simulated time"
     else:
         reached = outcome["state"] == "reached"
-        reason = "" if reached else str(outcome.get("reason", ""))
+        reason = str(outcome.get("reason", ""))
     return GoalReport(
         goal=(float(goal[0]), float(goal[1]), float(goal[2])),
         reached=reached,
