@@ -17,7 +17,6 @@ from typing import TYPE_CHECKING, Any
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Handle, ServiceError, resolve
-from dronenav.inputs import quote
 from dronenav.msgs import Message, get_service_type
 from dronenav.web.bridge.codec import message_json
 from dronenav.web.bridge.protocol import graph_name, request_fields, text_field
@@ -140,7 +139,7 @@ class ClientServices:
         pending = self.pending.get(str(cid)) if cid is not None else None
         if pending is None:
             self.conn.status_soon(
-                "warning", f"service_response for no pending call (id {quote(cid)})", cid
+                "warning", f"service_response for no pending call (id {cid!r})", cid
             )
             return
         if pending.future.done():
