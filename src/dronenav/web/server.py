@@ -289,13 +289,15 @@ class _Handler(http.server.BaseHTTPRequestHandler):
         if not 0 < length <= MAX_BODY:
             raise WebError(413, f"request body of {length} bytes; at most {MAX_BODY}")
         raw = self.rfile.read(length)
-        too_deep = json_depth_problem(raw)
-        if too_deep is not None:
-            raise WebError(400, f"save map: the body is not a map: {too_deep}")
         try:
             body = json.loads(raw)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise WebError(400, f"save map: the body is not JSON: {exc}") from None
+        except RecursionError:  # nested thousands deep: a map is a few levels
+            raise WebError(
+                400,
+                f"save map: the body is not a map: {json_depth_problem(raw) or 'JSON nested too deeply'}",
+            ) from None
         upload = parse_upload(body)
         with self.server.save_lock:
             entry = save_upload(upload, self.server.config.maps_dir)
