@@ -11,7 +11,6 @@ from pathlib import Path
 import pytest
 
 from dronenav.graph import LocalGraph
-from dronenav.inputs import quote
 from dronenav.maps import MapError, NotAMapFileError, load_map, read_metadata, resolve_map
 from dronenav.msgs import LoadMap, LoadMapRequest, LoadMapResponse
 from dronenav.nodes.map_server import MapServer
@@ -36,7 +35,7 @@ def _change_map(graph: LocalGraph, probe: Probe, url: str) -> tuple[int, str]:
     graph.spin(0.05)
     lines = [e.msg for e in probe.logs[before:] if e.name == "/map_server"]
     assert len(lines) == 1, lines
-    return response.result, lines[0].replace(quote(url), "<url>")
+    return response.result, lines[0].replace(repr(url), "<url>")
 
 
 def test_change_map_answers_alike_whatever_is_at_a_path(tmp_path: Path, fifo: Path) -> None:
@@ -57,14 +56,14 @@ def test_change_map_answers_alike_whatever_is_at_a_path(tmp_path: Path, fifo: Pa
         str(fifo),
         "/dev/zero",
         str(secret / "below-a-file"),
-        "x" * 10_000,
+        "x" * 300,  # a name too long for the file system
         str(mapping),  # a YAML mapping with none of a map's keys
     ]
     answers = {_change_map(graph, probe, url) for url in urls}
     assert answers == {
         (
             LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST,
-            "change_map: cannot load the map, keeping the old one: <url>: no map file there "
+            "change_map: cannot load <url>, keeping the map: no map file there "
             "(a map YAML file or a packaged map's name)",
         )
     }

@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from dronenav.graph import ParameterError
-from dronenav.inputs import quote
 from dronenav.maps import MapError, NotAMapFileError, load_map, read_metadata, resolve_map
 from dronenav.msgs import (
     GetMap,
@@ -51,6 +50,10 @@ class MapServerParams:
             raise ValueError("frame_id must not be empty")
 
 
+#: What ``change_map`` says of a path that names no map file, whatever is there.
+NO_MAP_FILE = "no map file there (a map YAML file or a packaged map's name)"
+
+
 class MapLoadError(MapError):
     """A map that could not be loaded, with the LoadMap result code that says why."""
 
@@ -74,7 +77,7 @@ class MapServer(StackNode):
                 f"{self.name}: parameter map_file is not set and no map file was given as args"
             )
         try:
-            grid = self._read(source)
+            grid = self._load(source)
         except MapLoadError as exc:
             raise ParameterError(f"{self.name}: parameter map_file: {exc}") from None
         self.map_file = source
@@ -86,28 +89,30 @@ class MapServer(StackNode):
         self.create_service("static_map", GetMap, self._on_static_map)
         self._publish(grid)
 
-    def _read(self, source: str, *, private: bool = False) -> OccupancyGrid:
-        """Load ``source``, or raise :class:`MapLoadError` with the LoadMap result code.
-
-        ``private``: a request from the graph, so a path that names no map file is answered
-        without saying what is there instead (see the module docstring).
-        """
+    def _load(self, source: str) -> OccupancyGrid:
+        """Load ``source``, or raise :class:`MapLoadError` with the LoadMap result code and
+        what is wrong."""
         try:
             path = resolve_map(source)
             read_metadata(path)
         except NotAMapFileError as exc:
-            message = str(exc)
-            if private:
-                message = (
-                    f"{quote(source)}: no map file there (a map YAML file or a packaged map's name)"
-                )
-            raise MapLoadError(message, LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST) from None
+            raise MapLoadError(str(exc), LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST) from None
         except MapError as exc:
             raise MapLoadError(str(exc), LoadMapResponse.RESULT_INVALID_MAP_METADATA) from None
         try:
             return load_map(path, frame_id=self.params.frame_id, stamp=self.stamp())
         except MapError as exc:
             raise MapLoadError(str(exc), LoadMapResponse.RESULT_INVALID_MAP_DATA) from None
+
+    def _read(self, source: str) -> OccupancyGrid:
+        """:meth:`_load` for a request from the graph: where ``source`` names no map file, the
+        error says only that, whatever is there (see the module docstring)."""
+        try:
+            return self._load(source)
+        except MapLoadError as exc:
+            if exc.code != LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST:
+                raise
+            raise MapLoadError(NO_MAP_FILE, exc.code) from None
 
     def _publish(self, grid: OccupancyGrid) -> None:
         info = grid.info
@@ -118,11 +123,11 @@ class MapServer(StackNode):
 
     def _on_change_map(self, request: LoadMapRequest) -> LoadMapResponse:
         try:
-            grid = self._read(request.map_url, private=True)
+            grid = self._read(request.map_url)
         except MapLoadError as exc:
-            self.log.error(f"change_map: cannot load the map, keeping the old one: {exc}")
+            self.log.error(f"change_map: cannot load {request.map_url!r}, keeping the map: {exc}")
             return LoadMapResponse(result=exc.code)
-        self.log.info(f"change_map: loading {quote(request.map_url)}")
+        self.log.info(f"change_map: loading {request.map_url}")
         self.map_file = request.map_url
         self.set_param("~map_file", request.map_url)
         self._publish(grid)
