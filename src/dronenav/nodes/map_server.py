@@ -8,11 +8,6 @@ node's namespace, so ``/change_map``) loads another map at run time and sets ``~
 it, so the parameter names the map flown; a map that cannot be read is answered with LoadMap's
 result code and logged, and the old map (and the parameter) stays; ``static_map``
 (nav_msgs/GetMap) returns the current map.
-
-``change_map`` can be called by any client of the graph, with any path: where the path names
-no map YAML file (missing, a folder, a device, unreadable, not YAML), the answer and the log
-line are the same whatever is there, so that the service tells nothing about the machine's
-files; a map file's own errors are reported as they are.
 """
 
 from __future__ import annotations
@@ -63,7 +58,13 @@ class MapLoadError(MapError):
 
 
 class MapServer(StackNode):
-    """Publishes a map file on /map and /map_metadata (see the module docstring)."""
+    """Publishes a map file on /map and /map_metadata (see the module docstring).
+
+    ``change_map`` can be called by any client of the graph, with any path: where the path
+    names no map YAML file (missing, a folder, a device, unreadable, not YAML), the answer and
+    the log line are the same whatever is there, so that the service tells nothing about the
+    machine's files; a map file's own errors are reported as they are.
+    """
 
     DEFAULT_NAME = "map_server"
 
