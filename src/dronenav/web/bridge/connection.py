@@ -128,7 +128,7 @@ class Connection:
     def _receive(self, raw: str | bytes) -> None:
         try:
             msg = json.loads(raw)
-        except (ValueError, UnicodeDecodeError) as exc:
+        except (ValueError, UnicodeDecodeError, RecursionError) as exc:  # (nested too deep)
             self.status_soon("error", f"not a JSON rosbridge message ({exc}): {str(raw)[:80]!r}")
             return
         if not isinstance(msg, dict) or not isinstance(msg.get("op"), str):
