@@ -21,7 +21,7 @@ import threading
 from dataclasses import dataclass
 
 from dronenav.graph import ParameterError
-from dronenav.maps import MapError, load_map, read_metadata, resolve_map
+from dronenav.maps import MapError, NotAMapFileError, load_map, read_metadata, resolve_map
 from dronenav.msgs import (
     GetMap,
     LoadMap,
@@ -51,6 +51,10 @@ class MapServerParams:
             raise ValueError("frame_id must not be empty")
 
 
+#: What ``change_map`` says of a path that names no map file, whatever is there.
+NO_MAP_FILE = "no map file there (a map YAML file or a packaged map's name)"
+
+
 class MapLoadError(MapError):
     """A map that could not be loaded, with the LoadMap result code that says why."""
 
@@ -60,7 +64,13 @@ class MapLoadError(MapError):
 
 
 class MapServer(StackNode):
-    """Publishes a map file on /map and /map_metadata (see the module docstring)."""
+    """Publishes a map file on /map and /map_metadata (see the module docstring).
+
+    ``change_map`` can be called by any client of the graph, with any path: where the path
+    names no map YAML file (missing, a folder, a device, unreadable, not YAML), the answer and
+    the log line are the same whatever is there, so that the service tells nothing about the
+    machine's files; a map file's own errors are reported as they are.
+    """
 
     DEFAULT_NAME = "map_server"
 
@@ -74,7 +84,7 @@ class MapServer(StackNode):
                 f"{self.name}: parameter map_file is not set and no map file was given as args"
             )
         try:
-            grid = self._read(source)
+            grid = self._load(source)
         except MapLoadError as exc:
             raise ParameterError(f"{self.name}: parameter map_file: {exc}") from None
         self.map_file = source
@@ -87,20 +97,30 @@ class MapServer(StackNode):
         self.create_service("static_map", GetMap, self._on_static_map)
         self._publish(grid)
 
-    def _read(self, source: str) -> OccupancyGrid:
-        """Load ``source``, or raise :class:`MapLoadError` with the LoadMap result code."""
+    def _load(self, source: str) -> OccupancyGrid:
+        """Load ``source``, or raise :class:`MapLoadError` with the LoadMap result code and
+        what is wrong."""
         try:
             path = resolve_map(source)
-        except MapError as exc:
-            raise MapLoadError(str(exc), LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST) from None
-        try:
             read_metadata(path)
+        except NotAMapFileError as exc:
+            raise MapLoadError(str(exc), LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST) from None
         except MapError as exc:
             raise MapLoadError(str(exc), LoadMapResponse.RESULT_INVALID_MAP_METADATA) from None
         try:
             return load_map(path, frame_id=self.params.frame_id, stamp=self.stamp())
         except MapError as exc:
             raise MapLoadError(str(exc), LoadMapResponse.RESULT_INVALID_MAP_DATA) from None
+
+    def _read(self, source: str) -> OccupancyGrid:
+        """:meth:`_load` for a request from the graph: where ``source`` names no map file, the
+        error says only that, whatever is there (see the module docstring)."""
+        try:
+            return self._load(source)
+        except MapLoadError as exc:
+            if exc.code != LoadMapResponse.RESULT_MAP_DOES_NOT_EXIST:
+                raise
+            raise MapLoadError(NO_MAP_FILE, exc.code) from None
 
     def _publish(self, grid: OccupancyGrid) -> None:
         info = grid.info

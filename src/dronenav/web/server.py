@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 from dronenav.errors import DronenavError
+from dronenav.inputs import json_depth_problem
 from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.bridge.protocol import DEFAULT_HOST
 from dronenav.web.maps_api import (
@@ -333,6 +334,11 @@ class _Handler(http.server.BaseHTTPRequestHandler):
             body = json.loads(raw)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise WebError(400, f"save map: the body is not JSON: {exc}") from None
+        except RecursionError:  # nested thousands deep: a map is a few levels
+            raise WebError(
+                400,
+                f"save map: the body is not a map: {json_depth_problem(raw) or 'JSON nested too deeply'}",
+            ) from None
         upload = parse_upload(body)
         with self.server.save_lock:
             entry = save_upload(upload, self.server.config.maps_dir)
