@@ -12,6 +12,7 @@ import pty
 import select
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -21,6 +22,7 @@ import pytest
 from dronenav.cli._progress import MIN_INTERVAL_S, ProgressLine, wants_progress
 from dronenav.graph import Node
 from dronenav.msgs import String
+from tests.cli.bridge_cli import run_cli
 from tests.labkit import planners
 from tests.web.bridge_stack import Stack, running_stack
 
@@ -248,3 +250,19 @@ def test_lab_test_in_a_pipe_prints_no_line(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stdout + done.stderr
     assert "\x1b" not in done.stdout + done.stderr and "running:" not in done.stdout
     assert done.stdout.startswith("dronenav lab test my_astar.py\n")
+
+
+def test_an_unbounded_echo_idle_for_seconds_shows_no_line(
+    few: Stack, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # no --timeout: idle seconds pass (the stack is checked each one), then the message comes
+    node = Node("late_probe", few.graph)
+    pub = node.create_publisher("/cli/late", String, latch=True)
+    later = threading.Timer(2.5, lambda: pub.publish(String(data="late")))
+    later.start()
+    try:
+        result = run_cli(capsys, "topic", "echo", "-n", "1", "/cli/late", "--port", str(few.port))
+    finally:
+        later.cancel()
+        node.close()
+    assert (result.status, result.out, result.err) == (0, 'data: "late"\n---\n', "")

@@ -241,7 +241,7 @@ _IDLE = 1.0  # seconds without a message after which a command checks that the s
 _REQUEST_TIMEOUT = 5.0
 
 
-def _waiting(topic: str, count: int, n: int, waited: float, limit: float | None) -> str:
+def _waiting(topic: str, count: int, n: int, waited: float, limit: float) -> str:
     """The progress line of a bounded ``echo``: messages so far, seconds of the limit."""
     got = f"{count} of {n}" if n else f"{count}"
     plural = "s" * ((n or count) != 1)
@@ -280,8 +280,9 @@ def run_echo(args: argparse.Namespace) -> int:
                     received = inbox.get(min(_IDLE, left))
                     if received is None:
                         transport.sync()  # raises when the stack has gone away
-                        waited = time.monotonic() - began
-                        line.show(_waiting(topic, count, args.n, waited, limit), force=True)
+                        if line.enabled and limit is not None:
+                            waited = time.monotonic() - began
+                            line.show(_waiting(topic, count, args.n, waited, limit), force=True)
                         continue
                     msg, arrived = received
                     if arrived - shown_at < args.throttle:
