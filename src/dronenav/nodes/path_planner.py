@@ -166,16 +166,55 @@ class PathPlannerParams:
         )
 
 
+def zone_distance(cost: CostGrid) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
+    """The inflated zone's cells (flat indices, row-major) and each one's distance to the nearest
+    obstacle cell, in cells: Chebyshev for the square inflation, Euclidean between centres for
+    the circle, as :func:`~dronenav.planning.obstacle_distance` gives them.
+
+    Every zone cell lies within ``safe_distance`` of an obstacle, so only the offsets of that
+    window are looked at, nearest first: the work follows the zone's size, not the map's. When
+    the zone is large against the map and the window wide (a big safe distance), scipy's
+    transform over the whole map is the cheaper one.
+    """
+    blocked = cost.blocked
+    zone = np.flatnonzero(cost.inflated & ~blocked)
+    distance = np.full(len(zone), np.inf)
+    r = cost.safe_distance
+    if len(zone) == 0 or r == 0:
+        return zone, distance
+    if len(zone) * (2 * r + 1) ** 2 > 4 * blocked.size:
+        return zone, obstacle_distance(blocked, cost.inflation).ravel()[zone]
+    rows, cols = blocked.shape
+    padded = np.pad(blocked, r)  # off the map is no obstacle
+    i, j = np.divmod(zone, cols)
+    i, j = i + r, j + r
+    span = np.arange(-r, r + 1)
+    di, dj = (a.ravel() for a in np.meshgrid(span, span, indexing="ij"))
+    if cost.inflation is Inflation.SQUARE:
+        d = np.maximum(np.abs(di), np.abs(dj)).astype(np.float64)
+    else:
+        d = np.sqrt((di * di + dj * dj).astype(np.float64))
+    left = np.arange(len(zone))  # zone cells whose nearest obstacle is not found yet
+    for k in np.argsort(d, kind="stable"):
+        if d[k] == 0 or d[k] > r:
+            continue
+        hit = padded[i[left] + di[k], j[left] + dj[k]]
+        distance[left[hit]] = d[k]
+        left = left[~hit]
+        if len(left) == 0:
+            break
+    return zone, distance
+
+
 def inflated_grid(cost: CostGrid, occupancy: npt.NDArray[np.int8]) -> npt.NDArray[np.int8]:
     """The /uav/planner/inflated cells: 100 obstacle, 1..99 inflated zone (99 next to an
     obstacle, falling with the distance), 0 free, -1 unknown; indexed like ``occupancy``."""
     out = np.zeros(cost.shape, dtype=np.int8)
-    zone = cost.inflated & ~cost.blocked
-    if zone.any():
-        distance = obstacle_distance(cost.blocked, cost.inflation)
+    zone, distance = zone_distance(cost)
+    if len(zone):
         radius = max(cost.safe_distance, 1)
         shade = np.clip(np.round(99.0 * (radius + 1 - distance) / radius), 1, 99)
-        out[zone] = shade[zone].astype(np.int8)
+        out.ravel()[zone] = shade.astype(np.int8)
     out[cost.blocked] = 100
     out[occupancy < 0] = -1
     return out
