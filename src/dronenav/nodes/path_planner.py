@@ -265,6 +265,43 @@ def _segment_hits_boxes(
     return np.asarray(t0 <= t1)
 
 
+def _blocked_near(
+    blocked: npt.NDArray[np.bool_], pa: npt.NDArray[np.float64], pb: npt.NDArray[np.float64], m: int
+) -> npt.NDArray[np.float64]:
+    """The blocked cells (rows of (row, col), sorted) within ``m`` cells (Chebyshev) of a sample
+    of the segment from ``pa`` to ``pb``: samples half a cell apart, rounded to cells, wide
+    enough that every cell whose square comes within ``m - 1.25`` of the segment is among them.
+
+    The samples run monotonically in both coordinates, one cell at most per step, so the
+    samples within ``m`` rows of a cell are a contiguous run whose columns span the run's two
+    ends: a blocked cell of the segment's bounding box (grown by ``m``) is near when its column
+    lies within ``m`` of that span. Only the box is read, not every sample's window.
+    """
+    n = max(math.ceil(float(np.hypot(*(pb - pa))) * 2), 1) + 1
+    samples = np.rint(pa + np.linspace(0.0, 1.0, n)[:, None] * (pb - pa)).astype(np.int64)
+    if samples[-1, 0] < samples[0, 0]:
+        samples = samples[::-1]  # rows ascending (columns stay monotonic)
+    rows, cols = blocked.shape
+    r0, r1 = max(int(samples[0, 0]) - m, 0), min(int(samples[-1, 0]) + m, rows - 1)
+    c0 = max(int(samples[:, 1].min()) - m, 0)
+    c1 = min(int(samples[:, 1].max()) + m, cols - 1)
+    if r0 > r1 or c0 > c1:
+        return np.zeros((0, 2), dtype=np.float64)
+    box = blocked[r0 : r1 + 1, c0 : c1 + 1]
+    if not box.any():
+        return np.zeros((0, 2), dtype=np.float64)
+    ci, cj = np.nonzero(box)
+    ci, cj = ci + r0, cj + c0
+    first = np.searchsorted(samples[:, 0], ci - m, side="left")
+    last = np.searchsorted(samples[:, 0], ci + m, side="right") - 1
+    some = first <= last
+    first, last = np.minimum(first, n - 1), np.maximum(last, 0)
+    low = np.minimum(samples[first, 1], samples[last, 1]) - m
+    high = np.maximum(samples[first, 1], samples[last, 1]) + m
+    keep = some & (cj >= low) & (cj <= high)
+    return np.stack([ci[keep], cj[keep]], axis=1).astype(np.float64)
+
+
 def segment_clearance(
     blocked: npt.NDArray[np.bool_], a: npt.ArrayLike, b: npt.ArrayLike, reach: float
 ) -> float:
@@ -274,18 +311,7 @@ def segment_clearance(
     ``inf`` when none of them is blocked. The work grows with the segment's length times
     ``reach`` squared, never with the size of the map."""
     pa, pb = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    # Cells near the segment: around samples half a cell apart, wide enough that every cell
-    # whose square comes within ``reach`` of the segment is among them.
-    n = max(math.ceil(float(np.hypot(*(pb - pa))) * 2), 1) + 1
-    samples = np.unique(np.rint(pa + np.linspace(0.0, 1.0, n)[:, None] * (pb - pa)), axis=0)
-    m = math.ceil(reach + 1.25)
-    span = np.arange(-m, m + 1)
-    offsets = np.stack(np.meshgrid(span, span, indexing="ij"), axis=-1).reshape(-1, 2)
-    cells = (samples.astype(np.int64)[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
-    rows, cols = blocked.shape
-    inside = (cells[:, 0] >= 0) & (cells[:, 0] < rows) & (cells[:, 1] >= 0) & (cells[:, 1] < cols)
-    cells = cells[inside]
-    near = np.unique(cells[blocked[cells[:, 0], cells[:, 1]]], axis=0).astype(np.float64)
+    near = _blocked_near(blocked, pa, pb, math.ceil(reach + 1.25))
     if len(near) == 0:
         return math.inf
     if _segment_hits_boxes(pa, pb, near).any():
@@ -313,10 +339,11 @@ def keep_clear(
     if len(simplified) < 2:
         return simplified
     # Where each kept waypoint sits on the grid path (both run from start to goal).
+    path = [tuple(c) for c in raw.tolist()]
     positions = []
     k = 0
-    for cell in simplified:
-        while k < len(raw) and not (raw[k] == cell).all():
+    for cell in simplified.tolist():
+        while k < len(path) and path[k] != tuple(cell):
             k += 1
         positions.append(k)
     out = [simplified[0]]
