@@ -12,7 +12,9 @@ Subscribes ``/map`` (nav_msgs/OccupancyGrid), ``/uav/sensors/gps``, ``/uav/input
 * ``/uav/planner/inflated`` (nav_msgs/OccupancyGrid, latched): 100 obstacle, 1..99 inflated
   (higher nearer an obstacle), 0 free, -1 unknown;
 * ``/uav/planner/search`` (std_msgs/Int32MultiArray): the expanded cells in order, then the
-  open set, as ``x + width * y`` indices, after each plan;
+  open set, as ``x + width * y`` indices, after each plan while anyone subscribes (the search is
+  recorded only then; ``jps`` then runs its recording kernel, which may pick another of the
+  equally short paths);
 * ``/uav/planner/status`` (std_msgs/String, latched): JSON ``{"state": "idle" | "waiting" |
   "planning" | "following" | "reached" | "failed", "goal": [x, y, z] | null, "reason": str,
   "waypoint": k, "waypoints": n, "plans": p, "stop": [x, y, z] | null}``: ``waypoints`` counts
@@ -206,7 +208,7 @@ def zone_distance(cost: CostGrid) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.
     return zone, distance
 
 
-def inflated_grid(cost: CostGrid, occupancy: npt.NDArray[np.int8]) -> npt.NDArray[np.int8]:
+def inflated_grid(cost: CostGrid, occupancy: npt.NDArray[np.integer[Any]]) -> npt.NDArray[np.int8]:
     """The /uav/planner/inflated cells: 100 obstacle, 1..99 inflated zone (99 next to an
     obstacle, falling with the distance), 0 free, -1 unknown; indexed like ``occupancy``."""
     out = np.zeros(cost.shape, dtype=np.int8)
@@ -400,7 +402,8 @@ class PathPlanner(StackNode):
         self.reject_args(args)
         self.params = self.load_params(PathPlannerParams)
         self.grid: OccupancyGrid | None = None
-        self.occupancy: npt.NDArray[np.int8] | None = None
+        # int16, as planners are handed a map: converted once per map, not per goal
+        self.occupancy: npt.NDArray[np.int16] | None = None
         self.cost: CostGrid | None = None
         self.position: Vec | None = None
         self.goal: Vec | None = None
@@ -506,7 +509,7 @@ class PathPlanner(StackNode):
         problem = grid_problem(grid)
         if problem is None:
             try:
-                occupancy = np.array(grid_to_array(grid))
+                occupancy = np.array(grid_to_array(grid), dtype=np.int16)
                 cost = build_cost_grid(occupancy, self.params.options())
             except (MapError, PlanningError) as exc:
                 problem = str(exc)
@@ -668,7 +671,7 @@ class PathPlanner(StackNode):
         self.plans += 1
         if self.status != "planning":
             self._publish_status("planning", f"planning with {self.planner_label}")
-        occupancy = self.occupancy.astype(np.int16) if self.occupancy is not None else None
+        occupancy = self.occupancy
         try:
             if self.worker is not None:
                 problem = prepare_problem(
@@ -687,11 +690,11 @@ class PathPlanner(StackNode):
                 planner=self.params.planner,
                 planner_parameters=self.params.planner_parameters,
                 corner_cutting=self.params.corner_cutting,
-                record_search=True,
+                record_search=self._search_watched(),
                 occupancy=occupancy,
             )
         except NoPathError as exc:
-            self.search.publish(search_message(exc.result, grid.info.width))
+            self._publish_search(exc.result)
             self._fail(str(exc))
             return
         except GoalOccupiedError:
@@ -716,8 +719,18 @@ class PathPlanner(StackNode):
             logging.getLogger(__name__).exception("planner failure")
             self._fail(f"the planner failed: {type(exc).__name__}")
             return
-        self.search.publish(search_message(result, grid.info.width))
+        self._publish_search(result)
         self._follow(result, goal, (gy, gx))
+
+    def _search_watched(self) -> bool:
+        """Whether anyone listens to /uav/planner/search: only then is a search recorded and
+        published (on a big map the expansion order is millions of cells, and recording it
+        costs more than the search)."""
+        return self.search.subscriber_count() > 0
+
+    def _publish_search(self, result: PlanResult | None) -> None:
+        if self.grid is not None and self._search_watched():
+            self.search.publish(search_message(result, self.grid.info.width))
 
     def _cell_note(self, x: int, y: int) -> str:
         """What map cell (x, y) holds, in the map's terms: "occupied (100)", "unknown (-1)"."""
@@ -781,13 +794,13 @@ class PathPlanner(StackNode):
         if answer.error is not None:
             error = answer.error
             if isinstance(error, NoPathError):
-                self.search.publish(search_message(None, self.grid.info.width))
+                self._publish_search(None)
             if isinstance(error, PlannerFailure) and error.traceback:
                 self.log.error(f"{error}\n{error.traceback}")
             self._fail(str(error))
             return
         assert answer.result is not None
-        self.search.publish(search_message(answer.result, self.grid.info.width))
+        self._publish_search(answer.result)
         self._follow(answer.result, job.goal, job.goal_cell)
         if answer.reloaded:
             self.log.info(f"reloaded {answer.reloaded}")
