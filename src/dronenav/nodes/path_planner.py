@@ -184,12 +184,15 @@ def zone_distance(cost: CostGrid) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.
     r = cost.safe_distance
     if len(zone) == 0 or r == 0:
         return zone, distance
+    if r == 1:  # every zone cell touches an obstacle's side (circle) or side or corner (square)
+        return zone, np.ones(len(zone))
     if len(zone) * (2 * r + 1) ** 2 > 4 * blocked.size:
         return zone, obstacle_distance(blocked, cost.inflation).ravel()[zone]
-    rows, cols = blocked.shape
-    padded = np.pad(blocked, r)  # off the map is no obstacle
+    cols = blocked.shape[1]
+    stride = cols + 2 * r
+    padded = np.pad(blocked, r).ravel()  # off the map is no obstacle
     i, j = np.divmod(zone, cols)
-    i, j = i + r, j + r
+    at = (i + r) * stride + (j + r)  # the zone cells in the padded map
     span = np.arange(-r, r + 1)
     di, dj = (a.ravel() for a in np.meshgrid(span, span, indexing="ij"))
     if cost.inflation is Inflation.SQUARE:
@@ -200,9 +203,9 @@ def zone_distance(cost: CostGrid) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.
     for k in np.argsort(d, kind="stable"):
         if d[k] == 0 or d[k] > r:
             continue
-        hit = padded[i[left] + di[k], j[left] + dj[k]]
+        hit = padded[at + (di[k] * stride + dj[k])]
         distance[left[hit]] = d[k]
-        left = left[~hit]
+        left, at = left[~hit], at[~hit]
         if len(left) == 0:
             break
     return zone, distance
