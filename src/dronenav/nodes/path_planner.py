@@ -332,6 +332,36 @@ def segment_clearance(
     return float(np.minimum(ends, to_corners).min())
 
 
+def point_clearances(
+    blocked: npt.NDArray[np.bool_], points: npt.ArrayLike, reach: float
+) -> npt.NDArray[np.float64]:
+    """:func:`segment_clearance` of each point (a segment of no length) at once: the distance,
+    in cells, from each (row, col) point to the nearest blocked cell among those within
+    ``reach`` (and a little more) of it, ``inf`` when none is; the same numbers, one call."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    m = math.ceil(reach + 1.25)
+    span = np.arange(-m, m + 1)
+    offsets = np.stack(np.meshgrid(span, span, indexing="ij"), axis=-1).reshape(-1, 2)
+    cells = np.rint(p).astype(np.int64)[:, None, :] + offsets[None, :, :]  # (points, window, 2)
+    rows, cols = blocked.shape
+    inside = (cells[..., 0] >= 0) & (cells[..., 0] < rows) & (cells[..., 1] >= 0)
+    inside &= cells[..., 1] < cols
+    near = np.zeros(inside.shape, dtype=bool)
+    near[inside] = blocked[cells[..., 0][inside], cells[..., 1][inside]]
+    centres = cells.astype(np.float64)
+    here = p[:, None, :]
+    # On or inside a blocked square (its border included): 0.
+    inside_box = np.all((centres - 0.5 - here <= 0) & (centres + 0.5 - here >= 0), axis=-1)
+    gap = np.maximum(np.abs(here - centres) - 0.5, 0.0)
+    distance = np.hypot(gap[..., 0], gap[..., 1])
+    for corner in ((-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5), (0.5, 0.5)):
+        to = centres + np.array(corner) - here
+        distance = np.minimum(distance, np.hypot(to[..., 0], to[..., 1]))
+    out = np.where(near, distance, np.inf).min(axis=1, initial=np.inf)
+    out[np.any(near & inside_box, axis=1)] = 0.0
+    return np.asarray(out)
+
+
 def keep_clear(
     raw: npt.NDArray[np.int64],
     simplified: npt.NDArray[np.int64],
@@ -839,7 +869,7 @@ class PathPlanner(StackNode):
             ):
                 flown = points
         self.waypoints, self.index = flown, 0
-        self.radii = [self._advance_radius(w) for w in flown]
+        self.radii = self._advance_radii(flown)
         self.stop = flown[-1]
         self.stop_why = self._stop_why(goal, flown[-1], in_zone)
         header = self.header("map")
@@ -887,18 +917,21 @@ class PathPlanner(StackNode):
             f"{goal[2]:g}): {self.stop_why}"
         )
 
-    def _advance_radius(self, waypoint: Vec) -> float:
-        """How near the drone must come to ``waypoint`` before the next one is sent, metres:
+    def _advance_radii(self, waypoints: list[Vec]) -> list[float]:
+        """How near the drone must come to each waypoint before the next one is sent, metres:
         ``~waypoint_tolerance``, less near obstacles so that turning early never takes the drone
         nearer than ``~min_clearance`` to one (at least a tenth of the tolerance)."""
         tolerance = self.params.waypoint_tolerance
         if self.grid is None or self.cost is None:
-            return tolerance
+            return [tolerance] * len(waypoints)
         res = self.grid.info.resolution
-        here = world_to_cell_coordinates(self.grid, waypoint[0], waypoint[1])
+        here = [world_to_cell_coordinates(self.grid, w[0], w[1]) for w in waypoints]
         reach = (tolerance + self.params.min_clearance) / res
-        clearance = segment_clearance(self.cost.blocked, here, here, reach) * res
-        return min(tolerance, max(clearance - self.params.min_clearance, 0.1 * tolerance))
+        clearances = point_clearances(self.cost.blocked, here, reach) * res
+        floor = 0.1 * tolerance
+        return [
+            min(tolerance, max(c - self.params.min_clearance, floor)) for c in clearances.tolist()
+        ]
 
     def _send_waypoint(self) -> None:
         x, y, z = self.waypoints[self.index]
