@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
 
+from dronenav.inputs import MAX_DEPTH, read_bounded, shorten
 from dronenav.launch.errors import LaunchError
 
 
@@ -26,7 +27,9 @@ class Tag:
     def describe(self) -> str:
         """``<node name="x">`` style label for error messages."""
         name = self.attrs.get("name")
-        return f'<{self.name} name="{name}">' if name is not None else f"<{self.name}>"
+        if name is None:
+            return f"<{self.name}>"
+        return f'<{self.name} name="{shorten(name)}">'
 
 
 def parse_xml(text: str | bytes, file: Path) -> Tag:
@@ -37,6 +40,12 @@ def parse_xml(text: str | bytes, file: Path) -> Tag:
     roots: list[Tag] = []
 
     def start(name: str, attrs: dict[str, str]) -> None:
+        if len(stack) >= MAX_DEPTH:  # the loader walks the tree recursively
+            raise LaunchError(
+                f"<{shorten(name)}> is nested deeper than {MAX_DEPTH} levels",
+                file,
+                parser.CurrentLineNumber,
+            )
         tag = Tag(name, dict(attrs), parser.CurrentLineNumber)
         if stack:
             stack[-1].children.append(tag)
@@ -64,14 +73,16 @@ def parse_xml(text: str | bytes, file: Path) -> Tag:
         ) from None
     root = roots[0]
     if root.name != "launch":
-        raise LaunchError(f"the root tag must be <launch>, not <{root.name}>", file, root.line)
+        raise LaunchError(
+            f"the root tag must be <launch>, not <{shorten(root.name)}>", file, root.line
+        )
     return root
 
 
 def read_xml(file: Path) -> Tag:
     """Read and parse ``file``; an unreadable file is a :class:`LaunchError` naming it."""
     try:
-        data = file.read_bytes()
+        data = read_bounded(file)
     except OSError as exc:
         raise LaunchError(f"cannot read the launch file: {exc.strerror}", file) from None
     return parse_xml(data, file)
