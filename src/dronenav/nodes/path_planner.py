@@ -708,6 +708,7 @@ class PathPlanner(StackNode):
         if self.status != "planning":
             self._publish_status("planning", f"planning with {self.planner_label}")
         occupancy = self.occupancy
+        watched = self._search_watched()
         try:
             if self.worker is not None:
                 problem = prepare_problem(
@@ -726,11 +727,11 @@ class PathPlanner(StackNode):
                 planner=self.params.planner,
                 planner_parameters=self.params.planner_parameters,
                 corner_cutting=self.params.corner_cutting,
-                record_search=self._search_watched(),
+                record_search=watched,
                 occupancy=occupancy,
             )
         except NoPathError as exc:
-            self._publish_search(exc.result)
+            self._publish_search(exc.result, watched)
             self._fail(str(exc))
             return
         except GoalOccupiedError:
@@ -755,17 +756,24 @@ class PathPlanner(StackNode):
             logging.getLogger(__name__).exception("planner failure")
             self._fail(f"the planner failed: {type(exc).__name__}")
             return
-        self._publish_search(result)
+        self._publish_search(result, watched)
         self._follow(result, goal, (gy, gx))
 
     def _search_watched(self) -> bool:
         """Whether anyone listens to /uav/planner/search: only then is a search recorded and
         published (on a big map the expansion order is millions of cells, and recording it
-        costs more than the search)."""
-        return self.search.subscriber_count() > 0
+        costs more than the search). A graph that cannot say (its master or bridge does not
+        answer) gets the search, as every plan did before."""
+        try:
+            return self.search.subscriber_count() > 0
+        except Exception:
+            return True
 
-    def _publish_search(self, result: PlanResult | None) -> None:
-        if self.grid is not None and self._search_watched():
+    def _publish_search(self, result: PlanResult | None, watched: bool | None = None) -> None:
+        """Publish ``result``'s search when anyone listens (``watched``: already asked)."""
+        if watched is None:
+            watched = self._search_watched()
+        if self.grid is not None and watched:
             self.search.publish(search_message(result, self.grid.info.width))
 
     def _cell_note(self, x: int, y: int) -> str:
