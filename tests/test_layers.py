@@ -1,7 +1,7 @@
 """The package's floors, read from every module's imports (parsed, never executed).
 
 msgs, maps, planning and sim are pure layers; above them graph, then nodes, then launch, then
-stack (with web and ros1, the transports' own floors, beside it), then cli. A module may import only from its own floor or below; the
+stack (with web and ros1, the transports' own floors, and bags, the recordings, beside it), then cli. A module may import only from its own floor or below; the
 package's ``__init__`` and ``errors``, beneath every floor, import none. No module but the cli's
 sub-command loader imports a dronenav module by a string.
 """
@@ -19,7 +19,7 @@ from tests.support import ROOT
 
 PACKAGE = ROOT / "src" / "dronenav"
 PURE = ("msgs", "maps", "planning", "sim")
-UPPER = ("graph", "nodes", "launch", "stack", "web", "ros1", "cli")
+UPPER = ("graph", "nodes", "launch", "stack", "web", "ros1", "bags", "cli")
 #: The floors nothing is above, so no rule limits them: the commands and ``python -m``.
 TOP = ("cli", "__main__")
 
@@ -33,11 +33,12 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "maps": UPPER,
     "planning": UPPER,
     "sim": UPPER,
-    "graph": ("nodes", "launch", "stack", "web", "ros1", "cli"),
-    "nodes": ("launch", "stack", "web", "ros1", "cli"),
-    "launch": ("nodes", "stack", "web", "ros1", "cli"),
-    "web": ("stack", "ros1", "cli"),
-    "ros1": ("nodes", "launch", "stack", "web", "cli"),
+    "graph": ("nodes", "launch", "stack", "web", "ros1", "bags", "cli"),
+    "nodes": ("launch", "stack", "web", "ros1", "bags", "cli"),
+    "launch": ("nodes", "stack", "web", "ros1", "bags", "cli"),
+    "web": ("stack", "ros1", "bags", "cli"),
+    "ros1": ("nodes", "launch", "stack", "web", "bags", "cli"),
+    "bags": ("nodes", "launch", "stack", "web", "ros1", "cli"),
     "stack": ("cli",),
 }
 

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from dronenav.msgs import Message, Time
+from dronenav.msgs.wire import serialize
 
 # RFC 8746 tags for little-endian typed arrays, by numpy dtype.
 _TYPED_ARRAY_TAGS = {
@@ -101,60 +102,9 @@ def publish_cbor(topic: str, msg: Message) -> bytes:
     return cbor_dumps({"op": "publish", "topic": topic, "msg": _cbor_form(msg)})
 
 
-# --- ROS 1 wire format --------------------------------------------------------------------
+# --- ROS 1 wire format: dronenav.msgs.wire ------------------------------------------------
 
-_SCALARS = {
-    "bool": "<B",
-    "int8": "<b",
-    "uint8": "<B",
-    "int16": "<h",
-    "uint16": "<H",
-    "int32": "<i",
-    "uint32": "<I",
-    "int64": "<q",
-    "uint64": "<Q",
-    "float32": "<f",
-    "float64": "<d",
-}
-
-
-def _ros1_scalar(type_name: str, value: Any, out: list[bytes]) -> None:
-    if type_name in _SCALARS:
-        out.append(struct.pack(_SCALARS[type_name], value))
-    elif type_name == "string":
-        data = value.encode()
-        out.append(struct.pack("<I", len(data)) + data)
-    elif type_name == "time":
-        out.append(struct.pack("<Ii", value.secs, value.nsecs))
-    elif type_name == "duration":
-        out.append(struct.pack("<ii", value.secs, value.nsecs))
-    else:
-        _ros1(value, out)
-
-
-def _ros1(msg: Message, out: list[bytes]) -> None:
-    for spec in msg._spec.fields:
-        value = getattr(msg, spec.name)
-        base = spec.base_type
-        if not spec.is_array:
-            _ros1_scalar(base, value, out)
-            continue
-        if spec.array_length is None:
-            out.append(struct.pack("<I", len(value)))
-        if isinstance(value, bytes):
-            out.append(value)
-        elif isinstance(value, np.ndarray):
-            out.append(value.astype(value.dtype.newbyteorder("<"), copy=False).tobytes())
-        else:
-            for item in value:
-                _ros1_scalar(base, item, out)
-
-
-def ros1_serialize(msg: Message) -> bytes:
-    """``msg`` in the ROS 1 wire format (as in bag files and TCPROS, little-endian)."""
-    out: list[bytes] = []
-    _ros1(msg, out)
-    return b"".join(out)
+ros1_serialize = serialize
 
 
 def publish_cbor_raw(topic: str, msg: Message, stamp: Time) -> bytes:
