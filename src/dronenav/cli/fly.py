@@ -77,6 +77,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
         speed=args.speed,
         open_browser=not args.no_browser,
+        record=args.record,
         **access_arguments(args),
     )
 
@@ -95,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
             port = stack.bridge_url.rsplit(":", 1)[1]
             hint = f"  ({DEFAULT_BRIDGE_PORT} was taken: give --port {port} to dronenav topic, param, ...)"
         print(f"rosbridge on {stack.access.with_token(stack.bridge_url)}{hint}")
+        if options.record is not None:
+            print(f"recording every topic to {options.record}")
         print(f"open {stack.url}  (Ctrl-C stops)", flush=True)
         if options.open_browser and has_display():
             webbrowser.open(stack.url)
@@ -165,6 +168,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--speed", type=float, default=1.0, help="simulated time per wall second (1.0)"
+    )
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        metavar="FILE.bag|FILE.mcap",
+        help="record every topic to a ROS 1 bag or an MCAP file until stopped",
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     add_access_options(parser)

@@ -6,6 +6,7 @@ import argparse
 import json
 import logging
 import math
+from pathlib import Path
 
 from dronenav.cli._util import add_command
 from dronenav.maps import load_map
@@ -63,6 +64,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--no-simplify", action="store_true", help="fly every cell of the path as a waypoint"
+    )
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        metavar="FILE.bag|FILE.mcap",
+        help="record every topic of the flight to a ROS 1 bag or an MCAP file",
     )
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument(
@@ -128,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
         planner=args.planner,
         timeout_s=args.timeout,
         simplify=not args.no_simplify,
+        record=args.record,
     )
     report = run_mission(config)
     if args.json:

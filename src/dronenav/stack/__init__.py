@@ -7,6 +7,8 @@ page, signal handling and an orderly shutdown.
 * :func:`run_until_stopped`: start a stack and keep it running until SIGINT or SIGTERM.
 * :func:`fly_stack` (:class:`FlyOptions`): what ``dronenav fly`` runs; :class:`RunOptions`:
   what ``dronenav launch`` and ``dronenav run`` run.
+* :func:`play_stack` (:class:`PlayOptions`): what ``dronenav play`` runs (a recording into
+  the page).
 * :func:`run_mission` (:class:`MissionConfig`): fly goals headless in simulated time and
   report (see ``docs/mission.md``).
 
@@ -41,6 +43,7 @@ from dronenav.stack.options import (
     RunOptions,
     StackOptions,
 )
+from dronenav.stack.play import PlayOptions, play_stack
 from dronenav.stack.running import configure_logging, run_until_stopped
 from dronenav.web.server import DEFAULT_HTTP_PORT
 
@@ -57,6 +60,7 @@ __all__ = [
     "MissionReport",
     "NodeFactory",
     "PageOptions",
+    "PlayOptions",
     "RunOptions",
     "Stack",
     "StackOptions",
@@ -66,6 +70,7 @@ __all__ = [
     "fly_stack",
     "map_argument",
     "pick_port",
+    "play_stack",
     "run_mission",
     "run_until_stopped",
 ]

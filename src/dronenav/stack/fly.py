@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
 from dronenav.launch import LaunchPlan, load_launch
@@ -50,6 +51,7 @@ class FlyOptions:
         token: the secret clients must give; None: none on loopback, else a new one.
         allow_hosts: more names accepted in ``Host`` (``--allow-host``).
         allow_origins: more web origins accepted (``--allow-origin``).
+        record: a ``.bag`` or ``.mcap`` file to record every topic to while flying; None: none.
     """
 
     map_file: str = DEFAULT_MAP
@@ -64,8 +66,11 @@ class FlyOptions:
     token: str | None = field(default=None, repr=False)
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
+    record: Path | None = None
 
     def __post_init__(self) -> None:
+        if self.record is not None:
+            recording_format(Path(self.record))
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
             raise DronenavError(
                 f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
@@ -147,4 +152,7 @@ def fly_stack(options: FlyOptions) -> Stack:
         allow_hosts=options.allow_hosts,
         allow_origins=options.allow_origins,
     )
-    return Stack(fly_plan(map_file, options.safe_distance, options.planner), stack_options)
+    record = options.record
+    extra = [] if record is None else [lambda t: Recorder(t, record)]
+    plan = fly_plan(map_file, options.safe_distance, options.planner)
+    return Stack(plan, stack_options, extra_nodes=extra)

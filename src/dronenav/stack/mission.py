@@ -14,8 +14,10 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path as FilePath
 from typing import Any
 
+from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, LocalGraph, Node
 from dronenav.msgs import Path, String, Vector3
@@ -50,6 +52,8 @@ class MissionConfig:
             ``{"/state_safety/virtual_cage/x": 3.0}``); cage parameters given for state_safety
             are given to the observer too, so both judge the same cage.
         settle_s: simulated seconds to run before the first goal (the map and first poses).
+        record: a ``.bag`` or ``.mcap`` file to record every topic of the flight to (its
+            times are the simulated ones from the wall time the mission started); None: none.
     """
 
     map_file: str
@@ -60,8 +64,11 @@ class MissionConfig:
     simplify: bool = True
     params: Mapping[str, Any] = field(default_factory=dict)
     settle_s: float = 1.0
+    record: FilePath | None = None
 
     def __post_init__(self) -> None:
+        if self.record is not None:
+            recording_format(FilePath(self.record))
         if not self.goals:
             raise MissionError("a mission needs at least one goal")
         for goal in self.goals:
@@ -193,7 +200,11 @@ def run_mission(config: MissionConfig) -> MissionReport:
         "/path_planner/simplify": config.simplify,
     }
     plan = fly_plan(config.map_file, config.safe_distance, config.planner)
-    with Stack(plan, _MISSION_STACK, params=params).start() as stack:
+    extra = []
+    if config.record is not None:
+        record, started = config.record, time.time()
+        extra.append(lambda t: Recorder(t, record, time_offset=started))
+    with Stack(plan, _MISSION_STACK, params=params, extra_nodes=extra).start() as stack:
         graph = stack.graph
         # Latched /map and /map_metadata reach the observer although it joins after map_server.
         observer = MissionObserver(graph)
