@@ -126,7 +126,9 @@ def test_a_truncated_mcap_and_files_that_are_no_recording_are_one_line(
 def test_unknown_types_and_damaged_messages(tmp_path: Path, suffix: str) -> None:
     path = tmp_path / f"mixed{suffix}"
     writer = RecordingWriter(path)
-    imu = Channel("/imu", "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", "float64 x\n", False)
+    imu = Channel(
+        "/imu", "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", "float64 x\n", False
+    )
     goal = Channel.of("/uav/input/goal", Vector3, False, "/test")
     for channel in (imu, goal):
         writer.add_channel(channel)
