@@ -7,16 +7,18 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from dronenav.bags import read_recording
+from dronenav.bags import Player, load_recording, read_recording
+from dronenav.graph import Clock, ClockMode, LocalGraph, Node
 from dronenav.msgs import PoseStamped
 from dronenav.msgs.wire import deserialize
-from tests.ros1.roscore import roscore
-from tests.support import require
+from tests.ros1.roscore import require_ros1, roscore
+from tests.support import ROOT, require
 
 
 def _require_rosbag() -> None:
@@ -111,3 +113,78 @@ def test_rosbag_play_reaches_rostopic_echo(flight_bag: Path, tmp_path: Path) -> 
     assert late.returncode == 0, late.stderr
     assert 'frame_id: "map"' in late.stdout or "frame_id: map" in late.stdout, late.stdout
     assert "width: " in late.stdout
+
+
+@pytest.mark.slow
+def test_rosbag_record_of_a_flight_over_ros_plays_in_dronenav(tmp_path: Path) -> None:
+    """``rosbag record -a`` of fly.launch's nodes on a roscore (the ros1 transport), a goal
+    sent with ``rostopic pub``; dronenav reads the bag rosbag wrote and plays the flight."""
+    _require_rosbag()
+    require_ros1()
+    bag = tmp_path / "ros.bag"
+    with roscore(tmp_path) as uri:
+        env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=str(tmp_path))
+        flight = subprocess.Popen(
+            [sys.executable, "-m", "tests.bags.ros1_flight", uri],
+            env=env,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+            cwd=ROOT,
+        )
+        record = None
+        try:
+            assert flight.stdout is not None and flight.stdout.readline().strip() == "ready"
+            record = subprocess.Popen(
+                ["rosbag", "record", "-a", "-O", str(bag)],
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,
+            )
+            time.sleep(3.0)  # rosbag subscribes to every topic
+            subprocess.run(
+                ["rostopic", "pub", "-1", "/uav/input/goal", "geometry_msgs/Vector3",
+                 "{x: -4, y: 0, z: 5}"],
+                env=env, timeout=30, check=True, stdout=subprocess.DEVNULL,
+            )  # fmt: skip
+            deadline = time.monotonic() + 40
+            while time.monotonic() < deadline:
+                time.sleep(1.0)
+                if _reached(env):
+                    break
+            time.sleep(1.0)
+        finally:
+            if record is not None:
+                _stop(record)
+            if flight.stdin is not None:
+                flight.stdin.close()
+            try:
+                flight.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                flight.kill()
+                flight.wait()
+    recording = load_recording(bag)
+    topics = recording.topics()
+    assert {"/map", "/uav/sensors/gps", "/uav/path", "/uav/input/goal"} <= set(topics)
+    assert topics["/map"].latched
+    # Debian's definitions and MD5 sums (rosbag wrote its own) are dronenav's: nothing left out
+    assert recording.skipped == ()
+    # the flight dronenav flew over ROS is in rosbag's bag: played on dronenav's graph
+    graph = LocalGraph(Clock(ClockMode.SIM))
+    heard: list[PoseStamped] = []
+    Node("/listen", graph).create_subscription("/uav/sensors/gps", PoseStamped, heard.append)
+    player = Player(graph, recording)
+    graph.spin(recording.duration_s + 0.5)
+    player.close()
+    assert len(heard) > 100
+    assert heard[-1].pose.position.x == pytest.approx(-4, abs=0.5)
+
+
+def _reached(env: dict[str, str]) -> bool:
+    """Whether the planner's latest status says the goal was reached."""
+    out = subprocess.run(
+        ["rostopic", "echo", "-n1", "/uav/planner/status"],
+        env=env, capture_output=True, text=True, timeout=20, check=False,
+    ).stdout  # fmt: skip
+    return "reached" in out
