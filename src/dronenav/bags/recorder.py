@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import time
 from pathlib import Path
 
 from dronenav.bags.files import Channel, RecordingWriter
@@ -39,7 +38,11 @@ class Recorder:
         self._writer = RecordingWriter(self.path)
         self._offset = time_offset
         self._seen: set[str] = set()
-        self.node = Node(name, transport)
+        try:
+            self.node = Node(name, transport)
+        except BaseException:
+            self._writer.close()
+            raise
         self.name = self.node.name
         try:
             self._scan()
@@ -78,11 +81,6 @@ class Recorder:
     def close(self) -> None:
         """Stop recording and finish the file (idempotent)."""
         try:
-            self.node.close() if hasattr(self, "node") else None
+            self.node.close()
         finally:
             self._writer.close()
-
-
-def sim_time_offset() -> float:
-    """The offset that puts a simulated clock's 0 at the wall time now (see :class:`Recorder`)."""
-    return time.time()
