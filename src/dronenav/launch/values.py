@@ -6,6 +6,8 @@ from typing import Any
 
 import yaml
 
+from dronenav.inputs import load_yaml, quote, shorten, yaml_problem
+
 TYPES = ("auto", "str", "string", "int", "double", "bool", "boolean", "yaml")
 
 
@@ -27,23 +29,24 @@ def convert_value(text: str, type_name: str = "auto") -> Any:
         return text
     if kind in ("str", "string"):
         return text
-    if kind == "int":
-        return int(text)
-    if kind == "double":
-        return float(text)
+    if kind in ("int", "double"):
+        try:
+            return int(text) if kind == "int" else float(text)
+        except ValueError as exc:  # Python's words, which quote the whole text
+            raise ValueError(shorten(str(exc))) from None
     if kind in ("bool", "boolean"):
         flag = text.strip().lower()
         if flag in ("true", "1"):
             return True
         if flag in ("false", "0"):
             return False
-        raise ValueError(f"{text!r} is not a bool (true, false, 1 or 0)")
+        raise ValueError(f"{quote(text)} is not a bool (true, false, 1 or 0)")
     if kind == "yaml":
         try:
-            return yaml.safe_load(text)
+            return load_yaml(text)
         except yaml.YAMLError as exc:
-            raise ValueError(f"invalid YAML: {exc}") from None
-    raise ValueError(f"unknown param type {type_name!r}; known: {', '.join(TYPES[1:])}")
+            raise ValueError(f"invalid YAML: {yaml_problem(exc)}") from None
+    raise ValueError(f"unknown param type {quote(type_name)}; known: {', '.join(TYPES[1:])}")
 
 
 def to_bool(text: str) -> bool:
