@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command, has_display
-from dronenav.stack.options import DEFAULT_BRIDGE_PORT
+from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 from dronenav.web.server import DEFAULT_HTTP_PORT
 
 if TYPE_CHECKING:
