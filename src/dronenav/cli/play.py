@@ -50,7 +50,11 @@ def run(args: argparse.Namespace) -> int:
         if not args.no_browser and has_display():
             webbrowser.open(stack.url)
 
-    run_until_stopped(play_stack(options, recording), ready=ready)
+    def ended() -> None:
+        again = "; starting over" if options.loop else "; Ctrl-C stops"
+        print(f"dronenav play: played to the end{again}", flush=True)
+
+    run_until_stopped(play_stack(options, recording, on_end=ended), ready=ready)
     print("dronenav play: stopped", flush=True)
     return 0
 

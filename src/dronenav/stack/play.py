@@ -9,6 +9,7 @@ at ``speed`` (the page's Pause and Speed act on it through sim_control).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,9 +52,15 @@ class PlayOptions:
 _NO_NODES = LaunchPlan(file=None, args={}, params={}, nodes=())
 
 
-def play_stack(options: PlayOptions, recording: Recording | None = None) -> Stack:
+def play_stack(
+    options: PlayOptions,
+    recording: Recording | None = None,
+    *,
+    on_end: Callable[[], None] | None = None,
+) -> Stack:
     """The (not yet started) stack of ``dronenav play``; the recording is read and checked
-    here (unless given), so a bad one is a one-line error before anything starts."""
+    here (unless given), so a bad one is a one-line error before anything starts. ``on_end``
+    is called each time the player has published the last message."""
     if recording is None:
         recording = load_recording(options.recording)
     played = recording
@@ -69,5 +76,5 @@ def play_stack(options: PlayOptions, recording: Recording | None = None) -> Stac
     return Stack(
         _NO_NODES,
         stack_options,
-        extra_nodes=[lambda t: Player(t, played, loop=options.loop)],
+        extra_nodes=[lambda t: Player(t, played, loop=options.loop, on_end=on_end)],
     )
