@@ -88,6 +88,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help=f"GIF frames, 1..300 (default {DEFAULT_FRAMES})",
     )
     parser.add_argument("--force", action="store_true", help="replace OUT files that exist")
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        metavar="FILE.bag|FILE.mcap",
+        help="record every topic of the flight to a ROS 1 bag or an MCAP file",
+    )
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument(
         "-v", "--verbose", action="store_true", help="show the nodes' info log on stderr"
@@ -156,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
         planner=args.planner,
         timeout_s=args.timeout,
         simplify=not args.no_simplify,
+        record=args.record,
     )
     line = ProgressLine(enabled=wants_progress(sys.stderr, json_output=args.json))
     shown_goal = 0

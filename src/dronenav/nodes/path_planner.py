@@ -12,7 +12,9 @@ Subscribes ``/map`` (nav_msgs/OccupancyGrid), ``/uav/sensors/gps``, ``/uav/input
 * ``/uav/planner/inflated`` (nav_msgs/OccupancyGrid, latched): 100 obstacle, 1..99 inflated
   (higher nearer an obstacle), 0 free, -1 unknown;
 * ``/uav/planner/search`` (std_msgs/Int32MultiArray): the expanded cells in order, then the
-  open set, as ``x + width * y`` indices, after each plan;
+  open set, as ``x + width * y`` indices, after each plan while anyone subscribes (the search is
+  recorded only then; ``jps`` then runs its recording kernel, which may pick another of the
+  equally short paths);
 * ``/uav/planner/status`` (std_msgs/String, latched): JSON ``{"state": "idle" | "waiting" |
   "planning" | "following" | "reached" | "failed", "goal": [x, y, z] | null, "reason": str,
   "waypoint": k, "waypoints": n, "plans": p, "stop": [x, y, z] | null}``: ``waypoints`` counts
@@ -169,16 +171,58 @@ class PathPlannerParams:
         )
 
 
-def inflated_grid(cost: CostGrid, occupancy: npt.NDArray[np.int8]) -> npt.NDArray[np.int8]:
+def zone_distance(cost: CostGrid) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
+    """The inflated zone's cells (flat indices, row-major) and each one's distance to the nearest
+    obstacle cell, in cells: Chebyshev for the square inflation, Euclidean between centres for
+    the circle, as :func:`~dronenav.planning.obstacle_distance` gives them.
+
+    Every zone cell lies within ``safe_distance`` of an obstacle, so only the offsets of that
+    window are looked at, nearest first: the work follows the zone's size, not the map's. When
+    the zone is large against the map and the window wide (a big safe distance), scipy's
+    transform over the whole map is the cheaper one.
+    """
+    blocked = cost.blocked
+    zone = np.flatnonzero(cost.inflated & ~blocked)
+    distance = np.full(len(zone), np.inf)
+    r = cost.safe_distance
+    if len(zone) == 0 or r == 0:
+        return zone, distance
+    if r == 1:  # every zone cell touches an obstacle's side (circle) or side or corner (square)
+        return zone, np.ones(len(zone))
+    if len(zone) * (2 * r + 1) ** 2 > 4 * blocked.size:
+        return zone, obstacle_distance(blocked, cost.inflation).ravel()[zone]
+    cols = blocked.shape[1]
+    stride = cols + 2 * r
+    padded = np.pad(blocked, r).ravel()  # off the map is no obstacle
+    i, j = np.divmod(zone, cols)
+    at = (i + r) * stride + (j + r)  # the zone cells in the padded map
+    span = np.arange(-r, r + 1)
+    di, dj = (a.ravel() for a in np.meshgrid(span, span, indexing="ij"))
+    if cost.inflation is Inflation.SQUARE:
+        d = np.maximum(np.abs(di), np.abs(dj)).astype(np.float64)
+    else:
+        d = np.sqrt((di * di + dj * dj).astype(np.float64))
+    left = np.arange(len(zone))  # zone cells whose nearest obstacle is not found yet
+    for k in np.argsort(d, kind="stable"):
+        if d[k] == 0 or d[k] > r:
+            continue
+        hit = padded[at + (di[k] * stride + dj[k])]
+        distance[left[hit]] = d[k]
+        left, at = left[~hit], at[~hit]
+        if len(left) == 0:
+            break
+    return zone, distance
+
+
+def inflated_grid(cost: CostGrid, occupancy: npt.NDArray[np.integer[Any]]) -> npt.NDArray[np.int8]:
     """The /uav/planner/inflated cells: 100 obstacle, 1..99 inflated zone (99 next to an
     obstacle, falling with the distance), 0 free, -1 unknown; indexed like ``occupancy``."""
     out = np.zeros(cost.shape, dtype=np.int8)
-    zone = cost.inflated & ~cost.blocked
-    if zone.any():
-        distance = obstacle_distance(cost.blocked, cost.inflation)
+    zone, distance = zone_distance(cost)
+    if len(zone):
         radius = max(cost.safe_distance, 1)
         shade = np.clip(np.round(99.0 * (radius + 1 - distance) / radius), 1, 99)
-        out[zone] = shade[zone].astype(np.int8)
+        out.ravel()[zone] = shade.astype(np.int8)
     out[cost.blocked] = 100
     out[occupancy < 0] = -1
     return out
@@ -229,6 +273,43 @@ def _segment_hits_boxes(
     return np.asarray(t0 <= t1)
 
 
+def _blocked_near(
+    blocked: npt.NDArray[np.bool_], pa: npt.NDArray[np.float64], pb: npt.NDArray[np.float64], m: int
+) -> npt.NDArray[np.float64]:
+    """The blocked cells (rows of (row, col), sorted) within ``m`` cells (Chebyshev) of a sample
+    of the segment from ``pa`` to ``pb``: samples half a cell apart, rounded to cells, wide
+    enough that every cell whose square comes within ``m - 1.25`` of the segment is among them.
+
+    The samples run monotonically in both coordinates, one cell at most per step, so the
+    samples within ``m`` rows of a cell are a contiguous run whose columns span the run's two
+    ends: a blocked cell of the segment's bounding box (grown by ``m``) is near when its column
+    lies within ``m`` of that span. Only the box is read, not every sample's window.
+    """
+    n = max(math.ceil(float(np.hypot(*(pb - pa))) * 2), 1) + 1
+    samples = np.rint(pa + np.linspace(0.0, 1.0, n)[:, None] * (pb - pa)).astype(np.int64)
+    if samples[-1, 0] < samples[0, 0]:
+        samples = samples[::-1]  # rows ascending (columns stay monotonic)
+    rows, cols = blocked.shape
+    r0, r1 = max(int(samples[0, 0]) - m, 0), min(int(samples[-1, 0]) + m, rows - 1)
+    c0 = max(int(samples[:, 1].min()) - m, 0)
+    c1 = min(int(samples[:, 1].max()) + m, cols - 1)
+    if r0 > r1 or c0 > c1:
+        return np.zeros((0, 2), dtype=np.float64)
+    box = blocked[r0 : r1 + 1, c0 : c1 + 1]
+    if not box.any():
+        return np.zeros((0, 2), dtype=np.float64)
+    ci, cj = np.nonzero(box)
+    ci, cj = ci + r0, cj + c0
+    first = np.searchsorted(samples[:, 0], ci - m, side="left")
+    last = np.searchsorted(samples[:, 0], ci + m, side="right") - 1
+    some = first <= last
+    first, last = np.minimum(first, n - 1), np.maximum(last, 0)
+    low = np.minimum(samples[first, 1], samples[last, 1]) - m
+    high = np.maximum(samples[first, 1], samples[last, 1]) + m
+    keep = some & (cj >= low) & (cj <= high)
+    return np.stack([ci[keep], cj[keep]], axis=1).astype(np.float64)
+
+
 def segment_clearance(
     blocked: npt.NDArray[np.bool_], a: npt.ArrayLike, b: npt.ArrayLike, reach: float
 ) -> float:
@@ -238,18 +319,7 @@ def segment_clearance(
     ``inf`` when none of them is blocked. The work grows with the segment's length times
     ``reach`` squared, never with the size of the map."""
     pa, pb = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    # Cells near the segment: around samples half a cell apart, wide enough that every cell
-    # whose square comes within ``reach`` of the segment is among them.
-    n = max(math.ceil(float(np.hypot(*(pb - pa))) * 2), 1) + 1
-    samples = np.unique(np.rint(pa + np.linspace(0.0, 1.0, n)[:, None] * (pb - pa)), axis=0)
-    m = math.ceil(reach + 1.25)
-    span = np.arange(-m, m + 1)
-    offsets = np.stack(np.meshgrid(span, span, indexing="ij"), axis=-1).reshape(-1, 2)
-    cells = (samples.astype(np.int64)[:, None, :] + offsets[None, :, :]).reshape(-1, 2)
-    rows, cols = blocked.shape
-    inside = (cells[:, 0] >= 0) & (cells[:, 0] < rows) & (cells[:, 1] >= 0) & (cells[:, 1] < cols)
-    cells = cells[inside]
-    near = np.unique(cells[blocked[cells[:, 0], cells[:, 1]]], axis=0).astype(np.float64)
+    near = _blocked_near(blocked, pa, pb, math.ceil(reach + 1.25))
     if len(near) == 0:
         return math.inf
     if _segment_hits_boxes(pa, pb, near).any():
@@ -265,6 +335,36 @@ def segment_clearance(
     return float(np.minimum(ends, to_corners).min())
 
 
+def point_clearances(
+    blocked: npt.NDArray[np.bool_], points: npt.ArrayLike, reach: float
+) -> npt.NDArray[np.float64]:
+    """:func:`segment_clearance` of each point (a segment of no length) at once: the distance,
+    in cells, from each (row, col) point to the nearest blocked cell among those within
+    ``reach`` (and a little more) of it, ``inf`` when none is; the same numbers, one call."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    m = math.ceil(reach + 1.25)
+    span = np.arange(-m, m + 1)
+    offsets = np.stack(np.meshgrid(span, span, indexing="ij"), axis=-1).reshape(-1, 2)
+    cells = np.rint(p).astype(np.int64)[:, None, :] + offsets[None, :, :]  # (points, window, 2)
+    rows, cols = blocked.shape
+    inside = (cells[..., 0] >= 0) & (cells[..., 0] < rows) & (cells[..., 1] >= 0)
+    inside &= cells[..., 1] < cols
+    near = np.zeros(inside.shape, dtype=bool)
+    near[inside] = blocked[cells[..., 0][inside], cells[..., 1][inside]]
+    centres = cells.astype(np.float64)
+    here = p[:, None, :]
+    # On or inside a blocked square (its border included): 0.
+    inside_box = np.all((centres - 0.5 - here <= 0) & (centres + 0.5 - here >= 0), axis=-1)
+    gap = np.maximum(np.abs(here - centres) - 0.5, 0.0)
+    distance = np.hypot(gap[..., 0], gap[..., 1])
+    for corner in ((-0.5, -0.5), (-0.5, 0.5), (0.5, -0.5), (0.5, 0.5)):
+        to = centres + np.array(corner) - here
+        distance = np.minimum(distance, np.hypot(to[..., 0], to[..., 1]))
+    out = np.where(near, distance, np.inf).min(axis=1, initial=np.inf)
+    out[np.any(near & inside_box, axis=1)] = 0.0
+    return np.asarray(out)
+
+
 def keep_clear(
     raw: npt.NDArray[np.int64],
     simplified: npt.NDArray[np.int64],
@@ -277,10 +377,11 @@ def keep_clear(
     if len(simplified) < 2:
         return simplified
     # Where each kept waypoint sits on the grid path (both run from start to goal).
+    path = [tuple(c) for c in raw.tolist()]
     positions = []
     k = 0
-    for cell in simplified:
-        while k < len(raw) and not (raw[k] == cell).all():
+    for cell in simplified.tolist():
+        while k < len(path) and path[k] != tuple(cell):
             k += 1
         positions.append(k)
     out = [simplified[0]]
@@ -337,7 +438,8 @@ class PathPlanner(StackNode):
         self.reject_args(args)
         self.params = self.load_params(PathPlannerParams)
         self.grid: OccupancyGrid | None = None
-        self.occupancy: npt.NDArray[np.int8] | None = None
+        # int16, as planners are handed a map: converted once per map, not per goal
+        self.occupancy: npt.NDArray[np.int16] | None = None
         self.cost: CostGrid | None = None
         self.position: Vec | None = None
         self.goal: Vec | None = None
@@ -443,7 +545,7 @@ class PathPlanner(StackNode):
         problem = grid_problem(grid)
         if problem is None:
             try:
-                occupancy = np.array(grid_to_array(grid))
+                occupancy = np.array(grid_to_array(grid), dtype=np.int16)
                 cost = build_cost_grid(occupancy, self.params.options())
             except (MapError, PlanningError) as exc:
                 problem = str(exc)
@@ -605,7 +707,8 @@ class PathPlanner(StackNode):
         self.plans += 1
         if self.status != "planning":
             self._publish_status("planning", f"planning with {self.planner_label}")
-        occupancy = self.occupancy.astype(np.int16) if self.occupancy is not None else None
+        occupancy = self.occupancy
+        watched = self._search_watched()
         try:
             if self.worker is not None:
                 problem = prepare_problem(
@@ -624,11 +727,11 @@ class PathPlanner(StackNode):
                 planner=self.params.planner,
                 planner_parameters=self.params.planner_parameters,
                 corner_cutting=self.params.corner_cutting,
-                record_search=True,
+                record_search=watched,
                 occupancy=occupancy,
             )
         except NoPathError as exc:
-            self.search.publish(search_message(exc.result, grid.info.width))
+            self._publish_search(exc.result, watched)
             self._fail(str(exc))
             return
         except GoalOccupiedError:
@@ -653,8 +756,25 @@ class PathPlanner(StackNode):
             logging.getLogger(__name__).exception("planner failure")
             self._fail(f"the planner failed: {type(exc).__name__}")
             return
-        self.search.publish(search_message(result, grid.info.width))
+        self._publish_search(result, watched)
         self._follow(result, goal, (gy, gx))
+
+    def _search_watched(self) -> bool:
+        """Whether anyone listens to /uav/planner/search: only then is a search recorded and
+        published (on a big map the expansion order is millions of cells, and recording it
+        costs more than the search). A graph that cannot say (its master or bridge does not
+        answer) gets the search, as every plan did before."""
+        try:
+            return self.search.subscriber_count() > 0
+        except Exception:
+            return True
+
+    def _publish_search(self, result: PlanResult | None, watched: bool | None = None) -> None:
+        """Publish ``result``'s search when anyone listens (``watched``: already asked)."""
+        if watched is None:
+            watched = self._search_watched()
+        if self.grid is not None and watched:
+            self.search.publish(search_message(result, self.grid.info.width))
 
     def _cell_note(self, x: int, y: int) -> str:
         """What map cell (x, y) holds, in the map's terms: "occupied (100)", "unknown (-1)"."""
@@ -718,13 +838,13 @@ class PathPlanner(StackNode):
         if answer.error is not None:
             error = answer.error
             if isinstance(error, NoPathError):
-                self.search.publish(search_message(None, self.grid.info.width))
+                self._publish_search(None)
             if isinstance(error, PlannerFailure) and error.traceback:
                 self.log.error(f"{error}\n{error.traceback}")
             self._fail(str(error))
             return
         assert answer.result is not None
-        self.search.publish(search_message(answer.result, self.grid.info.width))
+        self._publish_search(answer.result)
         self._follow(answer.result, job.goal, job.goal_cell)
         if answer.reloaded:
             self.log.info(f"reloaded {answer.reloaded}")
@@ -760,7 +880,7 @@ class PathPlanner(StackNode):
             ):
                 flown = points
         self.waypoints, self.index = flown, 0
-        self.radii = [self._advance_radius(w) for w in flown]
+        self.radii = self._advance_radii(flown)
         self.stop = flown[-1]
         self.stop_why = self._stop_why(goal, flown[-1], in_zone)
         header = self.header("map")
@@ -808,18 +928,21 @@ class PathPlanner(StackNode):
             f"{goal[2]:g}): {self.stop_why}"
         )
 
-    def _advance_radius(self, waypoint: Vec) -> float:
-        """How near the drone must come to ``waypoint`` before the next one is sent, metres:
+    def _advance_radii(self, waypoints: list[Vec]) -> list[float]:
+        """How near the drone must come to each waypoint before the next one is sent, metres:
         ``~waypoint_tolerance``, less near obstacles so that turning early never takes the drone
         nearer than ``~min_clearance`` to one (at least a tenth of the tolerance)."""
         tolerance = self.params.waypoint_tolerance
         if self.grid is None or self.cost is None:
-            return tolerance
+            return [tolerance] * len(waypoints)
         res = self.grid.info.resolution
-        here = world_to_cell_coordinates(self.grid, waypoint[0], waypoint[1])
+        here = [world_to_cell_coordinates(self.grid, w[0], w[1]) for w in waypoints]
         reach = (tolerance + self.params.min_clearance) / res
-        clearance = segment_clearance(self.cost.blocked, here, here, reach) * res
-        return min(tolerance, max(clearance - self.params.min_clearance, 0.1 * tolerance))
+        clearances = point_clearances(self.cost.blocked, here, reach) * res
+        floor = 0.1 * tolerance
+        return [
+            min(tolerance, max(c - self.params.min_clearance, floor)) for c in clearances.tolist()
+        ]
 
     def _send_waypoint(self) -> None:
         x, y, z = self.waypoints[self.index]
