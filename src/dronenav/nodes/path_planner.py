@@ -894,7 +894,7 @@ class PathPlanner(StackNode):
         ]
         self.path_pub.publish(Path(header=header, poses=poses))
         self.log.info(
-            f"planned {len(flown)} waypoints ({result.cost:.1f} cells, {result.expanded} "
+            f"planned {len(flown)} waypoint{'' if len(flown) == 1 else 's'} ({result.cost:.1f} cells, {result.expanded} "
             f"expanded, {result.planner}) to ({goal[0]:g}, {goal[1]:g}, {goal[2]:g})"
         )
         if self.stop_why:
