@@ -16,6 +16,7 @@ import sys
 import webbrowser
 from pathlib import Path
 
+from dronenav.cli._ros1 import add_ros1_option, run_fly_ros1
 from dronenav.cli._util import add_command
 from dronenav.cli.run import access_arguments, add_access_options
 from dronenav.planning.planners.registry import planner_names
@@ -54,6 +55,8 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.ros1:
+        return run_fly_ros1(args)
     options = options_from_args(args)
 
     def ready(stack: Stack) -> None:
@@ -121,4 +124,5 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     add_access_options(parser)
+    add_ros1_option(parser)
     parser.set_defaults(func=run)

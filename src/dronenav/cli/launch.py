@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
+from dronenav.cli._ros1 import add_ros1_option, run_ros1
 from dronenav.cli._util import add_command
 from dronenav.cli.run import add_run_options, run_plan
 from dronenav.errors import DronenavError
@@ -76,6 +77,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="print the parameters as YAML (as roslaunch --dump-params), and start nothing",
     )
     add_run_options(parser)
+    add_ros1_option(parser)
     parser.set_defaults(func=run, show=None)
 
 
@@ -96,4 +98,6 @@ def run(args: argparse.Namespace) -> int:
         text = {"summary": summary, "nodes": node_names, "params": dump_params}[args.show](plan)
         print(text)
         return 0
+    if args.ros1:
+        return run_ros1(plan, args, "dronenav launch", bridge=args.bridge, bridge_port=args.port)
     return run_plan(plan, args, "dronenav launch")

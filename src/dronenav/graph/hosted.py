@@ -282,6 +282,10 @@ class HostedTransport(Transport):
     def _remote_nodes(self) -> Collection[str]:
         """The names of the nodes the graph knows."""
 
+    def _runs_elsewhere(self, name: str) -> bool:
+        """Whether the graph knows a node ``name`` (global) that this process does not host."""
+        return name in self._remote_nodes()
+
     @abc.abstractmethod
     def _remote_topic_type(self, topic: str) -> str:
         """The type the graph knows ``topic`` to carry; "" when none."""
@@ -334,7 +338,7 @@ class HostedTransport(Transport):
         name = normalize(name)
         with self._lock:
             taken = name in self._nodes
-        if taken or name in self._remote_nodes():
+        if taken or self._runs_elsewhere(name):
             raise GraphError(f"a node named {name} is already running")
         with self._lock:
             self._nodes[name] = HostedNode(name, report_error)

@@ -195,7 +195,9 @@ class Node:
         if self._closed:
             return
         self._closed = True
-        for handle in self._handles:
+        # last made first: timers and subscriptions (made after the publishers they use)
+        # stop before those publishers close, so no callback publishes on a closed one
+        for handle in reversed(self._handles):
             handle.close()
         self._rosout.close()
         self.transport.unregister_node(self.name)

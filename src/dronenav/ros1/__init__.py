@@ -11,11 +11,26 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from dronenav.graph import TransportFactory
+from dronenav.ros1._roscore import (
+    DEFAULT_MASTER_URI,
+    Roscore,
+    master_answers,
+    roscore_port_for,
+    set_master_params,
+)
 
 if TYPE_CHECKING:
     from dronenav.ros1.transport import Ros1Transport
 
-__all__ = ["ROS1_TRANSPORT", "Ros1Options"]
+__all__ = [
+    "DEFAULT_MASTER_URI",
+    "ROS1_TRANSPORT",
+    "Ros1Options",
+    "Roscore",
+    "master_answers",
+    "roscore_port_for",
+    "set_master_params",
+]
 
 
 @dataclass(frozen=True)

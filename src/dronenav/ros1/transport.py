@@ -435,6 +435,16 @@ class Ros1Transport(HostedTransport):
         pubs, subs, srvs = self._master.system_state()
         return {n for table in (pubs, subs, srvs) for nodes in table.values() for n in nodes}
 
+    def _runs_elsewhere(self, name: str) -> bool:
+        # One process per node (``dronenav launch --ros1``, the ROS package's executables):
+        # the process's rospy node carries the name of the one dronenav node it hosts.
+        return name != self.host and name in self._remote_nodes()
+
+    @property
+    def shutdown_requested(self) -> bool:
+        """Whether ROS asked this process's rospy node to stop (``rosnode kill``)."""
+        return bool(self._ros.rospy.core.is_shutdown_requested())
+
     def node_names(self) -> list[str]:
         with self._lock:
             mine = set(self._nodes)
