@@ -20,8 +20,10 @@ from __future__ import annotations
 import concurrent.futures
 import logging
 import os
+import re
 import threading
 import time
+import xmlrpc.client
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -60,6 +62,37 @@ __all__ = ["Ros1Transport"]
 _log = logging.getLogger("dronenav.ros1")
 
 _DEFAULT_MASTER = "http://localhost:11311"
+
+#: rospy's own logger of refused connections (a publisher of another type on a topic).
+_ROSPY_INTERNAL = "rospy.internal"
+_SOCKET_TO = re.compile(r"Unable to initiate TCP/IP socket to \S+ \((\S+)\)")
+_TYPES_DIFFER = re.compile(r"topic types do not match: \[([^\]]*)\] vs\. \[([^\]]*)\]")
+
+
+class _RefusedPublishers(logging.Filter):
+    """Turns rospy's report of a refused connection (a publisher of another type on a topic
+    this process subscribes; rospy logs a traceback and retries with back-off) into one line
+    per publisher, through the subscribing dronenav nodes' logs (and /rosout)."""
+
+    def __init__(self, owner: Ros1Transport) -> None:
+        super().__init__()
+        self._owner = owner
+        self._pending: dict[int, str] = {}  # rospy's connecting thread -> the publisher's URI
+        self._told: set[tuple[str, str, str]] = set()
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        text = record.getMessage()
+        if "topic types do not match" not in text:
+            return True
+        uri = _SOCKET_TO.search(text)
+        if uri is not None:  # rospy's first line, with the publisher's address
+            self._pending[threading.get_ident()] = uri[1]
+            return False
+        types = _TYPES_DIFFER.search(text)
+        publisher_uri = self._pending.pop(threading.get_ident(), "")
+        if types is not None:
+            self._owner._refused(publisher_uri, types[1], types[2])
+        return False
 
 
 class _Publisher(HostedPublisher):
@@ -122,6 +155,8 @@ class Ros1Transport(HostedTransport):
             self._clock_sub = self._ros.rospy.Subscriber(
                 "/clock", self._ros.rosgraph_msgs.Clock, self._on_clock, queue_size=1
             )
+        self._refusals = _RefusedPublishers(self)
+        logging.getLogger(_ROSPY_INTERNAL).addFilter(self._refusals)
         self._executor = threading.Thread(target=self._execute, name="ros1-executor", daemon=True)
         self._executor.start()
 
@@ -157,6 +192,7 @@ class Ros1Transport(HostedTransport):
         for name in nodes:
             self.unregister_node(name)
         self._stop_executor()
+        logging.getLogger(_ROSPY_INTERNAL).removeFilter(self._refusals)
         if self._clock_sub is not None:
             self._clock_sub.unregister()
         self._executor.join(timeout=5.0)
@@ -202,6 +238,59 @@ class Ros1Transport(HostedTransport):
             if sub.closed:
                 return
             self._enqueue(sub, msg)
+
+    def _refused(self, publisher_uri: str, wanted: str, offered: str) -> None:
+        """On a rospy thread: ROS refused a publisher of ``offered`` at ``publisher_uri`` on a
+        topic this process subscribes as ``wanted``; tell the subscribing nodes once."""
+        topics = self._publications(publisher_uri, offered)
+        with self._lock:
+            mine = [
+                (name, sorted({s.node for s in t.subscriptions}))
+                for name, t in self._topics.items()
+                if t.msg_type._type == wanted and t.subscriptions and (name in topics or not topics)
+            ]
+        publisher = self._node_at(publisher_uri, [name for name, _ in mine]) or publisher_uri
+        for topic, nodes in mine:
+            key = (topic, publisher_uri, offered)
+            if key in self._refusals._told:
+                continue
+            self._refusals._told.add(key)
+            text = (
+                f"refused a publisher on {topic}: {publisher} publishes {offered}, the topic "
+                f"carries {wanted} (ROS does not connect them; its messages are dropped)"
+            )
+            for node in nodes:
+                with self._lock:
+                    local = self._nodes.get(node)
+                if local is not None and local.report_error is not None:
+                    local.report_error(text)
+                else:
+                    _log.error("[%s] %s", node, text)
+
+    def _publications(self, uri: str, msg_type: str) -> set[str]:
+        """The topics the node at ``uri`` publishes as ``msg_type`` (empty when it does not
+        answer)."""
+        if not uri:
+            return set()
+        try:
+            with xmlrpc.client.ServerProxy(uri) as proxy:
+                reply: Any = proxy.getPublications(self.host)
+            code, _, topics = reply
+        except (OSError, xmlrpc.client.Error):
+            return set()
+        return {t for t, ty in topics if ty == msg_type} if code == 1 else set()
+
+    def _node_at(self, uri: str, topics: list[str]) -> str:
+        """The name of the node publishing one of ``topics`` from ``uri`` ("" if unknown)."""
+        try:
+            pubs = self._master.system_state()[0]
+            for topic in topics:
+                for node in pubs.get(topic, []):
+                    if self._master.call("lookupNode", node).rstrip("/") == uri.rstrip("/"):
+                        return node
+        except GraphError:
+            pass
+        return ""
 
     # --- topics -------------------------------------------------------------------------------
 
