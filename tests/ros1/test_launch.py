@@ -13,6 +13,7 @@ import json
 import os
 import re
 import signal
+import subprocess
 import time
 import urllib.request
 from collections.abc import Iterator
@@ -191,12 +192,14 @@ def test_launch_starts_a_roscore_when_none_answers_and_stops_it(tmp_path: Path) 
 
 def test_roslaunch_runs_the_ros_package(tmp_path: Path) -> None:
     require_ros1()
-    made = ros_tool(
-        ros_env("http://127.0.0.1:1", tmp_path, ROS_PACKAGE_PATH="/nonexistent"),
-        *DRONENAV[:1], "-m", "dronenav.stack.ros1.package", str(tmp_path / "ros"),
+    env = ros_env("http://127.0.0.1:1", tmp_path, ROS_PACKAGE_PATH="/nonexistent")
+    made = subprocess.run(
+        [*DRONENAV[:1], "-m", "dronenav.stack.ros1.package", str(tmp_path / "ros")],
+        env=env, capture_output=True, text=True, timeout=60,
     )  # fmt: skip
-    export = made.strip().splitlines()[-1]
-    assert export == f"export ROS_PACKAGE_PATH={tmp_path / 'ros'}:/nonexistent", made
+    assert made.returncode == 0, made.stderr
+    # what `eval "$(python -m dronenav.stack.ros1.package DIR)"` runs
+    assert made.stdout == f"export ROS_PACKAGE_PATH={tmp_path / 'ros'}:/nonexistent\n"
     package = tmp_path / "ros" / "dronenav"
     assert (package / "package.xml").read_text().count('<package format="2">') == 1
     with roscore(tmp_path) as uri:
