@@ -164,11 +164,11 @@ class Ros1Launch:
 
     # --- start --------------------------------------------------------------------------------
 
-    def start(self) -> Ros1Launch:
+    def start(self, stop: threading.Event | None = None) -> Ros1Launch:
         """Find or start the master, set the parameters, start the nodes and wait until each
-        is up or has ended (each end told in one line). :class:`DronenavError` when the master
-        cannot be had, or the nodes are not up within ``start_timeout``; what started is
-        stopped again."""
+        is up or has ended (each end told in one line), or ``stop`` is set.
+        :class:`DronenavError` when the master cannot be had, or the nodes are not up within
+        ``start_timeout``; what started is stopped again."""
         for spec in self.plan.nodes:  # an unknown type starts nothing
             try:
                 node_class(spec.type)
@@ -181,7 +181,7 @@ class Ros1Launch:
             set_master_params(self.master_uri, params)
             for spec in specs:
                 self.processes.append(self._spawn(spec))
-            self._wait_until_up()
+            self._wait_until_up(stop or threading.Event())
         except BaseException:
             self.close()
             raise
@@ -239,13 +239,15 @@ class Ros1Launch:
         child = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL)
         return NodeProcess(spec, child, ready)
 
-    def _wait_until_up(self) -> None:
+    def _wait_until_up(self, stop: threading.Event) -> None:
         deadline = time.monotonic() + self.options.start_timeout
         while True:
             self.poll()
             waiting = [p for p in self.processes if not p.up() and p.ended() is None]
             if not waiting:
                 break
+            if stop.is_set():  # Ctrl-C while the nodes load: no wait for the rest
+                return
             if time.monotonic() > deadline:
                 names = ", ".join(p.name for p in waiting)
                 raise DronenavError(
@@ -366,7 +368,7 @@ def run_until_stopped(
     stop = stop if stop is not None else threading.Event()
     with _stop_on_signals(stop) as reasons:
         try:
-            launch.start()
+            launch.start(stop)
             if ready is not None and not stop.is_set():
                 ready(launch)
             launch.wait(stop)

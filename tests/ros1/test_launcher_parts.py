@@ -1,0 +1,101 @@
+"""The parts of dronenav's ROS 1 launching that need no ROS: rospy's command-line words, the
+package's files and its ROS_PACKAGE_PATH line, where a roscore goes, the options' checks."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from dronenav.cli._ros1 import run_ros1
+from dronenav.errors import DronenavError
+from dronenav.launch import load_launch
+from dronenav.ros1 import DEFAULT_MASTER_URI, roscore_port_for
+from dronenav.stack.ros1.launcher import Ros1Launch, Ros1LaunchOptions
+from dronenav.stack.ros1.node import BRIDGE_TYPE, RosbridgeNode, _split_rospy_words, node_class
+from dronenav.stack.ros1.package import executables, export_line, write_package
+from tests.support import free_port
+
+
+def test_rospy_words_are_split_from_the_nodes_own() -> None:
+    words = ["gap.yaml", "_safe_distance:=2", "__name:=pp", "__log:=/tmp/x.log",
+             "__master:=http://10.0.0.1:11311", "__ip:=10.0.0.2", "/map:=/m"]  # fmt: skip
+    rest, special = _split_rospy_words(words)
+    assert rest == ["gap.yaml", "_safe_distance:=2", "__name:=pp", "/map:=/m"]
+    assert special == {"__log": "/tmp/x.log", "__master": "http://10.0.0.1:11311",
+                       "__ip": "10.0.0.2"}  # fmt: skip
+
+
+def test_node_types_are_the_labs_and_the_bridge() -> None:
+    assert node_class(BRIDGE_TYPE) is RosbridgeNode
+    assert node_class("path_planner.py").__name__ == "PathPlanner"
+    with pytest.raises(DronenavError, match=r"unknown node type 'nope'.*known types: map_server"):
+        node_class("nope")
+
+
+def test_the_package_has_a_manifest_the_launch_files_and_one_executable_per_type(
+    tmp_path: Path,
+) -> None:
+    root = write_package(tmp_path, python="/opt/venv/bin/python")
+    manifest = (root / "package.xml").read_text()
+    assert '<package format="2">' in manifest and "<name>dronenav</name>" in manifest
+    assert (root / "fly.launch").read_text() == load_launch("fly.launch").files[0].read_text()
+    assert sorted(p.name for p in (root / "nodes").iterdir()) == sorted(executables())
+    script = root / "nodes" / "path_planner"
+    assert os.access(script, os.X_OK)
+    text = script.read_text()
+    assert text.startswith("#!/opt/venv/bin/python\n") and 'main(type_name="path_planner")' in text
+    again = write_package(tmp_path, python=sys.executable)  # rewritten, not added to
+    assert again == root and sys.executable in (root / "nodes" / "map_server").read_text()
+
+
+def test_the_export_line_puts_the_folder_first_once() -> None:
+    folder = Path("/x/ros")
+    assert export_line(folder, None) == "export ROS_PACKAGE_PATH=/x/ros"
+    assert export_line(folder, "/a:/x/ros:/b") == "export ROS_PACKAGE_PATH=/x/ros:/a:/b"
+    assert export_line(Path("/with space"), "") == "export ROS_PACKAGE_PATH='/with space'"
+
+
+def test_a_roscore_goes_on_the_local_uris_port_else_a_free_one() -> None:
+    assert roscore_port_for("http://127.0.0.1:23456") == 23456
+    assert roscore_port_for("http://localhost:23457/") == 23457
+    for uri in (DEFAULT_MASTER_URI, "http://10.1.2.3:23458"):
+        port = roscore_port_for(uri)
+        assert port not in (11311, 23458) and port > 1024
+
+
+def test_options_are_checked_once() -> None:
+    with pytest.raises(DronenavError, match="http://HOST:PORT"):
+        Ros1LaunchOptions(master_uri="localhost:11311")
+    with pytest.raises(DronenavError, match="bridge=True"):
+        from dronenav.stack import PageOptions
+
+        Ros1LaunchOptions(page=PageOptions(maps_dir=Path(".")))
+    with pytest.raises(DronenavError, match="start_timeout"):
+        Ros1LaunchOptions(start_timeout=0)
+
+
+def test_an_unknown_node_type_starts_nothing(tmp_path: Path) -> None:
+    launch = tmp_path / "bad.launch"
+    launch.write_text('<launch><node name="x" pkg="dronenav" type="nope"/></launch>')
+    uri = f"http://127.0.0.1:{free_port()}"  # nothing answers: no roscore may be started
+    lines: list[str] = []
+    with pytest.raises(DronenavError, match=r'bad.launch:1: <node name="x">: unknown node type'):
+        Ros1Launch(load_launch(launch), Ros1LaunchOptions(master_uri=uri), say=lines.append).start()
+    assert lines == []
+
+
+def test_no_master_and_no_roscore_to_start_is_one_line() -> None:
+    uri = f"http://127.0.0.1:{free_port()}"
+    options = Ros1LaunchOptions(master_uri=uri, start_master=False)
+    with pytest.raises(DronenavError, match=f"^no ROS master answers at {uri}$"):
+        Ros1Launch(load_launch("fly.launch"), options).start()
+
+
+def test_speed_is_refused_over_ros1() -> None:
+    args = argparse.Namespace(speed=2.0)
+    with pytest.raises(DronenavError, match="--speed needs dronenav's own graph"):
+        run_ros1(load_launch("fly.launch"), args, "dronenav launch", bridge=False, bridge_port=0)
