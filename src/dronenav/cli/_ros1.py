@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import webbrowser
 from typing import TYPE_CHECKING
 
 from dronenav.errors import DronenavError
@@ -34,8 +35,11 @@ def run_ros1(
     bridge: bool,
     bridge_port: int | None,
     page: PageOptions | None = None,
+    open_browser: bool = False,
 ) -> int:
-    """Run ``plan`` on ROS 1 until Ctrl-C or SIGTERM, telling on stderr what runs."""
+    """Run ``plan`` on ROS 1 until Ctrl-C or SIGTERM, telling on stderr what runs (and
+    opening the page in a browser when asked and there is a display)."""
+    from dronenav.cli.fly import has_display
     from dronenav.cli.run import access_arguments
     from dronenav.stack.ros1.launcher import Ros1Launch, Ros1LaunchOptions, run_until_stopped
 
@@ -60,6 +64,8 @@ def run_ros1(
             launch.say(f"rosbridge serving {info['bridge']}")
         if "page" in info:
             print(f"open {info['page']}  (Ctrl-C stops)", flush=True)
+            if open_browser and has_display():
+                webbrowser.open(info["page"])
         launch.say("running; press Ctrl-C to stop")
 
     reason = run_until_stopped(launch, ready=ready)
@@ -91,5 +97,11 @@ def run_fly_ros1(args: argparse.Namespace) -> int:
     )
     plan = fly_plan(map_file, options.safe_distance, options.planner)
     return run_ros1(
-        plan, args, "dronenav fly", bridge=True, bridge_port=options.bridge_port, page=page
+        plan,
+        args,
+        "dronenav fly",
+        bridge=True,
+        bridge_port=options.bridge_port,
+        page=page,
+        open_browser=options.open_browser,
     )

@@ -55,13 +55,13 @@ from dronenav.msgs import Message, MessageError, ServiceType
 from dronenav.ros1 import Ros1Options
 from dronenav.ros1._convert import Converter
 from dronenav.ros1._master import Master, MasterError
+from dronenav.ros1._roscore import DEFAULT_MASTER_URI
 from dronenav.ros1._rospy import RosModules, init_node, load
 
 __all__ = ["Ros1Transport"]
 
 _log = logging.getLogger("dronenav.ros1")
 
-_DEFAULT_MASTER = "http://localhost:11311"
 
 #: rospy's own logger of refused connections (a publisher of another type on a topic).
 _ROSPY_INTERNAL = "rospy.internal"
@@ -132,7 +132,9 @@ class Ros1Transport(HostedTransport):
         options = options or Ros1Options()
         self.options = options
         self._ros: RosModules = load()
-        self.master_uri = options.master_uri or os.environ.get("ROS_MASTER_URI") or _DEFAULT_MASTER
+        self.master_uri = (
+            options.master_uri or os.environ.get("ROS_MASTER_URI") or DEFAULT_MASTER_URI
+        )
         probe = Master(self.master_uri, "/dronenav_probe", options.timeout)
         try:
             probe.call("getPid")
@@ -164,7 +166,7 @@ class Ros1Transport(HostedTransport):
         """The name of this process's rospy node, started here unless it runs already."""
         rospy = self._ros.rospy
         if rospy.core.is_initialized():
-            running = os.environ.get("ROS_MASTER_URI") or _DEFAULT_MASTER
+            running = os.environ.get("ROS_MASTER_URI") or DEFAULT_MASTER_URI
             if running.rstrip("/") != self.master_uri.rstrip("/"):
                 raise TransportError(
                     f"this process's rospy node {rospy.get_name()} is on the master at "
