@@ -13,7 +13,7 @@ import pytest
 from dronenav.cli._ros1 import run_ros1
 from dronenav.errors import DronenavError
 from dronenav.launch import load_launch
-from dronenav.ros1 import DEFAULT_MASTER_URI, roscore_port_for
+from dronenav.ros1 import DEFAULT_MASTER_URI, find_executable, ros_packages, roscore_port_for
 from dronenav.stack.ros1.launcher import Ros1Launch, Ros1LaunchOptions
 from dronenav.stack.ros1.node import BRIDGE_TYPE, RosbridgeNode, _split_rospy_words, node_class
 from dronenav.stack.ros1.package import executables, export_line, write_package
@@ -99,3 +99,43 @@ def test_speed_is_refused_over_ros1() -> None:
     args = argparse.Namespace(speed=2.0)
     with pytest.raises(DronenavError, match="--speed needs dronenav's own graph"):
         run_ros1(load_launch("fly.launch"), args, "dronenav launch", bridge=False, bridge_port=0)
+
+
+def test_ros_packages_and_their_executables_are_found_as_rospack_finds_them(
+    tmp_path: Path,
+) -> None:
+    for name, folder in (("student_nav", "ws/a/student_nav"), ("other", "ws/b/other"),
+                         ("hidden", "ws/c/hidden")):  # fmt: skip
+        (tmp_path / folder / "scripts").mkdir(parents=True)
+        (tmp_path / folder / "package.xml").write_text(
+            f'<package format="2"><name> {name} </name></package>'
+        )
+    (tmp_path / "ws" / "c" / "CATKIN_IGNORE").write_text("")
+    script = tmp_path / "ws/a/student_nav/scripts/planner.py"
+    script.write_text("#!/usr/bin/python3\n")
+    (tmp_path / "ws/a/student_nav/scripts/notes.txt").write_text("")
+    found = ros_packages(f"{tmp_path / 'ws'}:/nonexistent")
+    assert found == {"student_nav": tmp_path / "ws/a/student_nav", "other": tmp_path / "ws/b/other"}
+    assert find_executable(found["student_nav"], "planner.py") is None  # not executable yet
+    script.chmod(0o755)
+    assert find_executable(found["student_nav"], "planner.py") == script
+    assert find_executable(found["student_nav"], "notes.txt") is None
+
+
+def test_another_packages_node_must_be_on_ros_package_path(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    launch = tmp_path / "mine.launch"
+    launch.write_text('<launch><node name="path_planner" pkg="student_nav" type="p.py"/></launch>')
+    (tmp_path / "student_nav").mkdir()
+    (tmp_path / "student_nav" / "package.xml").write_text(
+        "<package><name>student_nav</name></package>"
+    )
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path))
+    plan = load_launch(launch, more_packages=ros_packages())
+    uri = f"http://127.0.0.1:{free_port()}"
+    with pytest.raises(DronenavError, match=r"no executable file 'p.py' in package student_nav"):
+        Ros1Launch(plan, Ros1LaunchOptions(master_uri=uri)).start()
+    monkeypatch.setenv("ROS_PACKAGE_PATH", "/nonexistent")
+    with pytest.raises(DronenavError, match="package 'student_nav' is not on ROS_PACKAGE_PATH"):
+        Ros1Launch(plan, Ros1LaunchOptions(master_uri=uri)).start()

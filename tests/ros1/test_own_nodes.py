@@ -73,12 +73,19 @@ def ros_packages(root: Path) -> Path:
     return root
 
 
-def test_a_students_rospy_planner_replaces_path_planner(tmp_path: Path) -> None:
+@pytest.mark.parametrize("launcher_name", ["roslaunch", "dronenav launch --ros1"])
+def test_a_students_rospy_planner_replaces_path_planner(launcher_name: str, tmp_path: Path) -> None:
     require_ros1()
     packages = ros_packages(tmp_path / "ros")
     with roscore(tmp_path) as uri:
         env = ros_env(uri, tmp_path, ROS_PACKAGE_PATH=str(packages))
-        with child(["roslaunch", "student_nav", "lab.launch"], env, "roslaunch") as launcher:
+        lab = packages / "student_nav" / "launch" / "lab.launch"
+        command = (
+            ["roslaunch", "student_nav", "lab.launch"]
+            if launcher_name == "roslaunch"
+            else [*DRONENAV, "launch", str(lab), "--ros1", "--no-bridge"]
+        )
+        with child(command, env, launcher_name) as launcher:
             deadline = time.monotonic() + 240
             while not node_names(env) >= LAB_NODES:
                 assert launcher.process.poll() is None, launcher.out.text
@@ -107,6 +114,7 @@ def test_a_students_rospy_planner_replaces_path_planner(tmp_path: Path) -> None:
             assert launcher.interrupt(timeout=90) == 0
             out = launcher.out.rest()
         assert "student A*" in out and "process has died" not in out, out
+        assert "died" not in out and "still running" not in out, out
 
 
 PLANNER_ONLY = """<launch>

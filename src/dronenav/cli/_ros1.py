@@ -10,12 +10,15 @@ from typing import TYPE_CHECKING
 
 from dronenav.errors import DronenavError
 from dronenav.launch import LaunchPlan
+from dronenav.ros1 import ros_packages
 
 if TYPE_CHECKING:
     from dronenav.stack import PageOptions
     from dronenav.stack.ros1.launcher import Ros1Launch
 
 # The launcher is imported where it runs: it pulls in the nodes, numba and scipy.
+
+__all__ = ["add_ros1_option", "ros_packages", "run_fly_ros1", "run_ros1"]
 
 
 def add_ros1_option(parser: argparse.ArgumentParser) -> None:

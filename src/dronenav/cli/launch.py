@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from dronenav.cli._ros1 import add_ros1_option, run_ros1
+from dronenav.cli._ros1 import add_ros1_option, ros_packages, run_ros1
 from dronenav.cli._util import add_command
 from dronenav.cli.run import add_run_options, run_plan
 from dronenav.errors import DronenavError
@@ -93,7 +93,9 @@ def parse_assignments(words: list[str]) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    plan = load_launch(args.file, parse_assignments(args.assignments))
+    # over ROS 1, a launch file may also name the nodes of the ROS packages on ROS_PACKAGE_PATH
+    more = ros_packages() if args.ros1 else None
+    plan = load_launch(args.file, parse_assignments(args.assignments), more_packages=more)
     if args.show is not None:
         text = {"summary": summary, "nodes": node_names, "params": dump_params}[args.show](plan)
         print(text)

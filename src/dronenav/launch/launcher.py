@@ -75,13 +75,17 @@ def load_launch(
     args: Mapping[str, str] | None = None,
     *,
     env: Mapping[str, str] | None = None,
+    more_packages: Mapping[str, Path] | None = None,
 ) -> LaunchPlan:
     """Read and resolve a launch file (path or packaged name) without starting anything.
 
     ``args`` are the ``name:=value`` pairs of the command line; ``env`` (default
-    ``os.environ``) is what ``$(env)``/``$(optenv)`` read.
+    ``os.environ``) is what ``$(env)``/``$(optenv)`` read; ``more_packages`` (name -> folder)
+    are packages beside dronenav that ``$(find)`` and ``<node pkg=...>`` may name (the ROS
+    packages, when the nodes run as ROS processes).
     """
-    return load_plan(find_launch_file(file_or_name), args or {}, packages=packages(), env=env)
+    known = {**(more_packages or {}), **packages()}  # dronenav's own is always this one
+    return load_plan(find_launch_file(file_or_name), args or {}, packages=known, env=env)
 
 
 @dataclass

@@ -11,10 +11,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from dronenav.graph import TransportFactory
+from dronenav.ros1._packages import find_executable, ros_packages
 from dronenav.ros1._roscore import (
     DEFAULT_MASTER_URI,
     Roscore,
     master_answers,
+    node_registered,
     roscore_port_for,
     set_master_params,
 )
@@ -27,7 +29,10 @@ __all__ = [
     "ROS1_TRANSPORT",
     "Ros1Options",
     "Roscore",
+    "find_executable",
     "master_answers",
+    "node_registered",
+    "ros_packages",
     "roscore_port_for",
     "set_master_params",
 ]

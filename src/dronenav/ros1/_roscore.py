@@ -35,6 +35,15 @@ def master_answers(uri: str, timeout: float = 2.0) -> bool:
     return True
 
 
+def node_registered(uri: str, name: str, timeout: float = 2.0) -> bool:
+    """Whether the master at ``uri`` knows the node ``name`` (global) now."""
+    try:
+        Master(uri, "/dronenav_launch", timeout).call("lookupNode", name)
+    except GraphError:
+        return False
+    return True
+
+
 def set_master_params(uri: str, params: Mapping[str, Any], timeout: float = 10.0) -> None:
     """Set each global parameter of ``params`` on the master's parameter server, in order (as
     roslaunch does before it starts the nodes)."""

@@ -4,7 +4,8 @@
 roscore, and stops it again at the end), sets the plan's parameters on the master's parameter
 server, starts each node as ``python -m dronenav.stack.ros1.node TYPE __name:=... __ns:=...
 from:=to ... ARGS`` (and, as asked, dronenav's rosbridge endpoint and the page as the ROS node
-``/rosbridge_websocket``), waits until every node says it is up, and watches them: a node
+``/rosbridge_websocket``; a node of another ROS package as roslaunch starts it: its
+executable found on ``ROS_PACKAGE_PATH``), waits until every node is up, and watches them: a node
 process that ends (crashed, ``rosnode kill``, killed) is one line, and the others keep running.
 :meth:`Ros1Launch.close` stops the nodes (SIGINT, then SIGTERM, then SIGKILL, as roslaunch
 does), then the roscore it started.
@@ -33,7 +34,10 @@ from dronenav.launch import LaunchPlan, NodeSpec
 from dronenav.ros1 import (
     DEFAULT_MASTER_URI,
     Roscore,
+    find_executable,
     master_answers,
+    node_registered,
+    ros_packages,
     roscore_port_for,
     set_master_params,
 )
@@ -45,6 +49,8 @@ from dronenav.web.server import DEFAULT_HTTP_PORT
 
 __all__ = ["NodeProcess", "Ros1Launch", "Ros1LaunchOptions"]
 
+#: The package whose node types run as ``python -m dronenav.stack.ros1.node TYPE``.
+PACKAGE = "dronenav"
 #: How often the launcher looks at its node processes, wall seconds.
 _POLL_S = 0.05
 
@@ -94,11 +100,13 @@ class Ros1LaunchOptions:
 @dataclass
 class NodeProcess:
     """One node's process. ``info`` is what it said once up (None before); ``reported`` is
-    set once its end was told."""
+    set once its end was told. A node of another package says nothing: it is up once the
+    master knows it (``registered``)."""
 
     spec: NodeSpec
     child: subprocess.Popen[bytes]
     ready_file: Path
+    registered: Callable[[], bool] | None = None
     info: dict[str, Any] | None = None
     reported: bool = False
 
@@ -108,6 +116,8 @@ class NodeProcess:
 
     def up(self) -> bool:
         """Whether the node said it is up (reads its ready file once it is there)."""
+        if self.info is None and self.registered is not None and self.registered():
+            self.info = {"node": self.name, "pid": self.child.pid}
         if self.info is None and self.ready_file.is_file():
             text = self.ready_file.read_text()
             if text.endswith("\n"):  # written whole
@@ -156,6 +166,7 @@ class Ros1Launch:
         self.master_uri = o.master_uri or os.environ.get("ROS_MASTER_URI") or DEFAULT_MASTER_URI
         self.roscore: Roscore | None = None
         self.processes: list[NodeProcess] = []
+        self._executables: dict[str, Path] = {}  # another package's node -> its executable
         self._folder = Path(tempfile.mkdtemp(prefix="dronenav-ros1-launch-"))
         self._closed = False
 
@@ -171,7 +182,10 @@ class Ros1Launch:
         ``start_timeout``; what started is stopped again."""
         for spec in self.plan.nodes:  # an unknown type starts nothing
             try:
-                node_class(spec.type)
+                if spec.pkg == PACKAGE:
+                    node_class(spec.type)
+                else:
+                    self._executables[spec.full_name] = _executable(spec.pkg, spec.type)
             except DronenavError as exc:
                 where = f"{spec.file}:{spec.line}: " if spec.file is not None else ""
                 raise DronenavError(f'{where}<node name="{spec.name}">: {exc}') from None
@@ -233,8 +247,16 @@ class Ros1Launch:
         env.pop("ROS_NAMESPACE", None)
         if spec.type == BRIDGE_TYPE and self.access.token is not None:
             env[TOKEN_ENV] = self.access.token
-        words = [f"__name:={spec.name}", f"__ns:={spec.namespace}"]
-        words += [f"{source}:={target}" for source, target in spec.remaps]
+        remaps = [f"{source}:={target}" for source, target in spec.remaps]
+        executable = self._executables.get(spec.full_name)
+        if executable is not None:  # another package's node, started as roslaunch starts it
+            if spec.namespace != "/":
+                env["ROS_NAMESPACE"] = spec.namespace
+            command = [str(executable), *spec.args, *remaps, f"__name:={spec.name}"]
+            child = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL)
+            uri, name = self.master_uri, spec.full_name
+            return NodeProcess(spec, child, ready, registered=lambda: node_registered(uri, name))
+        words = [f"__name:={spec.name}", f"__ns:={spec.namespace}", *remaps]
         command = [sys.executable, "-m", "dronenav.stack.ros1.node", spec.type, *words, *spec.args]
         child = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL)
         return NodeProcess(spec, child, ready)
@@ -332,6 +354,22 @@ class Ros1Launch:
         tb: TracebackType | None,
     ) -> None:
         self.close()
+
+
+def _executable(pkg: str, type_name: str) -> Path:
+    """The executable of node type ``type_name`` in ROS package ``pkg`` (on
+    ``ROS_PACKAGE_PATH``), as roslaunch finds it."""
+    found = ros_packages()
+    if pkg not in found:
+        known = ", ".join(sorted(found)) or "none"
+        raise DronenavError(
+            f"package '{pkg}' is not on ROS_PACKAGE_PATH "
+            f"({os.environ.get('ROS_PACKAGE_PATH') or 'unset'}; packages there: {known})"
+        )
+    executable = find_executable(found[pkg], type_name)
+    if executable is None:
+        raise DronenavError(f"no executable file {type_name!r} in package {pkg} ({found[pkg]})")
+    return executable
 
 
 @contextmanager
