@@ -42,7 +42,7 @@ def run_ros1(
 ) -> int:
     """Run ``plan`` on ROS 1 until Ctrl-C or SIGTERM, telling on stderr what runs (and
     opening the page in a browser when asked and there is a display)."""
-    from dronenav.cli.fly import has_display
+    from dronenav.cli._util import has_display
     from dronenav.cli.run import access_arguments
     from dronenav.stack.ros1.launcher import Ros1Launch, Ros1LaunchOptions, run_until_stopped
 
@@ -80,19 +80,11 @@ def run_fly_ros1(args: argparse.Namespace) -> int:
     """``dronenav fly --ros1``: fly.launch's nodes, the rosbridge endpoint and the page as ROS
     1 processes."""
     from dronenav.cli.fly import options_from_args
-    from dronenav.planning.planners.registry import planner_names
-    from dronenav.stack import PageOptions, fly_plan, map_argument
+    from dronenav.stack import fly_page, fly_plan, map_argument
 
     options = options_from_args(args)
-    map_file = map_argument(options.map_file)
-    page = PageOptions(
-        maps_dir=options.maps_dir,
-        http_port=options.http_port,
-        planners=tuple(planner_names()),
-        safe_distance=options.safe_distance,
-        planner=options.planner,
-        map_file=map_file,
-    )
+    map_file = map_argument(options.map_file, options.maps_dir)
+    page = fly_page(options, map_file)
     print(
         f"dronenav fly: map {options.map_file}, safe distance {options.safe_distance}, "
         f"planner {options.planner}, over ROS 1",
