@@ -120,19 +120,22 @@ def test_rosservice_call_change_map(lab: Lab) -> None:
 
 
 def test_rostopic_pub_goal_flies_the_drone_there(lab: Lab) -> None:
-    with child(
-        rospy_script("gps_probe.py", "-2", "-1", "5", "0.5", "150"), lab.env, "probe"
-    ) as probe:
+    probe_argv = rospy_script("gps_probe.py", "-2", "-1", "5", "0.5", "150")
+    with (
+        child(probe_argv, lab.env, "probe") as probe,
+        child(rospy_script("path_probe.py", "120"), lab.env, "path probe") as path_probe,
+    ):
         probe.out.wait_for("listening", timeout_s=30)
+        path_probe.out.wait_for("listening", timeout_s=30)
         # the lab's line, as typed: rostopic pub latches and runs until Ctrl-C
         pub = ["rostopic", "pub", "/uav/input/goal", "geometry_msgs/Vector3",
                "{x: -2, y: -1, z: 5}"]  # fmt: skip
         with child(pub, lab.env, "rostopic pub") as publisher:
+            path = json.loads(path_probe.out.wait_for("[", timeout_s=130))
             reached = probe.out.wait_for(" ", timeout_s=170)
             assert reached.startswith("reached"), reached
             publisher.interrupt(timeout=20)
-    path = ros_tool(lab.env, "rostopic", "echo", "-n1", "/uav/path")
-    assert "x: -2.0" in path and "y: -1.0" in path, path[-600:]
+    assert path[-1] == [-2.0, -1.0, 5.0], path  # the plan, as /uav/path carried it
     assert "/path_planner] planned" in lab.launcher.out.wait_for("planned", timeout_s=10)
     assert "goal (-2, -1, 5) reached" in lab.launcher.out.wait_for("reached", timeout_s=10)
 
@@ -252,11 +255,12 @@ def test_fly_ros1_serves_the_bridge_and_the_page_as_a_ros_node(tmp_path: Path) -
                     "/page", "/uav/input/goal", Vector3, latch=False, queue_size=1
                 )
                 deadline = time.monotonic() + 120
-                while not paths and time.monotonic() < deadline:
+                while not any(p.poses for p in paths) and time.monotonic() < deadline:
                     pub.publish(Vector3(x=-2, y=-1, z=5))
                     time.sleep(1.0)
-                assert paths, "no /uav/path reached the rosbridge client"
-                end = paths[-1].poses[-1].pose.position
+                planned = [p for p in paths if p.poses]
+                assert planned, f"no plan on /uav/path reached the rosbridge client: {paths}"
+                end = planned[0].poses[-1].pose.position
                 assert (end.x, end.y) == (-2.0, -1.0)
             assert flying.interrupt() == 0
             assert "SIGINT: stopped" in flying.out.rest()
