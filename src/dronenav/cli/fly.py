@@ -138,7 +138,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="cells kept from obstacles (1)",
     )
     parser.add_argument(
-        "--planner", default=None, help=f"one of {', '.join(planner_names())} (astar)"
+        "--planner",
+        default=None,
+        metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
+        help=f"one of {', '.join(planner_names())} (astar), or your own class: "
+        "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
+        "process of its own and is reloaded when you edit the file)",
     )
     parser.add_argument(
         "--port",
