@@ -3,7 +3,8 @@
 msgs, maps, planning and sim are pure layers; above them graph, then nodes, then launch, then
 stack (with web and ros1, the transports' own floors, beside it), then cli; labkit (the lab's
 tests of a user's planner) stands on planning alone. A module may import only from its own floor or below; the
-package's ``__init__`` and ``errors``, beneath every floor, import none. No module but the cli's
+package's ``__init__``, ``errors`` and ``inputs`` (the bounds on untrusted input), beneath every
+floor, import none. No module but the cli's
 sub-command loader imports a dronenav module by a string.
 """
 
@@ -30,6 +31,7 @@ TOP = ("cli", "__main__")
 FORBIDDEN: dict[str, tuple[str, ...]] = {
     "": (*PURE, *UPPER),
     "errors": (*PURE, *UPPER),
+    "inputs": (*PURE, *UPPER),
     "msgs": UPPER,
     "maps": UPPER,
     "planning": UPPER,
