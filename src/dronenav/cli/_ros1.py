@@ -83,6 +83,10 @@ def run_fly_ros1(args: argparse.Namespace) -> int:
     from dronenav.stack import fly_page, fly_plan, map_argument
 
     options = options_from_args(args)
+    if getattr(options, "record", None) is not None:
+        raise DronenavError(
+            "--record records dronenav's own graph; over ROS 1 record with rosbag record -a"
+        )
     map_file = map_argument(options.map_file, options.maps_dir)
     page = fly_page(options, map_file)
     print(
