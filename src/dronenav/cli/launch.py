@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from dronenav.cli._ros1 import add_ros1_option, ros_packages, run_ros1
 from dronenav.cli._util import IntermixedParser, add_command, parse_assignments
-from dronenav.cli.run import add_page_options, add_run_options, run_plan
+from dronenav.cli.run import add_page_options, add_run_options, page_options, run_plan
 from dronenav.launch import load_launch, packaged_launch_files
 from dronenav.launch.summary import dump_params, node_names, summary
 
@@ -53,13 +54,27 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     add_run_options(parser)
     add_page_options(parser)
+    add_ros1_option(parser)
     parser.set_defaults(func=run, show=None)
 
 
 def run(args: argparse.Namespace) -> int:
-    plan = load_launch(args.file, parse_assignments(args.assignments))
+    # over ROS 1, a launch file may also name the nodes of the ROS packages on ROS_PACKAGE_PATH
+    more = ros_packages() if args.ros1 else None
+    plan = load_launch(args.file, parse_assignments(args.assignments), more_packages=more)
     if args.show is not None:
         text = {"summary": summary, "nodes": node_names, "params": dump_params}[args.show](plan)
         print(text)
         return 0
+    if args.ros1:
+        page = page_options(plan, args)
+        return run_ros1(
+            plan,
+            args,
+            "dronenav launch",
+            bridge=args.bridge,
+            bridge_port=args.port,
+            page=page,
+            open_browser=page is not None and not args.no_browser,
+        )
     return run_plan(plan, args, "dronenav launch")

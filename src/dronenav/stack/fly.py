@@ -128,11 +128,10 @@ def fly_plan(map_file: str, safe_distance: int, planner: str) -> LaunchPlan:
     return load_launch("fly.launch", args)
 
 
-def fly_stack(options: FlyOptions) -> Stack:
-    """The (not yet started) stack of ``dronenav fly`` for ``options``; the map is checked
-    here, so a bad one is a one-line :class:`DronenavError` before anything starts."""
-    map_file = map_argument(options.map_file, options.maps_dir)
-    page = PageOptions(
+def fly_page(options: FlyOptions, map_file: str) -> PageOptions:
+    """The page ``dronenav fly`` serves for ``options``, flying ``map_file`` (as
+    :func:`map_argument` gives it)."""
+    return PageOptions(
         maps_dir=options.maps_dir,
         http_port=options.http_port,
         planners=page_planners(options.planner),
@@ -140,6 +139,13 @@ def fly_stack(options: FlyOptions) -> Stack:
         planner=options.planner,
         map_file=map_file,
     )
+
+
+def fly_stack(options: FlyOptions) -> Stack:
+    """The (not yet started) stack of ``dronenav fly`` for ``options``; the map is checked
+    here, so a bad one is a one-line :class:`DronenavError` before anything starts."""
+    map_file = map_argument(options.map_file, options.maps_dir)
+    page = fly_page(options, map_file)
     stack_options = StackOptions(
         clock=ClockMode.WALL,
         speed=options.speed,
