@@ -1,7 +1,12 @@
-"""The compiled part of dronenav: the jump point search core of ``grid_path``, in C.
+"""The compiled parts of dronenav: the C cores of the planning kernels.
 
-Everything else about the package is in pyproject.toml; this file only declares the extension,
-which needs nothing but the C compiler that built Python (and Python's headers).
+Everything else about the package is in pyproject.toml; this file only declares the extensions,
+which need nothing but the C compiler that built Python (and Python's headers).
+
+Every extension is optional: where one cannot be built (no compiler, a failing one), the
+install still succeeds, and its kernel runs on the pure-Python reference beside it
+(``planning/_kernels/X.py`` for ``_X.c``), with one warning when it is first used.
+``DRONENAV_PURE_PYTHON=1`` builds none of them, on purpose (to test that fallback).
 """
 
 import os
@@ -12,12 +17,28 @@ from setuptools import Extension, setup
 # path and counts the same expansions.
 FLAGS = ["/O2", "/fp:precise"] if os.name == "nt" else ["-O2", "-ffp-contract=off"]
 
-setup(
-    ext_modules=[
-        Extension(
-            "dronenav.planning._kernels._jps",
-            sources=["src/dronenav/planning/_kernels/_jps.c"],
-            extra_compile_args=FLAGS,
-        )
-    ]
-)
+KERNELS = "src/dronenav/planning/_kernels"
+
+
+def kernel(name: str, *headers: str) -> Extension:
+    """The compiled core ``dronenav.planning._kernels._<name>``, built from ``_<name>.c``.
+
+    ``headers`` are files of the same folder it includes, so that a change to one rebuilds it.
+    """
+    return Extension(
+        f"dronenav.planning._kernels._{name}",
+        sources=[f"{KERNELS}/_{name}.c"],
+        depends=[f"{KERNELS}/{h}" for h in headers],
+        extra_compile_args=FLAGS,
+        optional=True,
+    )
+
+
+#: Every compiled core of the package, one entry each.
+EXTENSIONS = [
+    kernel("jps"),
+]
+
+PURE = os.environ.get("DRONENAV_PURE_PYTHON", "").strip() not in ("", "0")
+
+setup(ext_modules=[] if PURE else EXTENSIONS)
