@@ -1,6 +1,7 @@
 """Fast, exactly optimal shortest paths on 8-connected occupancy grids.
 
-:func:`grid_search` is the planning core: a compiled (C) search over a boolean grid, with
+:func:`grid_search` is the planning core: a compiled (C) search over a boolean grid (or its
+pure-Python reference where the package was installed without a compiler), with
 octile move costs (1 cell for a straight step, sqrt(2) cells for a diagonal one) and no
 inflation. It knows both diagonal rules used in the literature:
 
@@ -21,8 +22,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from dronenav.planning._kernels import _jps
-from dronenav.planning._kernels.jps import successor_table
+from dronenav.planning._kernels.jps import Workspace, successor_table
 from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidMapError,
@@ -69,7 +69,7 @@ def _blocked_grid(grid: Any) -> np.ndarray:
 
 
 class _Workspace(threading.local):
-    """Search memory kept between calls, one per thread (the compiled core's ``Workspace``).
+    """Search memory kept between calls, one per thread (the search core's ``Workspace``).
 
     A fresh array costs a page fault per 4 KiB touched (about 1 us each, 15 ms for a 2048 x 2048
     search), more than the search itself; a reused one is validated per entry by a call stamp
@@ -77,7 +77,7 @@ class _Workspace(threading.local):
     """
 
     def __init__(self) -> None:
-        self.core = _jps.Workspace(successor_table(False), successor_table(True))
+        self.core = Workspace(successor_table(False), successor_table(True))
 
 
 _WORKSPACE = _Workspace()

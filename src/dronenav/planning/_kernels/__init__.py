@@ -1,6 +1,46 @@
-"""The compiled search core behind :func:`dronenav.planning.grid_path.grid_path`.
+"""The compiled search cores behind the planners, each with its pure-Python reference.
 
-``_jps`` is C, built when the package is installed; ``jps`` holds what it is built from in
-Python (the successor tables, the packed layout). Private: the core trusts its arguments,
-which the public wrapper validates.
+Each kernel ``X`` is two modules: ``_X``, C compiled when the package is installed, and ``X``,
+the same search in plain Python (the reference a reader follows, and the tests' oracle) plus
+what the C is built from (tables, layouts). ``X`` exports the compiled core when it can be
+imported and its reference otherwise, through :func:`compiled`; the first kernel that falls
+back says so once, on one line of stderr. Private: the cores trust their arguments, which the
+public wrappers validate.
 """
+
+from __future__ import annotations
+
+import functools
+import importlib
+import sys
+from typing import TypeVar
+
+T = TypeVar("T")
+
+#: What a user reads when a compiled core is missing: what it costs and how to get it.
+SLOW_WARNING = (
+    "dronenav: warning: the compiled planning core is not installed (built without a C "
+    "compiler?); planning runs on the pure-Python reference, about 100x slower; for the fast "
+    "core install a dronenav wheel, or a C compiler and then "
+    "'pip install --force-reinstall --no-deps --no-binary dronenav dronenav' "
+    "(docs/install.md)"
+)
+
+
+@functools.cache  # once per process, however many kernels fall back
+def warn_reference() -> None:
+    """Says on stderr, once, that planning runs on the pure-Python references."""
+    print(SLOW_WARNING, file=sys.stderr)
+
+
+def compiled(kernel: str, name: str, reference: T) -> T:
+    """``name`` from the compiled core ``_<kernel>`` of this package, or ``reference`` (the
+    same thing in Python) when that core cannot be imported (never built, or built for
+    another Python), with :func:`warn_reference`."""
+    try:
+        module = importlib.import_module(f"{__name__}._{kernel}")
+    except ImportError:
+        warn_reference()
+        return reference
+    found: T = getattr(module, name)
+    return found
