@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from dronenav.planning._kernels import _jps
 from dronenav.planning._kernels.jps import PAD, packed_layout, successor_table
 from dronenav.planning.errors import (
     GoalOccupiedError,
@@ -23,6 +22,7 @@ from dronenav.planning.errors import (
     StartOccupiedError,
 )
 from dronenav.planning.grid_path import GridSearch, grid_path, grid_search
+from tests.planning.test_jps_reference import compiled_core
 
 SQRT2 = math.sqrt(2.0)
 
@@ -272,6 +272,8 @@ def test_declares_its_default_rule() -> None:
 def test_workspace_is_reused_across_grid_sizes_and_stamp_wraps() -> None:
     import importlib
 
+    compiled_core()  # the stamps are the C core's
+
     module = importlib.import_module("dronenav.planning.grid_path")
     rng = np.random.default_rng(3)
     big = rng.random((120, 90)) < 0.2
@@ -294,7 +296,7 @@ def test_a_search_that_outgrows_its_open_list_is_run_again_with_more_room(cut: b
     for k, r in enumerate(range(1, rows, 2)):
         blocked[r, :] = True
         blocked[r, 0 if k % 2 else 2] = False
-    core = _jps.Workspace(successor_table(False), successor_table(True))
+    core = compiled_core().Workspace(successor_table(False), successor_table(True))
     path, _, _ = core.search(blocked, 0, 0, rows - 1, 0, cut)
     assert path is not None
     expected = dijkstra_length(blocked, (0, 0), (rows - 1, 0), cut)
@@ -306,7 +308,7 @@ def test_the_packed_grid_matches_numpy_bit_packing() -> None:
     rng = np.random.default_rng(11)
     for rows, cols in [(1, 1), (3, 70), (64, 64), (65, 129), (200, 7), (8, 8), (5, 24), (9, 200)]:
         blocked = rng.random((rows, cols)) < 0.3
-        assert _jps.pack(blocked) == reference_pack(blocked), (rows, cols)
+        assert compiled_core().pack(blocked) == reference_pack(blocked), (rows, cols)
 
 
 def reference_pack(blocked: np.ndarray) -> bytes:
@@ -410,7 +412,7 @@ def test_golden_path_and_expansions_on_a_seeded_grid(
 
 def test_the_core_refuses_a_grid_too_large_for_its_keys() -> None:
     # grid_path says so first (InvalidMapError); the core checks again on its own.
-    core = _jps.Workspace(successor_table(False), successor_table(True))
+    core = compiled_core().Workspace(successor_table(False), successor_table(True))
     with pytest.raises(ValueError, match="too large to search"):
         core.search(np.zeros((1, 2**25), bool), 0, 0, 0, 1, False)
     huge = np.zeros((2**14, 2**14), bool)  # never touched: its pages stay unmapped
