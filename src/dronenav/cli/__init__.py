@@ -2,8 +2,13 @@
 
 Every sub-command lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` (a callable taking the parsed
-arguments and returning an exit status). Modules are discovered, so adding a command never means
-editing this file.
+arguments and returning an exit status), and ``SUMMARY``, its line in ``dronenav --help``.
+Modules are discovered, so adding a command never means editing this file.
+
+A command pays for its own imports and nobody else's: a command module imports little at its
+top (argparse, the standard library), and what its work needs (numpy, the stack, the planners)
+where ``register`` or its ``func`` runs. The top-level help reads each module's ``SUMMARY``
+without registering it; only the command named is registered.
 """
 
 from __future__ import annotations
@@ -27,11 +32,15 @@ def command_modules() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 
-def build_parser(only: str | tuple[()] | None = None) -> argparse.ArgumentParser:
+def build_parser(
+    only: str | tuple[()] | None = None, *, listing: bool = False
+) -> argparse.ArgumentParser:
     """The top-level parser with the discovered sub-commands registered.
 
-    With ``only``, just that command's module is imported (with ``()``, none): a command pays
-    for its own imports (numba, scipy...) and nobody else's.
+    With ``only``, just that command's module is imported (with ``()``, none). With
+    ``listing``, a command that declares its ``SUMMARY`` is listed with it and not registered
+    (its parser takes no arguments): enough to print the top-level help, or to refuse a name
+    that is no command, in a few milliseconds.
     """
     parser = argparse.ArgumentParser(
         prog="dronenav",
@@ -41,9 +50,15 @@ def build_parser(only: str | tuple[()] | None = None) -> argparse.ArgumentParser
     )
     parser.add_argument("--version", action="version", version=f"dronenav {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    names = command_modules() if only is None else [] if only == () else [only]
+    names: list[str] = (
+        command_modules() if only is None else [only] if isinstance(only, str) else []
+    )
     for name in names:
         module = importlib.import_module(f"{__name__}.{name}")
+        summary = getattr(module, "SUMMARY", None)
+        if listing and isinstance(summary, str):
+            sub.add_parser(name, help=summary)
+            continue
         register = getattr(module, "register", None)
         if register is not None:
             register(sub)
@@ -68,8 +83,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     words = list(sys.argv[1:] if argv is None else argv)
     requested = _requested_command(words)
     try:
-        # a command's imports take a moment (numba, scipy): Ctrl-C then is no traceback either
-        parser = build_parser(requested)
+        # a command's imports take a moment (numpy, the stack): Ctrl-C then is no traceback either
+        parser = build_parser(requested, listing=requested is None)
     except KeyboardInterrupt:
         name = f"dronenav {requested}" if isinstance(requested, str) else "dronenav"
         print(f"{name}: interrupted", file=sys.stderr)

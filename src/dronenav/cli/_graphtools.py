@@ -16,17 +16,14 @@ import math
 import os
 import queue
 import time
-from typing import Any
-
-import yaml
+from typing import TYPE_CHECKING, Any
 
 from dronenav.errors import DronenavError
-from dronenav.graph import Transport
-from dronenav.graph import open_transport as open_named_transport
-from dronenav.msgs import Message, get_message_class
-from dronenav.msgs._base import FieldSpec
-from dronenav.web.access import TOKEN_ENV, given_token
-from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT
+
+if TYPE_CHECKING:  # imported where used: registering a command's options needs none of them
+    from dronenav.graph import Transport
+    from dronenav.msgs import Message
+    from dronenav.msgs._base import FieldSpec
 
 TRANSPORT = "rosbridge"
 """The registered transport the tools reach a running stack through."""
@@ -39,6 +36,9 @@ class InputError(DronenavError):
 def add_bridge_options(parser: argparse.ArgumentParser, *, timeout: float = 5.0) -> None:
     """``--host``, ``--port``, ``--token`` and ``--timeout`` (seconds): where the running
     stack's rosbridge listens, its token, and how long to wait for its answers."""
+    from dronenav.web.access import TOKEN_ENV
+    from dronenav.web.bridge import DEFAULT_HOST, DEFAULT_PORT
+
     group = parser.add_argument_group("connection to a running stack (its rosbridge endpoint)")
     group.add_argument(
         "--host", default=DEFAULT_HOST, help=f"address of the stack (default {DEFAULT_HOST})"
@@ -66,6 +66,9 @@ def open_transport(args: argparse.Namespace) -> Transport:
     # What goes wrong reaches the user as the one error line the transport raises; its log
     # records would say it again through logging's last-resort handler (an application that
     # configured logging still gets them).
+    from dronenav.graph import open_transport as open_named_transport
+    from dronenav.web.access import given_token
+
     package_log = logging.getLogger("dronenav")
     if not any(isinstance(h, logging.NullHandler) for h in package_log.handlers):
         package_log.addHandler(logging.NullHandler())
@@ -123,6 +126,8 @@ def stamp(seconds: float) -> dict[str, int]:
 
 def parse_yaml(text: str, what: str) -> Any:
     """``text`` parsed as YAML (as rostopic pub and rosparam set read their arguments)."""
+    import yaml
+
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -160,6 +165,8 @@ def fields_from_args(cls: type[Message], value: Any, what: str) -> dict[str, Any
 def fill_now(cls: type[Message], data: Any, now: dict[str, int]) -> Any:
     """rostopic pub's shorthands: a time field given as ``now`` is the stack's time now, a
     header given as ``auto`` is stamped now (``now`` is ``{"secs", "nsecs"}``)."""
+    from dronenav.msgs import get_message_class
+
     if not isinstance(data, dict):
         return data
     out = dict(data)
@@ -262,6 +269,8 @@ def split_field_path(topics: dict[str, str], name: str) -> tuple[str, list[str]]
 def field_spec(cls: type[Message], path: list[str]) -> FieldSpec | None:
     """The field at ``path`` in ``cls`` (None for the whole message), or an error naming the
     part that the type does not have."""
+    from dronenav.msgs import get_message_class
+
     spec: FieldSpec | None = None
     current: type[Message] | None = cls
     for part in path:
@@ -283,6 +292,8 @@ def format_field(
 ) -> str:
     """Field ``path`` of ``data`` as rostopic echo prints ``/topic/field``: a message as its
     fields, a value alone."""
+    from dronenav.msgs import get_message_class
+
     spec = field_spec(cls, path)
     if spec is None:
         return format_message(cls, data, noarr=noarr)
@@ -298,6 +309,8 @@ def format_field(
 
 
 def _nested(type_name: str, value: Any, noarr: bool, indent: str) -> str:
+    from dronenav.msgs import get_message_class
+
     if type_name in ("time", "duration"):
         value = value or {}
         return f"{indent}secs: {value.get('secs', 0)}\n{indent}nsecs: {value.get('nsecs', 0)}"
@@ -306,5 +319,7 @@ def _nested(type_name: str, value: Any, noarr: bool, indent: str) -> str:
 
 def format_value(value: Any) -> str:
     """A parameter value as rosparam prints it (YAML)."""
+    import yaml
+
     text = yaml.safe_dump(value, default_flow_style=False, sort_keys=True)
     return text.removesuffix("\n...\n").rstrip("\n")  # a lone scalar ends YAML's document

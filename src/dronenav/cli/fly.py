@@ -15,20 +15,15 @@ import os
 import sys
 import webbrowser
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command
 from dronenav.cli.run import access_arguments, add_access_options
-from dronenav.planning.planners.registry import planner_names
-from dronenav.stack import (
-    DEFAULT_BRIDGE_PORT,
-    DEFAULT_HTTP_PORT,
-    DEFAULT_MAP,
-    FlyOptions,
-    Stack,
-    default_maps_dir,
-    fly_stack,
-    run_until_stopped,
-)
+
+if TYPE_CHECKING:  # the stack is imported when the command runs (see dronenav.cli)
+    from dronenav.stack import FlyOptions, Stack
+
+SUMMARY = "Fly the simulated drone from a web page: the stack, a rosbridge endpoint and the page."
 
 
 def has_display() -> bool:
@@ -40,6 +35,8 @@ def has_display() -> bool:
 
 
 def options_from_args(args: argparse.Namespace) -> FlyOptions:
+    from dronenav.stack import FlyOptions, default_maps_dir
+
     return FlyOptions(
         map_file=args.map,
         safe_distance=args.safe_distance,
@@ -54,6 +51,8 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
 
 
 def run(args: argparse.Namespace) -> int:
+    from dronenav.stack import DEFAULT_BRIDGE_PORT, fly_stack, run_until_stopped
+
     options = options_from_args(args)
 
     def ready(stack: Stack) -> None:
@@ -77,10 +76,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from dronenav.planning.planners.registry import planner_names
+    from dronenav.stack import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, DEFAULT_MAP
+
     parser = add_command(
         subparsers,
         "fly",
-        "Fly the simulated drone from a web page: the stack, a rosbridge endpoint and the page.",
+        SUMMARY,
         "dronenav fly --map bug_trap --safe-distance 2 --no-browser",
     )
     parser.add_argument(

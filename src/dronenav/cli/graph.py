@@ -104,13 +104,18 @@ def render(dot_text: str, fmt: str) -> bytes:
     return done.stdout
 
 
+SUMMARY = (
+    "Show which node publishes and subscribes which topic (the rqt_graph view), as text, "
+    "DOT, SVG or PNG."
+)
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav graph``."""
     parser = add_command(
         subparsers,
         "graph",
-        "Show which node publishes and subscribes which topic (the rqt_graph view), as text, "
-        "DOT, SVG or PNG.",
+        SUMMARY,
         "dronenav graph -o stack.svg",
     )
     parser.add_argument(

@@ -4,12 +4,25 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from pathlib import Path
 
 from dronenav.cli._util import add_command
 from dronenav.cli.run import add_run_options, run_plan
 from dronenav.errors import DronenavError
-from dronenav.launch import load_launch, packaged_launch_files
-from dronenav.launch.summary import dump_params, node_names, summary
+
+
+def _packaged_names() -> str:
+    """The packaged launch files, as ``dronenav.launch.packaged_launch_files`` lists them, read
+    from their folder without importing the launch package (the summary is read at once)."""
+    folder = Path(__file__).resolve().parents[1] / "launch" / "files"
+    return ", ".join(sorted(p.name for p in folder.glob("*.launch")))
+
+
+SUMMARY = (
+    "Start the nodes of a roslaunch XML file until Ctrl-C, on wall time, with the "
+    "rosbridge endpoint on 127.0.0.1:9090. FILE is a path or a packaged launch file "
+    f"({_packaged_names()}); name:=value sets the file's <arg>s."
+)
 
 
 class _IntermixedParser(argparse.ArgumentParser):
@@ -35,13 +48,10 @@ class _IntermixedParser(argparse.ArgumentParser):
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    packaged = ", ".join(packaged_launch_files())
     parser = add_command(
         subparsers,
         "launch",
-        "Start the nodes of a roslaunch XML file until Ctrl-C, on wall time, with the "
-        "rosbridge endpoint on 127.0.0.1:9090. FILE is a path or a packaged launch file "
-        f"({packaged}); name:=value sets the file's <arg>s.",
+        SUMMARY,
         "dronenav launch fly.launch map_file:=gap.yaml safe_distance:=2\n"
         "  dronenav launch fly --print\n"
         "  dronenav launch fly --speed 2 --port 9091",
@@ -91,6 +101,9 @@ def parse_assignments(words: list[str]) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from dronenav.launch import load_launch
+    from dronenav.launch.summary import dump_params, node_names, summary
+
     plan = load_launch(args.file, parse_assignments(args.assignments))
     if args.show is not None:
         text = {"summary": summary, "nodes": node_names, "params": dump_params}[args.show](plan)

@@ -7,35 +7,20 @@ import json
 import math
 from typing import Any
 
-import numpy as np
-
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.maps import (
-    DEFAULT_FREE_THRESH,
-    DEFAULT_OCCUPIED_THRESH,
-    FLAVORS,
-    MODES,
-    MapError,
-    MapExistsError,
-    cell_counts,
-    load_map,
-    make_grid,
-    read_metadata,
-    resolve_map,
-    save_map,
-    world_bounds,
-)
-from dronenav.maps.grid import origin_pose
-from dronenav.maps.render import save_png, text_preview
-from dronenav.maps.saver import IMAGE_FORMATS, map_image, write_map_files
+
+SUMMARY = "Inspect, preview, create and convert map_server maps (YAML + image)."
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav map`` and its sub-commands."""
+    from dronenav.maps import FLAVORS, MODES
+    from dronenav.maps.saver import IMAGE_FORMATS
+
     sub = add_command_group(
         subparsers,
         "map",
-        "Inspect, preview, create and convert map_server maps (YAML + image).",
+        SUMMARY,
         "dronenav map info medium0",
     )
 
@@ -109,6 +94,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def map_summary(file: str, flavor: str = "ros1") -> dict[str, Any]:
     """Everything ``map info`` reports, as plain data (metres, cells, radians)."""
+    from dronenav.maps import cell_counts, load_map, read_metadata, resolve_map, world_bounds
+    from dronenav.maps.grid import origin_pose
+
     path = resolve_map(file)
     meta = read_metadata(path)
     grid = load_map(path, flavor)  # type: ignore[arg-type]
@@ -161,6 +149,9 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    from dronenav.maps import load_map
+    from dronenav.maps.render import save_png, text_preview
+
     grid = load_map(args.file, args.flavor)
     if args.png:
         path = save_png(grid, args.png, overwrite=args.force)
@@ -171,6 +162,11 @@ def run_show(args: argparse.Namespace) -> int:
 
 
 def run_new(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from dronenav.maps import DEFAULT_FREE_THRESH, DEFAULT_OCCUPIED_THRESH, MapError, make_grid
+    from dronenav.maps.saver import map_image, write_map_files
+
     width, height = args.size
     if width < 1 or height < 1:
         raise MapError(f"--size must be at least 1 x 1 cells, got {width} x {height}")
@@ -198,6 +194,8 @@ def run_new(args: argparse.Namespace) -> int:
 
 
 def run_convert(args: argparse.Namespace) -> int:
+    from dronenav.maps import MapExistsError, load_map, read_metadata, resolve_map, save_map
+
     path = resolve_map(args.input)
     meta = read_metadata(path)
     grid = load_map(path)

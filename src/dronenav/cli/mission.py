@@ -6,28 +6,29 @@ import argparse
 import json
 import logging
 import math
+from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command
-from dronenav.maps import load_map
-from dronenav.stack import (
-    DEFAULT_ALTITUDE,
-    GoalReport,
-    MissionConfig,
-    MissionError,
-    MissionReport,
-    run_mission,
+
+if TYPE_CHECKING:  # the stack is imported when the command runs (see dronenav.cli)
+    from dronenav.stack import GoalReport, MissionReport
+
+SUMMARY = (
+    "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
+    "report each goal: reached or why not, time, path, distance flown, clearance; and "
+    "collisions and cage violations. Exit status 1 when a goal is missed or anything "
+    "went wrong."
 )
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav mission``."""
+    from dronenav.stack import DEFAULT_ALTITUDE
+
     parser = add_command(
         subparsers,
         "mission",
-        "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
-        "report each goal: reached or why not, time, path, distance flown, clearance; and "
-        "collisions and cage violations. Exit status 1 when a goal is missed or anything "
-        "went wrong.",
+        SUMMARY,
         "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --json",
     )
     parser.add_argument(
@@ -65,6 +66,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _goals(raw: list[list[float]]) -> list[tuple[float, float, float]]:
+    from dronenav.stack import DEFAULT_ALTITUDE, MissionError
+
     goals = []
     for values in raw:
         if len(values) not in (2, 3):
@@ -106,6 +109,9 @@ def format_report(report: MissionReport) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Fly the mission; 0 when every goal was reached with no collision or cage violation."""
+    from dronenav.maps import load_map
+    from dronenav.stack import MissionConfig, run_mission
+
     # Warnings (refused requests, collisions) always show; the info log only when asked.
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s"

@@ -7,7 +7,11 @@ import sys
 
 from dronenav.cli._graphtools import InputError, add_bridge_options, open_transport
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import resolve
+
+SUMMARY = (
+    "List the nodes of a running stack and what each publishes, subscribes and serves "
+    "(like rosnode)."
+)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -15,8 +19,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     sub = add_command_group(
         subparsers,
         "node",
-        "List the nodes of a running stack and what each publishes, subscribes and serves "
-        "(like rosnode).",
+        SUMMARY,
         "dronenav node info /path_planner",
     )
 
@@ -43,6 +46,8 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_info(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     node = resolve(args.node, "/")
     with open_transport(args) as transport:
         nodes = transport.node_names()

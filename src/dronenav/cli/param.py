@@ -13,7 +13,8 @@ from dronenav.cli._graphtools import (
     parse_yaml,
 )
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import resolve
+
+SUMMARY = "Read and change the parameters of a running stack (like rosparam)."
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -21,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     sub = add_command_group(
         subparsers,
         "param",
-        "Read and change the parameters of a running stack (like rosparam).",
+        SUMMARY,
         "dronenav param set /path_planner/safe_distance 2",
     )
 
@@ -70,6 +71,8 @@ def _known(name: str, names: list[str]) -> str:
 
 
 def run_get(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     name = resolve(args.name, "/")
     with open_transport(args) as transport:
         try:
@@ -81,6 +84,8 @@ def run_get(args: argparse.Namespace) -> int:
 
 
 def run_set(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     name = resolve(args.name, "/")
     value = parse_yaml(args.value, f"the value for {name}")
     with open_transport(args) as transport:
@@ -89,6 +94,8 @@ def run_set(args: argparse.Namespace) -> int:
 
 
 def run_list(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     prefix = resolve(args.namespace, "/")
     with open_transport(args) as transport:
         names = transport.param_names()
@@ -98,6 +105,8 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_delete(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     name = resolve(args.name, "/")
     with open_transport(args) as transport:
         try:

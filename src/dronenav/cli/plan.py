@@ -10,29 +10,18 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-
-import numpy as np
-import numpy.typing as npt
-from PIL import Image
+from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
-from dronenav.maps import cells_to_world, grid_to_array, load_map, world_to_cell
-from dronenav.msgs import OccupancyGrid
-from dronenav.planning import (
-    GoalOccupiedError,
-    Inflation,
-    NoPathError,
-    PlanOptions,
-    PlanResult,
-    StartOccupiedError,
-    Unknown,
-    build_cost_grid,
-    plan_on_cost_grid,
-    planner_names,
-)
-from dronenav.planning.render import search_frames, search_image
-from dronenav.planning.simplify import simplify_path
+
+if TYPE_CHECKING:  # imported where used: numpy, Pillow and the planners wait until a plan is made
+    import numpy as np
+    import numpy.typing as npt
+    from PIL import Image
+
+    from dronenav.msgs import OccupancyGrid
+    from dronenav.planning import PlanResult
 
 #: Largest picture side, in pixels, that the automatic cell scale aims for.
 TARGET_PIXELS = 800
@@ -44,12 +33,17 @@ class OutputExistsError(DronenavError):
     """An output file exists and ``--force`` was not given."""
 
 
+SUMMARY = "Plan a path on a map between two world points (metres); print it, draw the search."
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav plan``."""
+    from dronenav.planning import Inflation, Unknown, planner_names
+
     parser = add_command(
         subparsers,
         "plan",
-        "Plan a path on a map between two world points (metres); print it, draw the search.",
+        SUMMARY,
         "dronenav plan --map medium0 --start 0 0 --goal 8 8 --safe-distance 1 --png plan.png",
     )
     parser.add_argument("--map", required=True, help="map YAML file, or a packaged map's name")
@@ -113,6 +107,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def _cell(grid: OccupancyGrid, point: list[float], name: str) -> tuple[int, int]:
     """Planning cell (row, col) of a world point; a point off the map raises MapError."""
+    from dronenav.maps import world_to_cell
+
     try:
         x_index, y_index = world_to_cell(grid, point[0], point[1])
     except DronenavError as exc:
@@ -133,6 +129,9 @@ def _check_output(path: str | None, force: bool) -> Path | None:
 
 def _to_pil(image: npt.NDArray[np.uint8], scale: int) -> Image.Image:
     """A grid-oriented RGB array as a picture: map y upwards, each cell ``scale`` pixels."""
+    import numpy as np
+    from PIL import Image
+
     upright = np.ascontiguousarray(image[::-1])
     picture = Image.fromarray(upright, mode="RGB")
     if scale > 1:
@@ -143,6 +142,8 @@ def _to_pil(image: npt.NDArray[np.uint8], scale: int) -> Image.Image:
 
 def _fit(picture: Image.Image, side: int) -> Image.Image:
     """``picture`` shrunk (keeping its aspect) so that neither side exceeds ``side`` pixels."""
+    from PIL import Image
+
     if max(picture.size) <= side:
         return picture
     ratio = side / max(picture.size)
@@ -158,6 +159,19 @@ def _scale(args: argparse.Namespace, shape: tuple[int, int]) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, print, draw; a path that cannot be found still gets its picture, then exits 2."""
+    from dronenav.maps import grid_to_array, load_map
+    from dronenav.planning import (
+        GoalOccupiedError,
+        Inflation,
+        NoPathError,
+        PlanOptions,
+        StartOccupiedError,
+        Unknown,
+        build_cost_grid,
+        plan_on_cost_grid,
+    )
+    from dronenav.planning.render import search_frames, search_image
+
     png = _check_output(args.png, args.force)
     gif = _check_output(args.gif, args.force)
     if args.frames < 1:
@@ -217,6 +231,11 @@ def run(args: argparse.Namespace) -> int:
 def _print_result(
     grid: OccupancyGrid, result: PlanResult, shortcut_mask: npt.NDArray[np.bool_] | None
 ) -> None:
+    import numpy as np
+
+    from dronenav.maps import cells_to_world
+    from dronenav.planning.simplify import simplify_path
+
     resolution = float(grid.info.resolution)
     cells = result.cells
     if shortcut_mask is not None:

@@ -9,13 +9,9 @@ from typing import TYPE_CHECKING, Any
 
 from dronenav.cli._util import add_command
 from dronenav.errors import DronenavError
-from dronenav.launch import LaunchPlan, packages
-from dronenav.launch.rosrun import default_node_name, rosrun_plan
-from dronenav.web.access import TOKEN_ENV, given_token
-from dronenav.web.bridge import DEFAULT_HOST
-from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
+    from dronenav.launch import LaunchPlan
     from dronenav.stack import RunOptions, Stack
 
 # The stack and the node classes are imported where a command starts them: they pull in the
@@ -27,6 +23,9 @@ _RUN_OPTIONS = ("--speed", "--sim-time-speed", "--port", "--no-bridge", *_ACCESS
 
 def add_access_options(parser: argparse.ArgumentParser) -> None:
     """Where the servers listen and who may connect: shared by ``fly``, ``launch``, ``run``."""
+    from dronenav.web.access import TOKEN_ENV
+    from dronenav.web.bridge import DEFAULT_HOST
+
     parser.add_argument(
         "--host",
         default=DEFAULT_HOST,
@@ -62,6 +61,8 @@ def add_access_options(parser: argparse.ArgumentParser) -> None:
 def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
     """The options' fields the access options give (``host``, ``token``, ``allow_hosts``,
     ``allow_origins``); the token from the environment unless ``--token`` gives one."""
+    from dronenav.web.access import given_token
+
     return {
         "host": args.host,
         "token": given_token(args.token),
@@ -72,6 +73,8 @@ def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
 
 def add_run_options(parser: argparse.ArgumentParser) -> None:
     """The options shared by ``dronenav launch`` and ``dronenav run``."""
+    from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
+
     parser.add_argument(
         "--speed",
         "--sim-time-speed",
@@ -131,13 +134,18 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
     return 0
 
 
+SUMMARY = (
+    "Start one node until Ctrl-C, like rosrun: words after the type are the node's args, "
+    "_param:=value sets its private ~param (read as YAML), from:=to remaps a topic, "
+    "__name:=NAME and __ns:=NS rename and place it. Options go before the node type."
+)
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = add_command(
         subparsers,
         "run",
-        "Start one node until Ctrl-C, like rosrun: words after the type are the node's args, "
-        "_param:=value sets its private ~param (read as YAML), from:=to remaps a topic, "
-        "__name:=NAME and __ns:=NS rename and place it. Options go before the node type.",
+        SUMMARY,
         "dronenav run dronenav path_planner _safe_distance:=2\n"
         "  dronenav run map_server gap.yaml\n"
         "  dronenav run --no-bridge map_server __name:=map /map:=/uav1/map gap.yaml",
@@ -154,6 +162,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def run(args: argparse.Namespace) -> int:
     words: list[str] = list(args.words)
+    from dronenav.launch import packages
+    from dronenav.launch.rosrun import default_node_name, rosrun_plan
     from dronenav.nodes import get_node_type
 
     get = get_node_type

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from dronenav.cli._graphtools import (
     InputError,
@@ -14,8 +15,11 @@ from dronenav.cli._graphtools import (
     parse_values,
 )
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import Transport, resolve
-from dronenav.msgs import get_service_type
+
+if TYPE_CHECKING:
+    from dronenav.graph import Transport
+
+SUMMARY = "List and call the services of a running stack (like rosservice)."
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -23,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     sub = add_command_group(
         subparsers,
         "service",
-        "List and call the services of a running stack (like rosservice).",
+        SUMMARY,
         "dronenav service call /state_safety/toggle_cage '{data: false}'",
     )
 
@@ -76,12 +80,17 @@ def _service_type(transport: Transport, name: str) -> str:
 
 
 def run_type(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     with open_transport(args) as transport:
         sys.stdout.write(_service_type(transport, resolve(args.service, "/")) + "\n")
     return 0
 
 
 def run_call(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_service_type
+
     name = resolve(args.service, "/")
     raw = parse_values(args.request, "the request")
     with open_transport(args) as transport:

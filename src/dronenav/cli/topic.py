@@ -7,7 +7,7 @@ import math
 import sys
 import time
 from collections import deque
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from dronenav.cli._graphtools import (
     Inbox,
@@ -26,8 +26,12 @@ from dronenav.cli._graphtools import (
     uses_now,
 )
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import Transport, resolve
-from dronenav.msgs import Message, fill_stamp, get_message_class, stamp_left_out
+
+if TYPE_CHECKING:
+    from dronenav.graph import Transport
+    from dronenav.msgs import Message
+
+SUMMARY = "List, inspect, print and publish the topics of a running stack (like rostopic)."
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -35,7 +39,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     sub = add_command_group(
         subparsers,
         "topic",
-        "List, inspect, print and publish the topics of a running stack (like rostopic).",
+        SUMMARY,
         "dronenav topic pub /uav/input/goal geometry_msgs/Vector3 '{x: -2, y: -1, z: 5}'",
     )
 
@@ -177,6 +181,8 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_info(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     topic = resolve(args.topic, "/")
     with open_transport(args) as transport:
         type_name = topic_type(transport.topic_types(), topic)
@@ -193,12 +199,16 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_type(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     with open_transport(args) as transport:
         _out(topic_type(transport.topic_types(), resolve(args.topic, "/")))
     return 0
 
 
 def run_find(args: argparse.Namespace) -> int:
+    from dronenav.msgs import get_message_class
+
     get_message_class(args.type)  # an unknown type is an error, not an empty answer
     with open_transport(args) as transport:
         for name, type_name in transport.topic_types().items():
@@ -211,6 +221,9 @@ _IDLE = 1.0  # seconds without a message after which a command checks that the s
 
 
 def run_echo(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_message_class
+
     topic = resolve(args.topic, "/")
     if args.n < 0:
         raise InputError(f"-n must be >= 0, got {args.n}")
@@ -252,6 +265,9 @@ def _rate_report(stamps: deque[float]) -> str | None:
 
 
 def run_hz(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_message_class
+
     topic = resolve(args.topic, "/")
     if args.window < 0:
         raise InputError(f"--window must be >= 0, got {args.window}")
@@ -276,12 +292,17 @@ def run_hz(args: argparse.Namespace) -> int:
 def _message(transport: Transport, cls: type[Message], values: Any) -> Message:
     """The message to publish: as given, with a left-out header stamped with the stack's time
     now, as rosbridge stamps it."""
+    from dronenav.msgs import fill_stamp, stamp_left_out
+
     if stamp_left_out(cls, values):
         values = fill_stamp(cls, values, transport.graph_time())
     return cls.from_dict(values)
 
 
 def run_pub(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_message_class
+
     topic = resolve(args.topic, "/")
     cls = get_message_class(args.type)
     values = fields_from_args(cls, parse_values(args.values, "the message"), "the message")

@@ -1,0 +1,247 @@
+"""How long the commands take to answer, each in fresh processes as a user starts them.
+
+Run: python bench/startup.py [--runs 10] [--install] [--only help,map-info,mission,fly]
+
+Prints, in seconds, the median (and min, max) of ``--runs`` fresh processes for:
+
+* ``dronenav --help`` and ``dronenav map info medium0``: start to exit;
+* ``dronenav mission --map medium0 --goal -2 -1 5``, first after a fresh install (every cache
+  a run leaves behind deleted first: numba's, when the planners still use it) and later ones;
+* ``dronenav fly --no-browser``: start until its page answers over HTTP, then from a goal
+  published on the rosbridge endpoint (what the page's click sends) until the planned
+  ``/uav/path`` arrives; first after a fresh install, and later ones.
+
+With ``--install`` the commands are those of a fresh venv in a temporary folder, with this
+checkout's wheel (``python -m build``) installed by pip, as a user gets them: compiled
+bytecode, the C cores built at install time. Without it, those of this interpreter's
+environment. The children run with bytecode writing on (PYTHONDONTWRITEBYTECODE unset),
+as on a user's machine. No port of the defaults (8080, 9090) is taken.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import os
+import platform
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+MISSION = ["mission", "--map", "medium0", "--goal", "-2", "-1", "5"]
+GOAL = {"x": -2.0, "y": -1.0, "z": 5.0}
+
+
+def child_env() -> dict[str, str]:
+    """The environment of the measured commands: this one, with bytecode caching on."""
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def timed(command: list[str], before: Callable[[], None] | None = None) -> float:
+    """Seconds from starting ``command`` to its exit (which must be 0)."""
+    if before is not None:
+        before()
+    began = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, env=child_env(), timeout=300)
+    took = time.perf_counter() - began
+    if done.returncode != 0:
+        sys.exit(f"{' '.join(command)} failed ({done.returncode}):\n{done.stderr}")
+    return took
+
+
+def package_dir(python: str) -> Path:
+    """The installed ``dronenav`` package folder of ``python``'s environment."""
+    out = subprocess.run(
+        [python, "-c", "import dronenav, os; print(os.path.dirname(dronenav.__file__))"],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=child_env(),
+    )
+    return Path(out.stdout.strip())
+
+
+def forget_run_caches(package: Path) -> Callable[[], None]:
+    """What makes the next run a first one after a fresh install: numba's on-disk caches of the
+    package's kernels (files ``*.nbi``/``*.nbc`` in ``__pycache__``) deleted. pip compiles the
+    bytecode at install time, so that stays."""
+
+    def forget() -> None:
+        for pattern in ("*.nbi", "*.nbc"):
+            for path in package.rglob(pattern):
+                path.unlink()
+        cache = os.environ.get("NUMBA_CACHE_DIR")
+        if cache:
+            shutil.rmtree(cache, ignore_errors=True)
+
+    return forget
+
+
+def wait_for_page(url: str, process: subprocess.Popen[str], deadline: float) -> None:
+    while time.perf_counter() < deadline:
+        if process.poll() is not None:
+            sys.exit(f"dronenav fly exited ({process.returncode}) before its page answered")
+        try:
+            with urllib.request.urlopen(url, timeout=1) as reply:
+                if reply.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.005)
+    sys.exit(f"{url} did not answer in time")
+
+
+def first_goal(bridge_port: int, deadline: float) -> float:
+    """Seconds from publishing a goal on the rosbridge endpoint to the planned path's arrival,
+    as the page does it (JSON operations over the WebSocket)."""
+    import websockets.sync.client
+
+    with websockets.sync.client.connect(
+        f"ws://127.0.0.1:{bridge_port}", max_size=None, proxy=None, open_timeout=10
+    ) as conn:
+        conn.send(json.dumps({"op": "subscribe", "topic": "/uav/path", "type": "nav_msgs/Path"}))
+        conn.send(
+            json.dumps(
+                {"op": "advertise", "topic": "/uav/input/goal", "type": "geometry_msgs/Vector3"}
+            )
+        )
+        # a round trip, so that both operations are in place before the clock starts
+        conn.send(json.dumps({"op": "call_service", "id": "ping", "service": "/rosapi/topics"}))
+        while json.loads(conn.recv(timeout=10)).get("id") != "ping":
+            pass
+        began = time.perf_counter()
+        conn.send(json.dumps({"op": "publish", "topic": "/uav/input/goal", "msg": GOAL}))
+        while True:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                sys.exit("no /uav/path came after the goal")
+            msg = json.loads(conn.recv(timeout=left))
+            if msg.get("topic") == "/uav/path" and msg.get("msg", {}).get("poses"):
+                return time.perf_counter() - began
+
+
+def fly_once(dronenav: str, before: Callable[[], None]) -> tuple[float, float]:
+    """(start until the page answers, goal until its path) of one fresh ``dronenav fly``."""
+    before()
+    bridge, http = free_port(), free_port()
+    command = [dronenav, "fly", "--no-browser", "--port", str(bridge), "--http-port", str(http)]
+    began = time.perf_counter()
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        env=child_env(),
+    )
+    try:
+        wait_for_page(f"http://127.0.0.1:{http}/", process, began + 60)
+        page = time.perf_counter() - began
+        goal = first_goal(bridge, time.perf_counter() + 60)
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+    return page, goal
+
+
+def summary(name: str, values: list[float], target: float | None) -> str:
+    med = statistics.median(values)
+    mark = "" if target is None else (" ok" if med < target else " OVER") + f" (< {target:g} s)"
+    return f"{name:<44} median {med:6.3f} s  min {min(values):6.3f}  max {max(values):6.3f}{mark}"
+
+
+@contextlib.contextmanager
+def fresh_install() -> Iterator[Path]:
+    """The ``bin`` folder of a fresh venv with this checkout's wheel installed."""
+    with tempfile.TemporaryDirectory(prefix="dronenav-startup-") as tmp:
+        dist = Path(tmp) / "dist"
+        subprocess.run(
+            [sys.executable, "-m", "build", "--wheel", "-o", str(dist), str(ROOT)],
+            check=True,
+            capture_output=True,
+        )
+        venv = Path(tmp) / "venv"
+        subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+        wheel = next(dist.glob("*.whl"))
+        subprocess.run(
+            [str(venv / "bin" / "python"), "-m", "pip", "install", "-q", str(wheel)],
+            check=True,
+            capture_output=True,
+        )
+        yield venv / "bin"
+
+
+def measure(bin_dir: Path, runs: int, only: set[str]) -> list[str]:
+    dronenav = str(bin_dir / "dronenav")
+    python = str(bin_dir / "python")
+    lines = []
+    if "help" in only:
+        times = [timed([dronenav, "--help"]) for _ in range(runs)]
+        lines.append(summary("dronenav --help", times, 0.1))
+    if "map-info" in only:
+        times = [timed([dronenav, "map", "info", "medium0"]) for _ in range(runs)]
+        lines.append(summary("dronenav map info medium0", times, 0.3))
+    if "mission" in only:
+        forget = forget_run_caches(package_dir(python))
+        first = [timed([dronenav, *MISSION], before=forget) for _ in range(runs)]
+        later = [timed([dronenav, *MISSION]) for _ in range(runs)]
+        lines.append(summary("mission, first after install", first, 1.5))
+        lines.append(summary("mission, later runs", later, 0.6))
+    if "fly" in only:
+        forget = forget_run_caches(package_dir(python))
+        for when, before in (("first after install", forget), ("later", lambda: None)):
+            pages, goals = zip(*(fly_once(dronenav, before) for _ in range(runs)), strict=True)
+            lines.append(summary(f"fly {when}: until the page answers", list(pages), 1.5))
+            lines.append(summary(f"fly {when}: goal until its path", list(goals), 0.2))
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=10, help="fresh processes per figure")
+    parser.add_argument(
+        "--install", action="store_true", help="measure a fresh venv with this checkout's wheel"
+    )
+    parser.add_argument(
+        "--only",
+        default="help,map-info,mission,fly",
+        help="comma-separated figures: help, map-info, mission, fly",
+    )
+    args = parser.parse_args()
+    only = set(args.only.split(","))
+    print(
+        f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
+        f"load average {' '.join(f'{v:.1f}' for v in os.getloadavg())}, {args.runs} runs each"
+    )
+    with contextlib.ExitStack() as stack:
+        if args.install:
+            bin_dir = stack.enter_context(fresh_install())
+            print("commands of a fresh venv with this checkout's wheel")
+        else:
+            bin_dir = Path(sys.executable).parent
+            print(f"commands of {bin_dir}")
+        for line in measure(bin_dir, args.runs, only):
+            print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main()
