@@ -72,39 +72,45 @@ def successor_table(cut: bool) -> np.ndarray:
     either cell it passes between) is left out.
     """
     index = {(int(dr), int(dc)): k for k, (dr, dc) in enumerate(DIRS)}
+    every = np.arange(512)  # every neighbourhood at once: each rule below is a bool array
+
+    def blocked(dr: int, dc: int) -> np.ndarray:
+        return (every >> (3 * (dr + 1) + dc + 1) & 1).astype(bool)
+
+    def legal(k: int) -> np.ndarray:
+        dr, dc = (int(v) for v in DIRS[k])
+        if cut or dr == 0 or dc == 0:
+            return ~blocked(dr, dc)
+        return ~(blocked(dr, dc) | blocked(dr, 0) | blocked(0, dc))
+
+    legal_first_step = [legal(k) for k in range(8)]
     table = np.zeros((9, 512), np.int64)
-    for nb in range(512):
-
-        def blocked(dr: int, dc: int, nb: int = nb) -> bool:
-            return bool(nb >> (3 * (dr + 1) + dc + 1) & 1)
-
-        def legal(k: int) -> bool:
-            dr, dc = (int(v) for v in DIRS[k])
-            if blocked(dr, dc):
-                return False
-            return cut or dr == 0 or dc == 0 or not (blocked(dr, 0) or blocked(0, dc))
-
-        for a in range(9):
-            forced: set[int] = set()
-            if a == START:
-                natural = set(range(8))
+    for a in range(9):
+        forced = [np.zeros(512, bool) for _ in range(8)]
+        if a == START:
+            natural = set(range(8))
+        else:
+            dr, dc = (int(v) for v in DIRS[a])
+            if dr == 0 or dc == 0:
+                natural = {a}
+                for sr, sc in ((dc, dr), (-dc, -dr)):  # the two side directions
+                    if not cut:
+                        behind = blocked(sr - dr, sc - dc) & ~blocked(sr, sc)
+                        forced[index[(sr, sc)]] |= behind
+                        forced[index[(sr + dr, sc + dc)]] |= behind
+                    else:
+                        forced[index[(sr + dr, sc + dc)]] |= blocked(sr, sc) & ~blocked(
+                            sr + dr, sc + dc
+                        )
             else:
-                dr, dc = (int(v) for v in DIRS[a])
-                if dr == 0 or dc == 0:
-                    natural = {a}
-                    for sr, sc in ((dc, dr), (-dc, -dr)):  # the two side directions
-                        if not cut and blocked(sr - dr, sc - dc) and not blocked(sr, sc):
-                            forced |= {index[(sr, sc)], index[(sr + dr, sc + dc)]}
-                        if cut and blocked(sr, sc) and not blocked(sr + dr, sc + dc):
-                            forced.add(index[(sr + dr, sc + dc)])
-                else:
-                    natural = {a, index[(dr, 0)], index[(0, dc)]}
-                    if cut and blocked(0, -dc) and not blocked(dr, -dc):
-                        forced.add(index[(dr, -dc)])
-                    if cut and blocked(-dr, 0) and not blocked(-dr, dc):
-                        forced.add(index[(-dr, dc)])
-            succ = sum(1 << k for k in natural | forced if legal(k))
-            table[a, nb] = succ | sum(1 << (8 + k) for k in forced if legal(k))
+                natural = {a, index[(dr, 0)], index[(0, dc)]}
+                if cut:
+                    forced[index[(dr, -dc)]] |= blocked(0, -dc) & ~blocked(dr, -dc)
+                    forced[index[(-dr, dc)]] |= blocked(-dr, 0) & ~blocked(-dr, dc)
+        for k in range(8):
+            ok = legal_first_step[k]
+            table[a] |= ((forced[k] | (k in natural)) & ok).astype(np.int64) << k
+            table[a] |= (forced[k] & ok).astype(np.int64) << (8 + k)
     return table
 
 
