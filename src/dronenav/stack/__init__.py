@@ -17,6 +17,8 @@ page, signal handling and an orderly shutdown.
 ...     print(stack.bridge_url)
 """
 
+from typing import TYPE_CHECKING, Any
+
 from dronenav.stack.assembly import NodeFactory, Stack, pick_port
 from dronenav.stack.fly import (
     DEFAULT_MAP,
@@ -42,7 +44,20 @@ from dronenav.stack.options import (
     StackOptions,
 )
 from dronenav.stack.running import configure_logging, run_until_stopped
-from dronenav.web.server import DEFAULT_HTTP_PORT
+
+if TYPE_CHECKING:
+    from dronenav.web.server import DEFAULT_HTTP_PORT
+
+
+def __getattr__(name: str) -> Any:
+    # The page's port lives with the page's server, imported only when asked for: a mission
+    # (no page) does not load the HTTP server.
+    if name == "DEFAULT_HTTP_PORT":
+        from dronenav.web.server import DEFAULT_HTTP_PORT
+
+        return DEFAULT_HTTP_PORT
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "DEFAULT_ALTITUDE",

@@ -6,7 +6,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable, Mapping, Sequence
 from types import TracebackType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Clock, LocalGraph, Transport
@@ -22,8 +22,10 @@ from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
 from dronenav.stack.options import DEFAULT_BRIDGE_PORT, HOST, StackOptions
 from dronenav.web.access import Access, url_host
-from dronenav.web.bridge import RosbridgeServer
-from dronenav.web.server import DEFAULT_HTTP_PORT, WebConfig, WebServer, port_is_free
+
+if TYPE_CHECKING:  # the servers are imported when a stack starts them: a mission has neither
+    from dronenav.web.bridge import RosbridgeServer
+    from dronenav.web.server import WebConfig, WebServer
 
 _log = logging.getLogger(__name__)
 
@@ -35,6 +37,8 @@ the plan's nodes and closes it with them."""
 def pick_port(requested: int | None, default: int, host: str = HOST) -> int:
     """The port to listen on: the one asked for, else ``default`` when it is free on ``host``,
     else 0 (any free port)."""
+    from dronenav.web.server import port_is_free
+
     if requested is not None:
         return requested
     return default if port_is_free(host, default) else 0
@@ -148,11 +152,15 @@ class Stack:
             if o.spin_in_background:
                 self._graph.start()
             if o.bridge:
+                from dronenav.web.bridge import RosbridgeServer
+
                 port = pick_port(o.bridge_port, DEFAULT_BRIDGE_PORT, o.host)
                 self.bridge = RosbridgeServer(self._graph, o.host, port, access=self.access)
                 self.bridge.start()
             if o.page is not None:
                 assert self.bridge is not None  # StackOptions: a page needs the bridge
+                from dronenav.web.server import WebServer
+
                 self.web = WebServer(self._web_config())
                 # The page's origin is known once its port is: the bridge learns it before
                 # the page answers anyone, so no page can reach the bridge before it is known.
@@ -164,6 +172,8 @@ class Stack:
         return self
 
     def _web_config(self) -> WebConfig:
+        from dronenav.web.server import DEFAULT_HTTP_PORT, WebConfig
+
         page, bridge = self.options.page, self.bridge
         assert page is not None and bridge is not None  # StackOptions: a page needs the bridge
         return WebConfig(
