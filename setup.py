@@ -6,7 +6,8 @@ which need nothing but the C compiler that built Python (and Python's headers).
 Every extension is optional: where one cannot be built (no compiler, a failing one), the
 install still succeeds, and its kernel runs on the pure-Python reference beside it
 (``planning/_kernels/X.py`` for ``_X.c``), with one warning when it is first used.
-``DRONENAV_PURE_PYTHON=1`` builds none of them, on purpose (to test that fallback).
+``DRONENAV_PURE_PYTHON=1`` builds none of them, on purpose (to test that fallback);
+``DRONENAV_REQUIRE_EXTENSIONS=1`` makes a failed one fail the build (wheels must hold them).
 """
 
 import os
@@ -20,6 +21,15 @@ FLAGS = ["/O2", "/fp:precise"] if os.name == "nt" else ["-O2", "-ffp-contract=of
 KERNELS = "src/dronenav/planning/_kernels"
 
 
+def flag(name: str) -> bool:
+    """Whether the environment variable ``name`` is set to something other than 0."""
+    return os.environ.get(name, "").strip() not in ("", "0")
+
+
+PURE = flag("DRONENAV_PURE_PYTHON")
+REQUIRED = flag("DRONENAV_REQUIRE_EXTENSIONS")
+
+
 def kernel(name: str, *headers: str) -> Extension:
     """The compiled core ``dronenav.planning._kernels._<name>``, built from ``_<name>.c``.
 
@@ -30,7 +40,7 @@ def kernel(name: str, *headers: str) -> Extension:
         sources=[f"{KERNELS}/_{name}.c"],
         depends=[f"{KERNELS}/{h}" for h in headers],
         extra_compile_args=FLAGS,
-        optional=True,
+        optional=not REQUIRED,
     )
 
 
@@ -38,7 +48,5 @@ def kernel(name: str, *headers: str) -> Extension:
 EXTENSIONS = [
     kernel("jps"),
 ]
-
-PURE = os.environ.get("DRONENAV_PURE_PYTHON", "").strip() not in ("", "0")
 
 setup(ext_modules=[] if PURE else EXTENSIONS)
