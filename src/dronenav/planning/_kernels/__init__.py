@@ -2,20 +2,16 @@
 
 Each kernel ``X`` is two modules: ``_X``, C compiled when the package is installed, and ``X``,
 the same search in plain Python (the reference a reader follows, and the tests' oracle) plus
-what the C is built from (tables, layouts). ``X`` exports the compiled core when it can be
-imported and its reference otherwise, through :func:`compiled`; the first kernel that falls
-back says so once, on one line of stderr. Private: the cores trust their arguments, which the
-public wrappers validate.
+what the C is built from (tables, layouts). ``X`` exports the compiled core when ``_X`` can be
+imported and its reference otherwise, calling :func:`warn_reference` then: the first kernel
+that falls back says so, once, on one line of stderr. Private: the cores trust their
+arguments, which the public wrappers validate.
 """
 
 from __future__ import annotations
 
 import functools
-import importlib
 import sys
-from typing import TypeVar
-
-T = TypeVar("T")
 
 #: What a user reads when a compiled core is missing: what it costs and how to get it.
 SLOW_WARNING = (
@@ -31,16 +27,3 @@ SLOW_WARNING = (
 def warn_reference() -> None:
     """Says on stderr, once, that planning runs on the pure-Python references."""
     print(SLOW_WARNING, file=sys.stderr)
-
-
-def compiled(kernel: str, name: str, reference: T) -> T:
-    """``name`` from the compiled core ``_<kernel>`` of this package, or ``reference`` (the
-    same thing in Python) when that core cannot be imported (never built, or built for
-    another Python), with :func:`warn_reference`."""
-    try:
-        module = importlib.import_module(f"{__name__}._{kernel}")
-    except ImportError:
-        warn_reference()
-        return reference
-    found: T = getattr(module, name)
-    return found

@@ -33,10 +33,12 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
+from typing import Any, Protocol
 
 import numpy as np
 
-from dronenav.planning._kernels import compiled
+from dronenav.planning._kernels import warn_reference
 
 #: Blocked words each side of a packed line.
 PAD = 2
@@ -383,5 +385,30 @@ class ReferenceWorkspace:
         return path, popped, inter
 
 
-#: The search workspace in use: the compiled core's, or :class:`ReferenceWorkspace` without it.
-Workspace = compiled("jps", "Workspace", ReferenceWorkspace)
+class SearchCore(Protocol):
+    """What a search workspace offers: the compiled core's and :class:`ReferenceWorkspace`."""
+
+    def search(
+        self,
+        grid: Any,
+        start_row: int,
+        start_col: int,
+        goal_row: int,
+        goal_col: int,
+        corner_cutting: bool,
+        /,
+    ) -> tuple[list[tuple[int, int]] | None, int, int]: ...
+
+
+def _workspace_type() -> Callable[[np.ndarray, np.ndarray], SearchCore]:
+    try:
+        from dronenav.planning._kernels._jps import Workspace as compiled_core
+    except ImportError:  # built without a compiler: the reference is the search
+        warn_reference()
+        return ReferenceWorkspace
+    return compiled_core
+
+
+#: Makes the search workspace in use (given both successor tables): the compiled core's, or
+#: :class:`ReferenceWorkspace` where it was not built.
+Workspace = _workspace_type()

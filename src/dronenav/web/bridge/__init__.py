@@ -13,7 +13,6 @@ that the client, or the defaults, come without the server.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -24,33 +23,39 @@ if TYPE_CHECKING:
     from dronenav.web.bridge.server import BridgeOptions, RosbridgeServer
     from dronenav.web.bridge.transport import BridgeTransport, BridgeTransportOptions
 
-#: The module of each name below: a name is imported when first asked for, so that the
-#: bridge's client or its defaults come without the server (asyncio, websockets).
-_HOMES = {
-    "DEFAULT_HOST": "protocol",
-    "DEFAULT_PORT": "protocol",
-    "BridgeClient": "client",
-    "BridgeError": "errors",
-    "BridgeOptions": "server",
-    "BridgeTransport": "transport",
-    "BridgeTransportOptions": "transport",
-    "NoStackError": "errors",
-    "ProtocolError": "errors",
-    "RemoteError": "errors",
-    "RosapiNode": "rosapi",
-    "RosbridgeServer": "server",
-}
-
 
 def __getattr__(name: str) -> Any:
-    home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    # Each name is imported from its module when first asked for, so that the bridge's client
+    # or its defaults come without the server (asyncio, websockets).
+    if name in ("DEFAULT_HOST", "DEFAULT_PORT"):
+        from dronenav.web.bridge import protocol
+
+        return getattr(protocol, name)
+    if name == "BridgeClient":
+        from dronenav.web.bridge import client
+
+        return getattr(client, name)
+    if name in ("BridgeError", "NoStackError", "ProtocolError", "RemoteError"):
+        from dronenav.web.bridge import errors
+
+        return getattr(errors, name)
+    if name == "RosapiNode":
+        from dronenav.web.bridge import rosapi
+
+        return getattr(rosapi, name)
+    if name in ("BridgeOptions", "RosbridgeServer"):
+        from dronenav.web.bridge import server
+
+        return getattr(server, name)
+    if name in ("BridgeTransport", "BridgeTransportOptions"):
+        from dronenav.web.bridge import transport
+
+        return getattr(transport, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *_HOMES])
+    return sorted({*globals(), *__all__})
 
 
 __all__ = [
