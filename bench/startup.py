@@ -190,29 +190,28 @@ def fresh_install() -> Iterator[Path]:
         yield venv / "bin"
 
 
-def measure(bin_dir: Path, runs: int, only: set[str]) -> list[str]:
+def measure(bin_dir: Path, runs: int, only: set[str]) -> Iterator[str]:
+    """The figures' lines, each as soon as it is measured."""
     dronenav = str(bin_dir / "dronenav")
     python = str(bin_dir / "python")
-    lines = []
     if "help" in only:
         times = [timed([dronenav, "--help"]) for _ in range(runs)]
-        lines.append(summary("dronenav --help", times, 0.1))
+        yield summary("dronenav --help", times, 0.1)
     if "map-info" in only:
         times = [timed([dronenav, "map", "info", "medium0"]) for _ in range(runs)]
-        lines.append(summary("dronenav map info medium0", times, 0.3))
+        yield summary("dronenav map info medium0", times, 0.3)
     if "mission" in only:
         forget = forget_run_caches(package_dir(python))
         first = [timed([dronenav, *MISSION], before=forget) for _ in range(runs)]
         later = [timed([dronenav, *MISSION]) for _ in range(runs)]
-        lines.append(summary("mission, first after install", first, 1.5))
-        lines.append(summary("mission, later runs", later, 0.6))
+        yield summary("mission, first after install", first, 1.5)
+        yield summary("mission, later runs", later, 0.6)
     if "fly" in only:
         forget = forget_run_caches(package_dir(python))
         for when, before in (("first after install", forget), ("later", lambda: None)):
             pages, goals = zip(*(fly_once(dronenav, before) for _ in range(runs)), strict=True)
-            lines.append(summary(f"fly {when}: until the page answers", list(pages), 1.5))
-            lines.append(summary(f"fly {when}: goal until its path", list(goals), 0.2))
-    return lines
+            yield summary(f"fly {when}: until the page answers", list(pages), 1.5)
+            yield summary(f"fly {when}: goal until its path", list(goals), 0.2)
 
 
 def main() -> None:
@@ -235,10 +234,10 @@ def main() -> None:
     with contextlib.ExitStack() as stack:
         if args.install:
             bin_dir = stack.enter_context(fresh_install())
-            print("commands of a fresh venv with this checkout's wheel")
+            print("commands of a fresh venv with this checkout's wheel", flush=True)
         else:
             bin_dir = Path(sys.executable).parent
-            print(f"commands of {bin_dir}")
+            print(f"commands of {bin_dir}", flush=True)
         for line in measure(bin_dir, args.runs, only):
             print(line, flush=True)
 
