@@ -2,7 +2,9 @@
 
 Run: python bench/startup.py [--runs 10] [--install] [--only help,map-info,mission,fly]
 
-Prints, in seconds, the median (and min, max) of ``--runs`` fresh processes for:
+Prints, in seconds, the median (and min, max) of ``--runs`` fresh processes for the following,
+with the median CPU time (user + system) of each process where it ends by itself (on a busy
+machine the wall time grows, the CPU time much less):
 
 * ``dronenav --help`` and ``dronenav map info medium0``: start to exit;
 * ``dronenav mission --map medium0 --goal -2 -1 5``, first after a fresh install (every cache
@@ -25,6 +27,7 @@ import contextlib
 import json
 import os
 import platform
+import resource
 import shutil
 import socket
 import statistics
@@ -54,13 +57,22 @@ def free_port() -> int:
         return int(probe.getsockname()[1])
 
 
-def timed(command: list[str], before: Callable[[], None] | None = None) -> float:
-    """Seconds from starting ``command`` to its exit (which must be 0)."""
+def children_cpu() -> float:
+    """CPU seconds (user + system) of the children that ended so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed(command: list[str], cpu: list[float], before: Callable[[], None] | None = None) -> float:
+    """Seconds from starting ``command`` to its exit (which must be 0); its CPU seconds are
+    appended to ``cpu`` (the same work on a busy machine takes longer, not more CPU)."""
     if before is not None:
         before()
+    used = children_cpu()
     began = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, env=child_env(), timeout=300)
     took = time.perf_counter() - began
+    cpu.append(children_cpu() - used)
     if done.returncode != 0:
         sys.exit(f"{' '.join(command)} failed ({done.returncode}):\n{done.stderr}")
     return took
@@ -163,10 +175,16 @@ def fly_once(dronenav: str, before: Callable[[], None]) -> tuple[float, float]:
     return page, goal
 
 
-def summary(name: str, values: list[float], target: float | None) -> str:
+def summary(
+    name: str, values: list[float], target: float | None, cpu: list[float] | None = None
+) -> str:
     med = statistics.median(values)
     mark = "" if target is None else (" ok" if med < target else " OVER") + f" (< {target:g} s)"
-    return f"{name:<44} median {med:6.3f} s  min {min(values):6.3f}  max {max(values):6.3f}{mark}"
+    used = f"  cpu {statistics.median(cpu):6.3f}" if cpu else ""
+    return (
+        f"{name:<46} median {med:6.3f} s  min {min(values):6.3f}  max {max(values):6.3f}"
+        f"{used}{mark}"
+    )
 
 
 @contextlib.contextmanager
@@ -195,17 +213,21 @@ def measure(bin_dir: Path, runs: int, only: set[str]) -> Iterator[str]:
     dronenav = str(bin_dir / "dronenav")
     python = str(bin_dir / "python")
     if "help" in only:
-        times = [timed([dronenav, "--help"]) for _ in range(runs)]
-        yield summary("dronenav --help", times, 0.1)
+        cpu: list[float] = []
+        times = [timed([dronenav, "--help"], cpu) for _ in range(runs)]
+        yield summary("dronenav --help", times, 0.1, cpu)
     if "map-info" in only:
-        times = [timed([dronenav, "map", "info", "medium0"]) for _ in range(runs)]
-        yield summary("dronenav map info medium0", times, 0.3)
+        cpu = []
+        times = [timed([dronenav, "map", "info", "medium0"], cpu) for _ in range(runs)]
+        yield summary("dronenav map info medium0", times, 0.3, cpu)
     if "mission" in only:
         forget = forget_run_caches(package_dir(python))
-        first = [timed([dronenav, *MISSION], before=forget) for _ in range(runs)]
-        later = [timed([dronenav, *MISSION]) for _ in range(runs)]
-        yield summary("mission, first after install", first, 1.5)
-        yield summary("mission, later runs", later, 0.6)
+        cpu = []
+        first = [timed([dronenav, *MISSION], cpu, before=forget) for _ in range(runs)]
+        yield summary("mission, first after install", first, 1.5, cpu)
+        cpu = []
+        later = [timed([dronenav, *MISSION], cpu) for _ in range(runs)]
+        yield summary("mission, later runs", later, 0.6, cpu)
     if "fly" in only:
         forget = forget_run_caches(package_dir(python))
         for when, before in (("first after install", forget), ("later", lambda: None)):
