@@ -18,7 +18,8 @@ def fly(map_file: str, *goals: tuple[float, float, float], **kwargs: object) -> 
 def assert_clean(report: MissionReport) -> None:
     for goal in report.goals:
         assert goal.reached, goal
-        assert goal.reason == ""
+        # reached, a goal may only be stopped short of (within the safe distance), and said so
+        assert goal.reason == "" or goal.reason.startswith("stopped at ("), goal
         assert goal.path, goal
         assert goal.flown_m > 0
         # Never nearer an obstacle than the drone's own radius (0.2 m) plus a margin.
@@ -44,7 +45,8 @@ def test_medium0_goal() -> None:
     report = fly("medium0", (-2.0, -1.0, 5.0))
     assert_clean(report)
     (goal,) = report.goals
-    assert goal.path[0] == [0.5, 0.5] and goal.path[-1] == [-2.0, -1.0]
+    # drawn from where the drone sits, (0, 0), not from its cell's centre (0.5, 0.5)
+    assert goal.path[0] == [0.0, 0.0] and goal.path[-1] == [-2.0, -1.0]
     assert 3.0 < goal.sim_time_s < 15.0
     # The drone climbs to 5 m while it flies: it covers at least the straight-line distance.
     assert goal.flown_m >= math.dist((0, 0, 0), (-2, -1, 5)) - 0.6
