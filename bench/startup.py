@@ -193,7 +193,8 @@ def fresh_install() -> Iterator[Path]:
     with tempfile.TemporaryDirectory(prefix="dronenav-startup-") as tmp:
         dist = Path(tmp) / "dist"
         subprocess.run(
-            [sys.executable, "-m", "build", "--wheel", "-o", str(dist), str(ROOT)],
+            # the wheel from the sdist, as pip builds it: no build/ folder of the checkout
+            [sys.executable, "-m", "build", "-o", str(dist), str(ROOT)],
             check=True,
             capture_output=True,
         )

@@ -39,11 +39,11 @@ def run(command: list[str | Path], *, env: dict[str, str] | None = None, timeout
     return done
 
 
-def build(out: Path, *, env: dict[str, str] | None = None, what: str = "") -> None:
+def build(out: Path, *, env: dict[str, str] | None = None) -> None:
+    """The sdist and, built from it, the wheel of this checkout, into ``out``."""
     modules = subprocess.run([sys.executable, "-c", "import build"], capture_output=True)
     require(modules.returncode == 0, "the 'build' package (pip install build)")
-    args = [sys.executable, "-m", "build", "-o", out, *([what] if what else []), ROOT]
-    run(args, env=env)
+    run([sys.executable, "-m", "build", "-o", out, ROOT], env=env)
 
 
 def fresh_venv(where: Path) -> Path:
@@ -98,9 +98,11 @@ def test_a_manylinux_wheel_installs_and_flies_without_a_compiler(tmp_path: Path)
 @pytest.mark.timeout(1200)
 def test_an_install_with_a_failing_compiler_flies_on_the_python_references(tmp_path: Path) -> None:
     # A compiler that fails every call, as a missing one does: the build leaves the cores out.
+    # The wheel is built from the sdist (python -m build's way), in a clean folder: a build/
+    # folder in the checkout could hand setuptools a core compiled earlier.
     env = {**os.environ, "CC": "false"}
     dist = tmp_path / "dist"
-    build(dist, env=env, what="--wheel")
+    build(dist, env=env)
     (wheel,) = dist.glob("*.whl")
     assert not [n for n in zipfile.ZipFile(wheel).namelist() if n.endswith((".so", ".pyd"))]
 

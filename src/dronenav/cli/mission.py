@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command
 
-if TYPE_CHECKING:  # the stack is imported when the command runs (see dronenav.cli)
+if TYPE_CHECKING:
     from dronenav.stack import GoalReport, MissionReport
+
 
 SUMMARY = (
     "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
@@ -23,6 +24,7 @@ SUMMARY = (
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav mission``."""
+    from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import DEFAULT_ALTITUDE
 
     parser = add_command(
@@ -47,7 +49,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--safe-distance", type=int, default=1, help="cells kept from obstacles (default 1)"
     )
-    parser.add_argument("--planner", default="astar", help="planner name (default astar)")
+    parser.add_argument(
+        "--planner",
+        default="astar",
+        metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
+        help=f"one of {', '.join(planner_names())} (default astar), or your own class: "
+        "my_astar.py:AStarPlanner",
+    )
     parser.add_argument(
         "--timeout",
         type=float,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -21,7 +22,7 @@ if TYPE_CHECKING:  # imported where used: numpy, Pillow and the planners wait un
     from PIL import Image
 
     from dronenav.msgs import OccupancyGrid
-    from dronenav.planning import PlanResult
+    from dronenav.planning import CostGrid, PlanOptions, PlanResult
 
 #: Largest picture side, in pixels, that the automatic cell scale aims for.
 TARGET_PIXELS = 800
@@ -71,7 +72,18 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="cells kept from obstacles (default 1)",
     )
     parser.add_argument(
-        "--planner", default="astar", help=f"one of {', '.join(planner_names())} (default astar)"
+        "--planner",
+        default="astar",
+        metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
+        help=f"one of {', '.join(planner_names())} (default astar), or your own class: "
+        "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner)",
+    )
+    parser.add_argument(
+        "--planner-timeout",
+        type=float,
+        default=10.0,
+        metavar="SECONDS",
+        help="how long your own planner may take before it is stopped (default 10)",
     )
     parser.add_argument(
         "--inflation",
@@ -170,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
         build_cost_grid,
         plan_on_cost_grid,
     )
+    from dronenav.planning.planners.registry import is_external
     from dronenav.planning.render import search_frames, search_image
 
     png = _check_output(args.png, args.force)
@@ -191,15 +204,18 @@ def run(args: argparse.Namespace) -> int:
     cost_grid = build_cost_grid(occupancy, options)
     failure: NoPathError | None = None
     try:
-        result = plan_on_cost_grid(
-            cost_grid,
-            start,
-            goal,
-            planner=options.planner,
-            corner_cutting=options.corner_cutting,
-            record_search=options.record_search,
-            occupancy=occupancy,
-        )
+        if is_external(options.planner):
+            result = _plan_in_worker(cost_grid, start, goal, options, occupancy, args)
+        else:
+            result = plan_on_cost_grid(
+                cost_grid,
+                start,
+                goal,
+                planner=options.planner,
+                corner_cutting=options.corner_cutting,
+                record_search=options.record_search,
+                occupancy=occupancy,
+            )
     except NoPathError as exc:
         if exc.result is None:
             raise
@@ -224,12 +240,44 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {gif} ({len(frames)} frames)")
     if failure is not None:
         raise failure
-    _print_result(grid, result, cost_grid.inflated if args.simplify else None)
+    mask = cost_grid.inflated if args.simplify else None
+    _print_result(grid, result, mask, external=is_external(options.planner))
     return 0
 
 
+def _plan_in_worker(
+    cost_grid: CostGrid,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    options: PlanOptions,
+    occupancy: npt.NDArray[np.int8],
+    args: argparse.Namespace,
+) -> PlanResult:
+    """Plan with the user's own planner in a worker process (as the path_planner node does):
+    its traceback on stderr, a hung plan stopped after ``--planner-timeout`` seconds."""
+    from dronenav.planning.api import prepare_problem
+    from dronenav.planning.sandbox import PlannerFailure, PlannerWorker
+
+    if not (math.isfinite(args.planner_timeout) and args.planner_timeout > 0):
+        raise OutputExistsError(f"--planner-timeout must be > 0 s, got {args.planner_timeout}")
+    problem = prepare_problem(
+        cost_grid, start, goal, corner_cutting=options.corner_cutting, occupancy=occupancy
+    )
+    with PlannerWorker(options.planner) as worker:
+        answer = worker.plan(problem, args.planner_timeout)
+    if answer.error is not None:
+        if isinstance(answer.error, PlannerFailure) and answer.error.traceback:
+            print(answer.error.traceback, file=sys.stderr)
+        raise answer.error
+    assert answer.result is not None
+    return answer.result
+
+
 def _print_result(
-    grid: OccupancyGrid, result: PlanResult, shortcut_mask: npt.NDArray[np.bool_] | None
+    grid: OccupancyGrid,
+    result: PlanResult,
+    shortcut_mask: npt.NDArray[np.bool_] | None,
+    external: bool = False,
 ) -> None:
     import numpy as np
 
@@ -245,10 +293,12 @@ def _print_result(
     length_m = float(np.hypot(*np.diff(world, axis=0).T).sum()) if len(world) > 1 else 0.0
     kind = "waypoints" if shortcut_mask is not None or result.any_angle else "cells"
     vertices = "waypoints" if result.any_angle else "cells"
+    # A planner of the lab's shape returns a path and nothing else: no count to print.
+    counted = result.expanded > 0 or not external
+    expanded = f"{result.expanded} cells expanded" if counted else "expansions not counted"
     print(
         f"planner {result.planner}: {len(result.cells)} {vertices}, length {result.cost:.3f} cells "
-        f"= {result.cost * resolution:.3f} m, {result.expanded} cells expanded, "
-        f"{1000 * result.elapsed_s:.1f} ms"
+        f"= {result.cost * resolution:.3f} m, {expanded}, {1000 * result.elapsed_s:.1f} ms"
     )
     if result.zone_cost > 0:
         print(
