@@ -47,6 +47,8 @@ def kernel(name: str, *headers: str) -> Extension:
 #: Every compiled core of the package, one entry each.
 EXTENSIONS = [
     kernel("jps"),
+    kernel("search"),
+    kernel("raster"),
 ]
 
 setup(ext_modules=[] if PURE else EXTENSIONS)

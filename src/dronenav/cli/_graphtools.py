@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 from dronenav.errors import DronenavError
 
-if TYPE_CHECKING:  # imported where used: registering a command's options needs none of them
+if TYPE_CHECKING:
     from dronenav.graph import Transport
     from dronenav.msgs import Message
     from dronenav.msgs._base import FieldSpec
@@ -63,12 +63,12 @@ def open_transport(args: argparse.Namespace) -> Transport:
     """The graph of the stack named by the ``--host``/``--port`` options (with ``--token``),
     through the registered :data:`TRANSPORT`; ``--timeout`` bounds connecting and each
     answer."""
-    # What goes wrong reaches the user as the one error line the transport raises; its log
-    # records would say it again through logging's last-resort handler (an application that
-    # configured logging still gets them).
     from dronenav.graph import open_transport as open_named_transport
     from dronenav.web.access import given_token
 
+    # What goes wrong reaches the user as the one error line the transport raises; its log
+    # records would say it again through logging's last-resort handler (an application that
+    # configured logging still gets them).
     package_log = logging.getLogger("dronenav")
     if not any(isinstance(h, logging.NullHandler) for h in package_log.handlers):
         package_log.addHandler(logging.NullHandler())
@@ -128,11 +128,12 @@ def parse_yaml(text: str, what: str) -> Any:
     """``text`` parsed as YAML (as rostopic pub and rosparam set read their arguments)."""
     import yaml
 
+    from dronenav.inputs import load_yaml, quote, yaml_problem
+
     try:
-        return yaml.safe_load(text)
+        return load_yaml(text)
     except yaml.YAMLError as exc:
-        detail = " ".join(str(exc).split())
-        raise InputError(f"{what} is not valid YAML: {detail}: {text!r}") from None
+        raise InputError(f"{what} is not valid YAML: {yaml_problem(exc)}: {quote(text)}") from None
 
 
 def parse_values(texts: list[str], what: str) -> Any:
@@ -269,6 +270,7 @@ def split_field_path(topics: dict[str, str], name: str) -> tuple[str, list[str]]
 def field_spec(cls: type[Message], path: list[str]) -> FieldSpec | None:
     """The field at ``path`` in ``cls`` (None for the whole message), or an error naming the
     part that the type does not have."""
+    from dronenav.inputs import quote
     from dronenav.msgs import get_message_class
 
     spec: FieldSpec | None = None
@@ -279,7 +281,7 @@ def field_spec(cls: type[Message], path: list[str]) -> FieldSpec | None:
         fields = {f.name: f for f in current._spec.fields}
         if part not in fields:
             raise InputError(
-                f"{current._type} has no field {part!r}; its fields: {', '.join(fields)}"
+                f"{current._type} has no field {quote(part)}; its fields: {', '.join(fields)}"
             )
         spec = fields[part]
         nested = not spec.is_builtin and not spec.is_array
