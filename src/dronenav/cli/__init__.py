@@ -23,7 +23,6 @@ from collections.abc import Sequence
 
 from dronenav import __version__
 from dronenav.errors import DronenavError
-from dronenav.inputs import clip_line
 
 EXIT_USAGE = 2
 
@@ -98,6 +97,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         status = func(args)
     except DronenavError as exc:
+        from dronenav.inputs import clip_line  # PyYAML: only when there is an error to show
+
         print(f"dronenav {args.command}: error: {clip_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

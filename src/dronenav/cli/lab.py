@@ -9,38 +9,35 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.errors import DronenavError
-from dronenav.labkit import (
-    DEFAULT_CLASS,
-    DEFAULT_LONG_TIMEOUT_S,
-    DEFAULT_RANDOM_CASES,
-    DEFAULT_TIMEOUT_S,
-    CaseResult,
-    Limits,
-    TableRows,
-    lab_cases,
-    lab_spec,
-    report_head,
-    report_json,
-    report_tail,
-    run_cases,
-    select,
-    write_starter,
-)
+
+if TYPE_CHECKING:
+    from dronenav.labkit import CaseResult
 
 
 class LabUsageError(DronenavError):
     """An option of ``dronenav lab`` is out of range."""
 
 
+SUMMARY = "The lab's A* assignment with your own planner class: test it, or start one."
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav lab`` and its actions."""
+    from dronenav.labkit import (
+        DEFAULT_CLASS,
+        DEFAULT_LONG_TIMEOUT_S,
+        DEFAULT_RANDOM_CASES,
+        DEFAULT_TIMEOUT_S,
+    )
+
     sub = add_command_group(
         subparsers,
         "lab",
-        "The lab's A* assignment with your own planner class: test it, or start one.",
+        SUMMARY,
         "dronenav lab init my_lab && cd my_lab && dronenav lab test my_astar.py",
     )
     test = add_command(
@@ -105,6 +102,18 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def run_test(args: argparse.Namespace) -> int:
     """Run the cases; 0 if every one passed, 1 otherwise."""
+    from dronenav.labkit import (
+        Limits,
+        TableRows,
+        lab_cases,
+        lab_spec,
+        report_head,
+        report_json,
+        report_tail,
+        run_cases,
+        select,
+    )
+
     if args.random < 0:
         raise LabUsageError(f"--random must be >= 0, got {args.random}")
     try:
@@ -133,6 +142,8 @@ def run_test(args: argparse.Namespace) -> int:
 
 def run_init(args: argparse.Namespace) -> int:
     """Write the starter files and say what to do next."""
+    from dronenav.labkit import write_starter
+
     folder = Path(args.dir)
     written = write_starter(folder, args.force)
     for path in written:
