@@ -8,20 +8,21 @@ import logging
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dronenav.cli._progress import ProgressLine, wants_progress
 from dronenav.cli._util import add_command, check_output
-from dronenav.maps import load_map
-from dronenav.msgs import OccupancyGrid
-from dronenav.planning.planners.registry import planner_names
-from dronenav.stack import (
-    DEFAULT_ALTITUDE,
-    GoalReport,
-    MissionConfig,
-    MissionError,
-    MissionProgress,
-    MissionReport,
-    run_mission,
+
+if TYPE_CHECKING:
+    from dronenav.msgs import OccupancyGrid
+    from dronenav.stack import GoalReport, MissionProgress, MissionReport
+
+
+SUMMARY = (
+    "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
+    "report each goal: reached or why not, time, path, distance flown, clearance; and "
+    "collisions and cage violations. Exit status 1 when a goal is missed or anything "
+    "went wrong."
 )
 
 #: GIF frames by default, and the plot's longest side in a frame, pixels.
@@ -31,13 +32,13 @@ GIF_SIZE = 480
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav mission``."""
+    from dronenav.planning.planners.registry import planner_names
+    from dronenav.stack import DEFAULT_ALTITUDE
+
     parser = add_command(
         subparsers,
         "mission",
-        "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
-        "report each goal: reached or why not, time, path, distance flown, clearance; and "
-        "collisions and cage violations. Exit status 1 when a goal is missed or anything "
-        "went wrong.",
+        SUMMARY,
         "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --png flight.png",
     )
     parser.add_argument(
@@ -103,6 +104,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _goals(raw: list[list[float]]) -> list[tuple[float, float, float]]:
+    from dronenav.stack import DEFAULT_ALTITUDE, MissionError
+
     goals = []
     for values in raw:
         if len(values) not in (2, 3):
@@ -147,6 +150,9 @@ def format_report(report: MissionReport) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Fly the mission; 0 when every goal was reached with no collision or cage violation."""
+    from dronenav.maps import load_map
+    from dronenav.stack import MissionConfig, MissionError, run_mission
+
     # Warnings (refused requests, collisions) always show; the info log only when asked.
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s"
@@ -199,7 +205,8 @@ def progress_text(p: MissionProgress) -> str:
 
 
 def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
-    from dronenav.stack import flight_image  # Pillow drawing only when a picture is asked for
+    # Pillow drawing only when a picture is asked for
+    from dronenav.stack import MissionError, flight_image
 
     try:
         flight_image(grid, report).save(out, format="PNG")
@@ -211,7 +218,7 @@ def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
 def _write_gif(
     grid: OccupancyGrid, report: MissionReport, out: Path, frames: int, line: ProgressLine
 ) -> str:
-    from dronenav.stack import flight_frames
+    from dronenav.stack import MissionError, flight_frames
 
     def drawing(k: int, n: int) -> None:
         line.show(f"drawing {out}: frame {k} of {n}")

@@ -11,13 +11,9 @@ from typing import TYPE_CHECKING, Any
 
 from dronenav.cli._util import add_command, has_display
 from dronenav.errors import DronenavError
-from dronenav.launch import LaunchPlan, packages
-from dronenav.launch.rosrun import default_node_name, rosrun_plan
-from dronenav.web.access import TOKEN_ENV, given_token
-from dronenav.web.bridge import DEFAULT_HOST
-from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 if TYPE_CHECKING:
+    from dronenav.launch import LaunchPlan
     from dronenav.stack import PageOptions, RunOptions, Stack
 
 # The stack and the node classes are imported where a command starts them: they pull in the
@@ -29,6 +25,9 @@ _RUN_OPTIONS = ("--speed", "--sim-time-speed", "--port", "--no-bridge", *_ACCESS
 
 def add_access_options(parser: argparse.ArgumentParser) -> None:
     """Where the servers listen and who may connect: shared by ``fly``, ``launch``, ``run``."""
+    from dronenav.web.access import TOKEN_ENV
+    from dronenav.web.bridge import DEFAULT_HOST
+
     parser.add_argument(
         "--host",
         default=DEFAULT_HOST,
@@ -64,6 +63,8 @@ def add_access_options(parser: argparse.ArgumentParser) -> None:
 def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
     """The options' fields the access options give (``host``, ``token``, ``allow_hosts``,
     ``allow_origins``); the token from the environment unless ``--token`` gives one."""
+    from dronenav.web.access import given_token
+
     return {
         "host": args.host,
         "token": given_token(args.token),
@@ -74,6 +75,8 @@ def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
 
 def add_run_options(parser: argparse.ArgumentParser) -> None:
     """The options shared by ``dronenav launch`` and ``dronenav run``."""
+    from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
+
     parser.add_argument(
         "--speed",
         "--sim-time-speed",
@@ -187,13 +190,18 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
     return 0
 
 
+SUMMARY = (
+    "Start one node until Ctrl-C, like rosrun: words after the type are the node's args, "
+    "_param:=value sets its private ~param (read as YAML), from:=to remaps a topic, "
+    "__name:=NAME and __ns:=NS rename and place it. Options go before the node type."
+)
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = add_command(
         subparsers,
         "run",
-        "Start one node until Ctrl-C, like rosrun: words after the type are the node's args, "
-        "_param:=value sets its private ~param (read as YAML), from:=to remaps a topic, "
-        "__name:=NAME and __ns:=NS rename and place it. Options go before the node type.",
+        SUMMARY,
         "dronenav run dronenav path_planner _safe_distance:=2\n"
         "  dronenav run map_server gap.yaml\n"
         "  dronenav run --no-bridge map_server __name:=map /map:=/uav1/map gap.yaml",
@@ -209,6 +217,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def run(args: argparse.Namespace) -> int:
+    from dronenav.launch import packages
+    from dronenav.launch.rosrun import default_node_name, rosrun_plan
+
     words: list[str] = list(args.words)
     from dronenav.nodes import get_node_type
 

@@ -8,7 +8,7 @@ import re
 import sys
 import time
 from collections import deque
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from dronenav.cli._graphtools import (
     Inbox,
@@ -28,8 +28,13 @@ from dronenav.cli._graphtools import (
 )
 from dronenav.cli._progress import ProgressLine, wants_progress
 from dronenav.cli._util import add_command, add_command_group
-from dronenav.graph import Transport, resolve
-from dronenav.msgs import Message, fill_stamp, get_message_class, stamp_left_out
+
+if TYPE_CHECKING:
+    from dronenav.graph import Transport
+    from dronenav.msgs import Message
+
+
+SUMMARY = "List, inspect, print and publish the topics of a running stack (like rostopic)."
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -37,7 +42,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     sub = add_command_group(
         subparsers,
         "topic",
-        "List, inspect, print and publish the topics of a running stack (like rostopic).",
+        SUMMARY,
         "dronenav topic pub /uav/input/goal geometry_msgs/Vector3 '{x: -2, y: -1, z: 5}'",
     )
 
@@ -204,6 +209,8 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_info(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     topic = resolve(args.topic, "/")
     with open_transport(args) as transport:
         type_name = topic_type(transport.topic_types(), topic)
@@ -220,12 +227,16 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 def run_type(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+
     with open_transport(args) as transport:
         _out(topic_type(transport.topic_types(), resolve(args.topic, "/")))
     return 0
 
 
 def run_find(args: argparse.Namespace) -> int:
+    from dronenav.msgs import get_message_class
+
     get_message_class(args.type)  # an unknown type is an error, not an empty answer
     with open_transport(args) as transport:
         for name, type_name in transport.topic_types().items():
@@ -252,6 +263,9 @@ def run_echo(args: argparse.Namespace) -> int:
     """Print messages until ``-n`` came (or Ctrl-C); with ``--timeout T``, for at most T
     seconds in all (connecting included): then say how many arrived, and exit with 1 when
     fewer than ``-n``."""
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_message_class
+
     topic = resolve(args.topic, "/")
     if args.n < 0:
         raise InputError(f"-n must be >= 0, got {args.n}")
@@ -327,6 +341,9 @@ def _rate_report(stamps: deque[float]) -> str | None:
 
 
 def run_hz(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_message_class
+
     topic = resolve(args.topic, "/")
     if args.window < 0:
         raise InputError(f"--window must be >= 0, got {args.window}")
@@ -351,12 +368,17 @@ def run_hz(args: argparse.Namespace) -> int:
 def _message(transport: Transport, cls: type[Message], values: Any) -> Message:
     """The message to publish: as given, with a left-out header stamped with the stack's time
     now, as rosbridge stamps it."""
+    from dronenav.msgs import fill_stamp, stamp_left_out
+
     if stamp_left_out(cls, values):
         values = fill_stamp(cls, values, transport.graph_time())
     return cls.from_dict(values)
 
 
 def run_pub(args: argparse.Namespace) -> int:
+    from dronenav.graph import resolve
+    from dronenav.msgs import get_message_class
+
     topic = resolve(args.topic, "/")
     cls = get_message_class(args.type)
     if unquoted_yaml(args.values):

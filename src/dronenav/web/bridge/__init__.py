@@ -8,16 +8,61 @@ through its bounded ``outbox``, status messages, applying its operations in orde
 ``operations`` (which operation is applied by what), ``topics`` and ``services`` (the
 operations themselves), ``protocol`` (an operation's fields, checked), ``frames`` (``publish``
 frames, encoded once per message), and the wire formats: JSON text in ``codec``, CBOR and ROS 1
-serialization in ``binary``.
+serialization in ``binary``. Each name below is imported from its module when first used, so
+that the client, or the defaults, come without the server.
 """
 
-from dronenav.web.bridge.client import BridgeClient
-from dronenav.web.bridge.errors import BridgeError, NoStackError, ProtocolError, RemoteError
-from dronenav.web.bridge.options import BridgeOptions
-from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
-from dronenav.web.bridge.rosapi import RosapiNode
-from dronenav.web.bridge.server import RosbridgeServer
-from dronenav.web.bridge.transport import BridgeTransport, BridgeTransportOptions
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from dronenav.web.bridge.client import BridgeClient
+    from dronenav.web.bridge.errors import BridgeError, NoStackError, ProtocolError, RemoteError
+    from dronenav.web.bridge.options import BridgeOptions
+    from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
+    from dronenav.web.bridge.rosapi import RosapiNode
+    from dronenav.web.bridge.server import RosbridgeServer
+    from dronenav.web.bridge.transport import BridgeTransport, BridgeTransportOptions
+
+
+def __getattr__(name: str) -> Any:
+    # Each name is imported from its module when first asked for, so that the bridge's client
+    # or its defaults come without the server (asyncio, websockets).
+    if name in ("DEFAULT_HOST", "DEFAULT_PORT"):
+        from dronenav.web.bridge import protocol
+
+        return getattr(protocol, name)
+    if name == "BridgeClient":
+        from dronenav.web.bridge import client
+
+        return getattr(client, name)
+    if name in ("BridgeError", "NoStackError", "ProtocolError", "RemoteError"):
+        from dronenav.web.bridge import errors
+
+        return getattr(errors, name)
+    if name == "RosapiNode":
+        from dronenav.web.bridge import rosapi
+
+        return getattr(rosapi, name)
+    if name == "BridgeOptions":
+        from dronenav.web.bridge import options
+
+        return getattr(options, name)
+    if name == "RosbridgeServer":
+        from dronenav.web.bridge import server
+
+        return getattr(server, name)
+    if name in ("BridgeTransport", "BridgeTransportOptions"):
+        from dronenav.web.bridge import transport
+
+        return getattr(transport, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
 
 __all__ = [
     "DEFAULT_HOST",
