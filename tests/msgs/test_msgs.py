@@ -41,6 +41,7 @@ ROS_MD5 = {
     "nav_msgs/OccupancyGrid": "3381f2d731d4076ec5c71b0759edbe4e",
     "nav_msgs/Path": "6227e2b7e9cce15051f669a5e197bbf7",
     "rosgraph_msgs/Log": "acffd30cd6b6de30f120938c17c593fb",
+    "sensor_msgs/LaserScan": "90c7ef2dc6895d81024acba2ac42f369",
 }
 
 

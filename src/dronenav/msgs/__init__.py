@@ -25,6 +25,7 @@ from dronenav.msgs.geometry_msgs import (
 )
 from dronenav.msgs.nav_msgs import MapMetaData, OccupancyGrid, Path
 from dronenav.msgs.rosgraph_msgs import Log
+from dronenav.msgs.sensor_msgs import LaserScan
 from dronenav.msgs.srvs import (
     EmptySrv,
     GetMap,
@@ -66,6 +67,7 @@ __all__ = [
     "Header",
     "Int32",
     "Int32MultiArray",
+    "LaserScan",
     "LoadMap",
     "LoadMapRequest",
     "LoadMapResponse",
