@@ -12,6 +12,8 @@ from dronenav.nodes.mission_observer import MissionObserver
 from dronenav.nodes.path_planner import PathPlanner
 from dronenav.nodes.position_controller import PositionController
 from dronenav.nodes.quadrotor_sim import QuadrotorSim
+from dronenav.nodes.range_sensor import RangeSensor
+from dronenav.nodes.slam_mapping import SlamMapping
 from dronenav.nodes.state_safety import StateSafety
 
 #: Node type name (the module name) -> node class.
@@ -21,6 +23,8 @@ NODE_TYPES: dict[str, type] = {
     "path_planner": PathPlanner,
     "position_controller": PositionController,
     "quadrotor_sim": QuadrotorSim,
+    "range_sensor": RangeSensor,
+    "slam_mapping": SlamMapping,
     "state_safety": StateSafety,
 }
 
@@ -49,6 +53,8 @@ __all__ = [
     "PathPlanner",
     "PositionController",
     "QuadrotorSim",
+    "RangeSensor",
+    "SlamMapping",
     "StateSafety",
     "UnknownNodeTypeError",
     "get_node_type",

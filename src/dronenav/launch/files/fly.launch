@@ -8,21 +8,45 @@
   <arg name="safe_distance" default="1"/>
   <!-- The search algorithm: astar, dijkstra, greedy, jps, theta_star, ... -->
   <arg name="planner" default="astar"/>
+  <!-- Where /map comes from: "file" (map_server publishes the map file) or "sensed"
+       (slam_mapping builds it in flight from range_sensor's scans; the map file is then the
+       world the sensor sees and the drone can hit, on /world). -->
+  <arg name="map_source" default="file"/>
+  <!-- How the planner treats unknown cells: "free" (planned through) or "blocked". -->
+  <arg name="unknown" default="free"/>
+  <!-- The range sensor (map_source:=sensed): beams, reach in metres, noise in metres. -->
+  <arg name="beams" default="8"/>
+  <arg name="range_max" default="10.0"/>
+  <arg name="sensor_noise" default="0.0"/>
 
   <!-- The map file goes in as a string parameter rather than args="...", so a path with
        spaces (or a name that looks like a number) arrives intact. -->
   <node name="map_server" pkg="dronenav" type="map_server" output="screen">
     <param name="map_file" type="str" value="$(arg map_file)"/>
+    <remap if="$(eval map_source == 'sensed')" from="/map" to="/world"/>
   </node>
 
   <node name="path_planner" pkg="dronenav" type="path_planner" output="screen">
     <param name="safe_distance" value="$(arg safe_distance)"/>
     <param name="planner" value="$(arg planner)"/>
+    <param name="unknown" type="str" value="$(arg unknown)"/>
   </node>
 
   <node name="state_safety" pkg="dronenav" type="state_safety" output="screen"/>
 
   <node name="position_controller" pkg="dronenav" type="position_controller" output="screen"/>
 
-  <node name="quadrotor_sim" pkg="dronenav" type="quadrotor_sim" output="screen"/>
+  <node name="quadrotor_sim" pkg="dronenav" type="quadrotor_sim" output="screen">
+    <remap if="$(eval map_source == 'sensed')" from="/map" to="/world"/>
+  </node>
+
+  <group if="$(eval map_source == 'sensed')">
+    <node name="range_sensor" pkg="dronenav" type="range_sensor" output="screen">
+      <param name="beams" value="$(arg beams)"/>
+      <param name="range_max" value="$(arg range_max)"/>
+      <param name="noise" value="$(arg sensor_noise)"/>
+      <remap from="/map" to="/world"/>
+    </node>
+    <node name="slam_mapping" pkg="dronenav" type="slam_mapping" output="screen"/>
+  </group>
 </launch>
