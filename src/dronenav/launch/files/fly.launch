@@ -6,7 +6,7 @@
   <arg name="map_file" default="medium0.yaml"/>
   <!-- How far (in cells) the planner keeps the path from obstacles. -->
   <arg name="safe_distance" default="1"/>
-  <!-- The search algorithm: astar, dijkstra, greedy, jps, theta_star, ... -->
+  <!-- The search algorithm: astar, dijkstra, greedy, jps, ..., or yours: my_astar.py:AStarPlanner -->
   <arg name="planner" default="astar"/>
   <!-- Where /map comes from: "file" (map_server publishes the map file) or "sensed"
        (slam_mapping builds it in flight from range_sensor's scans; the map file is then the
