@@ -88,6 +88,7 @@ from dronenav.planning import (
     PlanResult,
     SearchProblem,
     StartOccupiedError,
+    Unknown,
     build_cost_grid,
     get_planner,
     obstacle_distance,
@@ -99,6 +100,9 @@ from dronenav.planning.sandbox import PlannerFailure, PlannerWorker, WorkerAnswe
 from dronenav.planning.simplify import drop_collinear, simplify_path
 
 Vec = tuple[float, float, float]
+
+#: ``~unknown`` -> how the cost grid treats unknown cells.
+_UNKNOWN = {"blocked": Unknown.OBSTACLE, "free": Unknown.FREE}
 
 #: How soon after a goal its plan starts, seconds of graph time: at once, but after the
 #: messages queued before it are delivered.
@@ -128,6 +132,8 @@ class PathPlannerParams:
             every obstacle cell (metres); where it would not, the grid path is flown instead.
             A waypoint nearer than ``waypoint_tolerance + min_clearance`` to an obstacle must
             be approached that much closer before the next one is sent.
+        unknown: "blocked" (unknown cells, -1, are obstacles) or "free" (planned through, for
+            a map that is being discovered).
     """
 
     safe_distance: int = 1
@@ -139,6 +145,7 @@ class PathPlannerParams:
     corner_cutting: bool = False
     waypoint_tolerance: float = 0.5
     min_clearance: float = 0.35
+    unknown: str = "blocked"
 
     def __post_init__(self) -> None:
         if self.safe_distance < 0:
@@ -156,6 +163,8 @@ class PathPlannerParams:
             raise ValueError(f"min_clearance must be >= 0 m, got {self.min_clearance}")
         if not self.waypoint_tolerance > 0:
             raise ValueError(f"waypoint_tolerance must be positive, got {self.waypoint_tolerance}")
+        if self.unknown not in _UNKNOWN:
+            raise ValueError(f"unknown must be free or blocked, got {self.unknown!r}")
 
     def options(self) -> PlanOptions:
         return PlanOptions(
@@ -163,6 +172,7 @@ class PathPlannerParams:
             inflation=Inflation(self.inflation),
             corner_cutting=self.corner_cutting,
             record_search=True,
+            unknown=_UNKNOWN[self.unknown],
         )
 
 
@@ -336,6 +346,7 @@ class PathPlanner(StackNode):
         self.grid: OccupancyGrid | None = None
         self.occupancy: npt.NDArray[np.int8] | None = None
         self.cost: CostGrid | None = None
+        self._path_cost: CostGrid | None = None  # the cost grid the path was planned on
         self.position: Vec | None = None
         self.goal: Vec | None = None
         self.waypoints: list[Vec] = []
@@ -450,9 +461,39 @@ class PathPlanner(StackNode):
         self.grid, self.occupancy, self.cost = grid, occupancy, cost
         self._publish_inflated()
         if self.flying:
-            self._plan()
+            # A map being discovered changes often: replan only when the change is in the way.
+            if not self._path_still_clear(cost):
+                self._plan()
         else:  # a path drawn over the old map is no path over this one
             self.path_pub.publish(Path(header=self.header("map")))
+
+    def _path_still_clear(self, cost: CostGrid) -> bool:
+        """Whether what is left of the path (from the drone to the waypoints still to fly)
+        crosses no obstacle of ``cost`` and no cell it inflates that the path's own map left
+        clear: then a new map (one being discovered) needs no new plan."""
+        planned = self._path_cost
+        if (
+            self.status != "following"
+            or planned is None
+            or planned.shape != cost.shape
+            or self.grid is None
+            or self.position is None
+            or self.index >= len(self.waypoints)
+        ):
+            return False
+        points = [self.position, *self.waypoints[self.index :]]
+        cells = np.array([world_to_cell_coordinates(self.grid, p[0], p[1]) for p in points])
+        newly = cost.blocked | (cost.inflated & ~planned.inflated)
+        rows, cols = cost.shape
+        for a, b in zip(cells[:-1], cells[1:], strict=True):
+            n = int(math.ceil(float(np.hypot(*(b - a))) / 0.25)) + 2
+            line = np.rint(np.linspace(a, b, n)).astype(np.intp)
+            inside = (line[:, 0] >= 0) & (line[:, 0] < rows) & (line[:, 1] >= 0)
+            inside &= line[:, 1] < cols
+            line = line[inside]
+            if newly[line[:, 0], line[:, 1]].any():
+                return False
+        return True
 
     def _publish_inflated(self) -> None:
         if self.grid is None or self.cost is None or self.occupancy is None:
@@ -757,6 +798,7 @@ class PathPlanner(StackNode):
             ):
                 flown = points
         self.waypoints, self.index = flown, 0
+        self._path_cost = self.cost
         self.radii = [self._advance_radius(w) for w in flown]
         self.stop = flown[-1]
         self.stop_why = self._stop_why(goal, flown[-1], in_zone)

@@ -12,8 +12,9 @@
        (slam_mapping builds it in flight from range_sensor's scans; the map file is then the
        world the sensor sees and the drone can hit, on /world). -->
   <arg name="map_source" default="file"/>
-  <!-- How the planner treats unknown cells: "free" (planned through) or "blocked". -->
-  <arg name="unknown" default="free"/>
+  <!-- How the planner treats unknown cells: "free" (planned through; the default on a sensed
+       map) or "blocked" (the default on a map file). -->
+  <arg name="unknown" default="$(eval 'free' if map_source == 'sensed' else 'blocked')"/>
   <!-- The range sensor (map_source:=sensed): beams, reach in metres, noise in metres. -->
   <arg name="beams" default="8"/>
   <arg name="range_max" default="10.0"/>
