@@ -117,9 +117,29 @@ def map_argument(map_file: str, maps_dir: Path | None = None) -> str:
     return map_file
 
 
-def fly_plan(map_file: str, safe_distance: int, planner: str) -> LaunchPlan:
-    """``fly.launch`` with its ``map_file``, ``safe_distance`` and ``planner`` args."""
-    args = {"map_file": map_file, "safe_distance": str(safe_distance), "planner": planner}
+#: fly.launch's ``map_source`` choices: the map file on /map, or the map built in flight.
+MAP_SOURCES = ("file", "sensed")
+
+
+def fly_plan(
+    map_file: str,
+    safe_distance: int,
+    planner: str,
+    *,
+    map_source: str = "file",
+    extra_args: dict[str, str] | None = None,
+) -> LaunchPlan:
+    """``fly.launch`` with its ``map_file``, ``safe_distance``, ``planner`` and
+    ``map_source`` args, and any ``extra_args`` (``unknown``, ``beams``, ...)."""
+    if map_source not in MAP_SOURCES:
+        raise DronenavError(f"map_source must be file or sensed, got {map_source!r}")
+    args = {
+        "map_file": map_file,
+        "safe_distance": str(safe_distance),
+        "planner": planner,
+        **({"map_source": map_source} if map_source != "file" else {}),
+        **(extra_args or {}),
+    }
     return load_launch("fly.launch", args)
 
 

@@ -16,12 +16,22 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
+
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, LocalGraph, Node
-from dronenav.msgs import Path, String, Vector3
+from dronenav.maps import cells_to_world, grid_to_array, load_map, save_map, world_to_cell
+from dronenav.maps.exploration import (
+    frontier_cells,
+    map_accuracy,
+    map_coverage,
+    reachable_free,
+)
+from dronenav.msgs import OccupancyGrid, Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
 from dronenav.stack.assembly import Stack
-from dronenav.stack.fly import fly_plan, planner_argument
+from dronenav.stack.fly import MAP_SOURCES, fly_plan, planner_argument
 from dronenav.stack.options import StackOptions
 
 #: A mission's stack: simulated time, spun by the mission itself; no sim_control, bridge or page.
@@ -29,6 +39,14 @@ _MISSION_STACK = StackOptions(clock=ClockMode.SIM, spin_in_background=False, bri
 
 #: The lab's flying altitude when a goal gives only x and y, metres.
 DEFAULT_ALTITUDE = 5.0
+
+#: The range sensor's beams when exploring: with the lab's 8 fixed beams most cells between
+#: them stay unseen, and exploring would be a sweep of many short legs.
+EXPLORE_BEAMS = 72
+
+#: Frontier goals nearer the drone than this (metres) are taken only when no other is left:
+#: a frontier next to the drone usually sits between two beams and is seen on the way.
+_FRONTIER_NEAR_M = 2.0
 
 
 class MissionError(DronenavError):
@@ -50,6 +68,17 @@ class MissionConfig:
             ``{"/state_safety/virtual_cage/x": 3.0}``); cage parameters given for state_safety
             are given to the observer too, so both judge the same cage.
         settle_s: simulated seconds to run before the first goal (the map and first poses).
+        map_source: "file" (the map file on /map) or "sensed" (the map is built in flight by
+            slam_mapping from range_sensor's scans; the file is the world the sensor sees).
+        unknown: how the planner treats unknown cells, "free" or "blocked"; None: free on a
+            sensed map, blocked on a file.
+        explore: fly to frontiers until none is reachable (the map is sensed; ``goals`` are
+            then flown first, and may be empty).
+        save_map: where to save the sensed map at the end (a YAML path), or None.
+        beams, range_max, sensor_noise: the range sensor's beams (None: 8, as in the lab's
+            figure; 72 when exploring), reach (metres) and noise (metres), on a sensed map.
+        explore_timeout_s: simulated seconds the exploration may take in all.
+        coverage_every_s: simulated seconds between samples of the coverage (sensed maps).
     """
 
     map_file: str
@@ -60,10 +89,37 @@ class MissionConfig:
     simplify: bool = True
     params: Mapping[str, Any] = field(default_factory=dict)
     settle_s: float = 1.0
+    map_source: str = "file"
+    unknown: str | None = None
+    explore: bool = False
+    save_map: str | None = None
+    beams: int | None = None
+    range_max: float = 10.0
+    sensor_noise: float = 0.0
+    coverage_every_s: float = 5.0
+    explore_timeout_s: float = 3600.0
 
     def __post_init__(self) -> None:
-        if not self.goals:
-            raise MissionError("a mission needs at least one goal")
+        if self.explore:
+            object.__setattr__(self, "map_source", "sensed")
+        if not self.goals and not self.explore:
+            raise MissionError("a mission needs at least one goal (or --explore)")
+        if self.map_source not in MAP_SOURCES:
+            raise MissionError(f"map source must be file or sensed, got {self.map_source!r}")
+        if self.unknown not in (None, "free", "blocked"):
+            raise MissionError(f"unknown must be free or blocked, got {self.unknown!r}")
+        if self.save_map is not None and self.map_source != "sensed":
+            raise MissionError("--save-map saves the sensed map: give --explore or --sensed")
+        if self.beams is None:
+            object.__setattr__(self, "beams", EXPLORE_BEAMS if self.explore else 8)
+        if isinstance(self.beams, bool) or not isinstance(self.beams, int) or self.beams < 1:
+            raise MissionError(f"beams must be a whole number >= 1, got {self.beams!r}")
+        for name in ("range_max", "coverage_every_s", "explore_timeout_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise MissionError(f"{name} must be a positive number, got {value}")
+        if not (math.isfinite(self.sensor_noise) and self.sensor_noise >= 0):
+            raise MissionError(f"sensor noise must be >= 0 m, got {self.sensor_noise}")
         for goal in self.goals:
             if len(goal) != 3 or not all(isinstance(v, int | float) for v in goal):
                 raise MissionError(f"a goal is (x, y, z) in metres, got {goal!r}")
@@ -110,6 +166,33 @@ class GoalReport:
 
 
 @dataclass(frozen=True)
+class MappingReport:
+    """How the map built in flight (``map_source`` "sensed") went.
+
+    Attributes:
+        coverage: the fraction (0..1) of the true map's free cells reachable from the start
+            that the sensed map knows, at the end.
+        coverage_over_time: ``[simulated seconds, coverage]`` samples during the flight.
+        accuracy: the fraction (0..1) of the cells known in the sensed map that agree with
+            the true map (occupied or free).
+        explored: whether the mission explored (flew to frontiers).
+        frontier_goals: how many frontier goals were flown; ``frontier_goals_missed`` of them
+            were not reached.
+        frontiers_left: reachable frontier cells at the end (0: the exploration is complete).
+        saved_map: the sensed map's YAML, when saved.
+    """
+
+    coverage: float
+    coverage_over_time: list[list[float]]
+    accuracy: float
+    explored: bool
+    frontier_goals: int
+    frontier_goals_missed: int
+    frontiers_left: int
+    saved_map: str | None
+
+
+@dataclass(frozen=True)
 class MissionReport:
     """The outcome of a mission; ``collisions`` and ``cage_violations`` over the whole flight."""
 
@@ -120,6 +203,7 @@ class MissionReport:
     refused_requests: int
     sim_time_s: float
     wall_time_s: float
+    mapping: MappingReport | None = None
 
     @property
     def success(self) -> bool:
@@ -139,6 +223,10 @@ class MissionReport:
                 goal["min_clearance_m"] = None
             if goal["final_position"] is not None:
                 goal["final_position"] = list(goal["final_position"])
+        if doc["mapping"] is None:
+            del doc["mapping"]  # a map file's report is as it always was
+        else:
+            doc.update(doc.pop("mapping"))
         doc["success"] = self.success
         return doc
 
@@ -153,6 +241,11 @@ class _Commander:
         self.path: list[list[float]] = []
         self.node.create_subscription("/uav/planner/status", String, self._on_status)
         self.node.create_subscription("/uav/path", Path, self._on_path)
+        self.map: OccupancyGrid | None = None
+        self.node.create_subscription("/map", OccupancyGrid, self._on_map, queue_size=1)
+
+    def _on_map(self, msg: OccupancyGrid) -> None:
+        self.map = msg
 
     def _on_status(self, msg: String) -> None:
         self.statuses.append(json.loads(msg.data))
@@ -192,17 +285,40 @@ def run_mission(config: MissionConfig) -> MissionReport:
         **_observer_params(config.params),
         "/path_planner/simplify": config.simplify,
     }
-    plan = fly_plan(config.map_file, config.safe_distance, config.planner)
+    sensed = config.map_source == "sensed"
+    extra = {} if config.unknown is None else {"unknown": config.unknown}
+    if sensed:
+        extra.update(
+            beams=str(config.beams),
+            range_max=repr(float(config.range_max)),
+            sensor_noise=repr(float(config.sensor_noise)),
+        )
+    plan = fly_plan(
+        config.map_file,
+        config.safe_distance,
+        config.planner,
+        map_source=config.map_source,
+        extra_args=extra,
+    )
+    mapping: MappingReport | None = None
     with Stack(plan, _MISSION_STACK, params=params).start() as stack:
         graph = stack.graph
         # Latched /map and /map_metadata reach the observer although it joins after map_server.
-        observer = MissionObserver(graph)
+        # On a sensed map the observer judges clearance against the world, not the map.
+        observer = MissionObserver(graph, remaps={"/map": "/world"} if sensed else None)
         commander = _Commander(graph)
         reports: list[GoalReport] = []
+        survey = _Survey(config, commander, observer, graph) if sensed else None
         try:
             graph.spin(config.settle_s)
+            if survey is not None:
+                survey.begin()
             for goal in config.goals:
                 reports.append(_fly_goal(graph, commander, observer, goal, config.timeout_s))
+            if survey is not None and config.explore:
+                survey.explore()
+            if survey is not None:
+                mapping = survey.finish()
         finally:
             # Nothing is spun from here on: closing in any order leaves the snapshot as is.
             commander.node.close()
@@ -216,7 +332,131 @@ def run_mission(config: MissionConfig) -> MissionReport:
         refused_requests=snapshot.refused_requests,
         sim_time_s=graph.now(),
         wall_time_s=time.perf_counter() - began,
+        mapping=mapping,
     )
+
+
+class _Survey:
+    """The sensed map's side of a mission: coverage samples, frontier goals, the saved map."""
+
+    def __init__(
+        self,
+        config: MissionConfig,
+        commander: _Commander,
+        observer: MissionObserver,
+        graph: LocalGraph,
+    ) -> None:
+        self.config = config
+        self.commander = commander
+        self.observer = observer
+        self.graph = graph
+        self.truth_grid = load_map(config.map_file)
+        self.truth = np.asarray(grid_to_array(self.truth_grid))
+        self.reachable = np.zeros(self.truth.shape, dtype=np.bool_)
+        self.coverage: list[list[float]] = []
+        self.frontier_goals = 0
+        self.missed = 0
+        self.frontiers_left = 0
+
+    def begin(self) -> None:
+        """Fix the true map's reachable free cells (from where the drone starts) and start
+        sampling the coverage."""
+        here = self._cell()
+        if here is not None:
+            self.reachable = reachable_free(self.truth, here)
+        self._sample()
+        self.commander.node.create_timer(self.config.coverage_every_s, self._sample)
+
+    def _sensed(self) -> npt.NDArray[np.int8] | None:
+        grid = self.commander.map
+        if grid is None or (grid.info.height, grid.info.width) != self.truth.shape:
+            return None
+        return np.asarray(grid_to_array(grid))
+
+    def _sample(self) -> None:
+        sensed = self._sensed()
+        value = 0.0 if sensed is None else map_coverage(sensed, self.reachable)
+        self.coverage.append([round(self.graph.now(), 3), round(value, 4)])
+
+    def _cell(self) -> tuple[int, int] | None:
+        """The (row, col) of the drone's cell, or None before a pose or off the map."""
+        position = self.observer.snapshot().position
+        if position is None:
+            return None
+        col, row = world_to_cell(self.truth_grid, position[0], position[1], check=False)
+        rows, cols = self.truth.shape
+        return (row, col) if 0 <= row < rows and 0 <= col < cols else None
+
+    def _frontiers(self, missed: list[tuple[float, float]]) -> npt.NDArray[np.intp]:
+        sensed, here = self._sensed(), self._cell()
+        if sensed is None or here is None:
+            return np.zeros((0, 2), dtype=np.intp)
+        cells = frontier_cells(sensed, here, self.config.safe_distance)
+        if missed and len(cells):
+            res = float(self.truth_grid.info.resolution)
+            xy = cells_xy(self.truth_grid, cells)
+            keep = np.ones(len(cells), dtype=np.bool_)
+            for mx, my in missed:
+                keep &= np.hypot(xy[:, 0] - mx, xy[:, 1] - my) > 2 * res
+            cells = cells[keep]
+        return cells
+
+    def explore(self) -> None:
+        """Fly to the nearest reachable frontier, again and again, until none is left (a
+        frontier whose goal was missed is not tried again) or the time is up."""
+        missed: list[tuple[float, float]] = []
+        ends = self.graph.now() + self.config.explore_timeout_s
+        while self.graph.now() < ends:
+            self.graph.spin(self.config.settle_s)  # the latest scans are in the map
+            cells = self._frontiers(missed)
+            position = self.observer.snapshot().position
+            if len(cells) == 0 or position is None:
+                break
+            xy = cells_xy(self.truth_grid, cells)
+            distance = np.hypot(xy[:, 0] - position[0], xy[:, 1] - position[1])
+            far = distance >= _FRONTIER_NEAR_M
+            pick = int(np.argmin(np.where(far, distance, np.inf) if far.any() else distance))
+            goal = (float(xy[pick, 0]), float(xy[pick, 1]), DEFAULT_ALTITUDE)
+            leg_time = min(self.config.timeout_s, max(ends - self.graph.now(), 1e-3))
+            report = _fly_goal(self.graph, self.commander, self.observer, goal, leg_time)
+            self.frontier_goals += 1
+            if not report.reached:
+                self.missed += 1
+                missed.append(goal[:2])
+        self.frontiers_left = len(self._frontiers([]))
+
+    def finish(self) -> MappingReport:
+        """The mapping report; saves the map when asked."""
+        self._sample()
+        sensed = self._sensed()
+        accuracy = 0.0 if sensed is None else map_accuracy(sensed, self.truth)
+        if sensed is not None and not self.config.explore:
+            here = self._cell()
+            self.frontiers_left = 0 if here is None else len(frontier_cells(sensed, here))
+        saved = None
+        if self.config.save_map is not None:
+            grid = self.commander.map
+            if grid is None:
+                raise MissionError("no sensed map to save: slam_mapping published none")
+            stem = self.config.save_map
+            stem = stem[: -len(".yaml")] if stem.endswith(".yaml") else stem
+            yaml_path, _ = save_map(grid, stem, "trinary", "pgm", overwrite=True)
+            saved = str(yaml_path)
+        return MappingReport(
+            coverage=self.coverage[-1][1],
+            coverage_over_time=self.coverage,
+            accuracy=round(accuracy, 4),
+            explored=self.config.explore,
+            frontier_goals=self.frontier_goals,
+            frontier_goals_missed=self.missed,
+            frontiers_left=self.frontiers_left,
+            saved_map=saved,
+        )
+
+
+def cells_xy(grid: OccupancyGrid, cells: npt.NDArray[np.intp]) -> npt.NDArray[np.float64]:
+    """World (x, y) in metres of the centres of ``(row, col)`` cells."""
+    return cells_to_world(grid, cells[:, ::-1])
 
 
 def _fly_goal(

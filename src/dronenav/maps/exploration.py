@@ -1,0 +1,86 @@
+"""Measures of a map that is being discovered: its frontiers, and how much and how well it
+matches the true map.
+
+Every function takes occupancy arrays indexed ``[row, col]`` (row = y index) holding an
+OccupancyGrid's values: -1 unknown, 0..100 the probability of occupied (percent).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+from scipy import ndimage
+
+from dronenav.maps.metadata import DEFAULT_OCCUPIED_THRESHOLD
+
+__all__ = ["frontier_cells", "map_accuracy", "map_coverage", "reachable_free"]
+
+Occupancy = npt.NDArray[np.integer]
+Mask = npt.NDArray[np.bool_]
+
+_FOUR = ndimage.generate_binary_structure(2, 1)
+_EIGHT = ndimage.generate_binary_structure(2, 2)
+
+
+def _free(occupancy: Occupancy, threshold: int) -> Mask:
+    return (occupancy >= 0) & (occupancy < threshold)
+
+
+def reachable_free(
+    occupancy: Occupancy,
+    start: tuple[int, int],
+    clearance: int = 0,
+    *,
+    unknown_free: bool = False,
+    threshold: int = DEFAULT_OCCUPIED_THRESHOLD,
+) -> Mask:
+    """The free cells connected (8-neighbours) to cell ``start`` (row, col), keeping
+    ``clearance`` cells (a square) from every occupied cell; with ``unknown_free`` unknown
+    cells count as free. Empty when ``start`` is not such a cell."""
+    occupied = occupancy >= threshold
+    free = (occupancy < threshold) if unknown_free else _free(occupancy, threshold)
+    if clearance > 0 and occupied.any():
+        free &= ~ndimage.binary_dilation(occupied, _EIGHT, iterations=clearance)
+    rows, cols = occupancy.shape
+    r, c = start
+    if not (0 <= r < rows and 0 <= c < cols) or not free[r, c]:
+        return np.zeros(occupancy.shape, dtype=np.bool_)
+    labels, _ = ndimage.label(free, _EIGHT)
+    return np.asarray(labels == labels[r, c])
+
+
+def frontier_cells(
+    occupancy: Occupancy,
+    start: tuple[int, int],
+    clearance: int = 0,
+    threshold: int = DEFAULT_OCCUPIED_THRESHOLD,
+) -> npt.NDArray[np.intp]:
+    """The frontier cells the drone in cell ``start`` can reach: known free cells, at least
+    ``clearance`` cells from every occupied one and connected to ``start`` through such cells,
+    that touch an unknown cell (4-neighbours). Returns an ``(n, 2)`` array of (row, col)."""
+    reach = reachable_free(occupancy, start, clearance, threshold=threshold)
+    unknown = occupancy < 0
+    touching = ndimage.binary_dilation(unknown, _FOUR)
+    return np.argwhere(reach & touching)
+
+
+def map_coverage(sensed: Occupancy, truth_reachable: Mask) -> float:
+    """The fraction (0..1) of the true map's reachable free cells (``truth_reachable``,
+    e.g. :func:`reachable_free` of the true map) that the sensed map knows."""
+    total = int(truth_reachable.sum())
+    if total == 0:
+        return 1.0
+    return float((truth_reachable & (sensed >= 0)).sum()) / total
+
+
+def map_accuracy(
+    sensed: Occupancy, truth: Occupancy, threshold: int = DEFAULT_OCCUPIED_THRESHOLD
+) -> float:
+    """The fraction (0..1) of the cells known in both maps on which they agree (occupied or
+    free, at ``threshold`` percent); 1 when no cell is known in both."""
+    known = (sensed >= 0) & (truth >= 0)
+    total = int(known.sum())
+    if total == 0:
+        return 1.0
+    agree = (sensed >= threshold) == (truth >= threshold)
+    return float((agree & known).sum()) / total
