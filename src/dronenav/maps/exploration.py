@@ -43,10 +43,15 @@ def reachable_free(
         free &= ~ndimage.binary_dilation(occupied, _EIGHT, iterations=clearance)
     rows, cols = occupancy.shape
     r, c = start
-    if not (0 <= r < rows and 0 <= c < cols) or not free[r, c]:
+    if not (0 <= r < rows and 0 <= c < cols):
         return np.zeros(occupancy.shape, dtype=np.bool_)
     labels, _ = ndimage.label(free, _EIGHT)
-    return np.asarray(labels == labels[r, c])
+    # A start within the clearance of an obstacle (a drone that flew up to a wall) reaches
+    # what the clear cells around it reach.
+    reach = clearance + 1
+    window = labels[max(r - reach, 0) : r + reach + 1, max(c - reach, 0) : c + reach + 1]
+    found = np.unique(window[window > 0])
+    return np.isin(labels, found)
 
 
 def frontier_cells(

@@ -18,10 +18,18 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from scipy import ndimage
 
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, LocalGraph, Node
-from dronenav.maps import cells_to_world, grid_to_array, load_map, save_map, world_to_cell
+from dronenav.maps import (
+    DEFAULT_OCCUPIED_THRESHOLD,
+    cells_to_world,
+    grid_to_array,
+    load_map,
+    save_map,
+    world_to_cell,
+)
 from dronenav.maps.exploration import (
     frontier_cells,
     map_accuracy,
@@ -363,7 +371,7 @@ class _Survey:
         sampling the coverage."""
         here = self._cell()
         if here is not None:
-            self.reachable = reachable_free(self.truth, here)
+            self.reachable = drone_reachable(self.truth, here, self.config.safe_distance)
         self._sample()
         self.commander.node.create_timer(self.config.coverage_every_s, self._sample)
 
@@ -452,6 +460,19 @@ class _Survey:
             frontiers_left=self.frontiers_left,
             saved_map=saved,
         )
+
+
+def drone_reachable(
+    truth: npt.NDArray[np.int8], start: tuple[int, int], safe_distance: int
+) -> npt.NDArray[np.bool_]:
+    """The true map's free cells the drone from cell ``start`` can fly to or beside: those it
+    reaches keeping ``safe_distance`` cells from obstacles, and the free cells within
+    ``safe_distance`` of them (which its sensor sees on the way)."""
+    core = reachable_free(truth, start, safe_distance)
+    if safe_distance > 0 and core.any():
+        eight = np.ones((3, 3), dtype=np.bool_)
+        core = ndimage.binary_dilation(core, eight, iterations=safe_distance)
+    return np.asarray(core & (truth >= 0) & (truth < DEFAULT_OCCUPIED_THRESHOLD))
 
 
 def cells_xy(grid: OccupancyGrid, cells: npt.NDArray[np.intp]) -> npt.NDArray[np.float64]:
