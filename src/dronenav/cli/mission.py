@@ -12,6 +12,7 @@ from dronenav.maps import load_map
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
     DEFAULT_ALTITUDE,
+    EXPLORE_BEAMS,
     GoalReport,
     MissionConfig,
     MissionError,
@@ -39,7 +40,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="append",
         nargs="+",
         type=float,
-        required=True,
         metavar="X Y [Z]",
         help=f"a goal in metres (Z defaults to {DEFAULT_ALTITUDE:g}); repeat for more, "
         "flown in order",
@@ -63,6 +63,54 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--no-simplify", action="store_true", help="fly every cell of the path as a waypoint"
+    )
+    sensing = parser.add_argument_group(
+        "maps built in flight",
+        "The range sensor ray-casts the map file (the world); slam_mapping builds /map from "
+        "its scans; the report gains coverage and accuracy.",
+    )
+    sensing.add_argument(
+        "--sensed",
+        action="store_true",
+        help="fly on the map built in flight (map_source:=sensed) instead of the map file",
+    )
+    sensing.add_argument(
+        "--explore",
+        action="store_true",
+        help="after the goals (if any), fly to frontiers until none is reachable (implies "
+        "--sensed)",
+    )
+    sensing.add_argument(
+        "--save-map",
+        metavar="OUT.yaml",
+        help="save the sensed map there at the end (trinary PGM + YAML, replacing them)",
+    )
+    sensing.add_argument(
+        "--unknown",
+        choices=("free", "blocked"),
+        help="plan through unknown cells or around them (default: free on a sensed map, "
+        "blocked on a file)",
+    )
+    sensing.add_argument(
+        "--beams",
+        type=int,
+        help=f"the range sensor's beams (default 8; {EXPLORE_BEAMS} with --explore)",
+    )
+    sensing.add_argument(
+        "--range-max", type=float, default=10.0, help="the sensor's reach, metres (default 10)"
+    )
+    sensing.add_argument(
+        "--sensor-noise",
+        type=float,
+        default=0.0,
+        help="standard deviation of the sensor's noise, metres (default 0)",
+    )
+    sensing.add_argument(
+        "--explore-timeout",
+        type=float,
+        default=3600.0,
+        metavar="SIM_SECONDS",
+        help="simulated seconds the exploration may take (default 3600)",
     )
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument(
@@ -110,6 +158,18 @@ def format_report(report: MissionReport) -> str:
         f"refused requests {report.refused_requests}; {report.sim_time_s:.1f} s simulated "
         f"in {report.wall_time_s:.2f} s"
     )
+    m = report.mapping
+    if m is not None:
+        explored = (
+            f"; explored: {m.frontier_goals} frontier goals ({m.frontier_goals_missed} missed), "
+            f"{m.frontiers_left} reachable frontier cells left"
+            if m.explored
+            else ""
+        )
+        saved = f"; saved {m.saved_map}" if m.saved_map else ""
+        lines.append(
+            f"sensed map: coverage {m.coverage:.1%}, accuracy {m.accuracy:.1%}{explored}{saved}"
+        )
     lines.append("mission succeeded" if report.success else "mission FAILED")
     return "\n".join(lines)
 
@@ -123,11 +183,19 @@ def run(args: argparse.Namespace) -> int:
     load_map(args.map)  # a bad map is its own one-line error here, not a node failing to start
     config = MissionConfig(
         map_file=args.map,
-        goals=_goals(args.goal),
+        goals=_goals(args.goal or []),
         safe_distance=args.safe_distance,
         planner=args.planner,
         timeout_s=args.timeout,
         simplify=not args.no_simplify,
+        map_source="sensed" if args.sensed or args.explore else "file",
+        unknown=args.unknown,
+        explore=args.explore,
+        save_map=args.save_map,
+        beams=args.beams,
+        range_max=args.range_max,
+        sensor_noise=args.sensor_noise,
+        explore_timeout_s=args.explore_timeout,
     )
     report = run_mission(config)
     if args.json:

@@ -28,7 +28,9 @@ from dronenav.stack.fly import (
 )
 from dronenav.stack.mission import (
     DEFAULT_ALTITUDE,
+    EXPLORE_BEAMS,
     GoalReport,
+    MappingReport,
     MissionConfig,
     MissionError,
     MissionReport,
@@ -46,6 +48,8 @@ from dronenav.web.server import DEFAULT_HTTP_PORT
 
 __all__ = [
     "DEFAULT_ALTITUDE",
+    "EXPLORE_BEAMS",
+    "MappingReport",
     "DEFAULT_BRIDGE_PORT",
     "DEFAULT_HTTP_PORT",
     "DEFAULT_MAP",
