@@ -102,9 +102,7 @@ class LogOddsGrid:
         # Gathered, changed and scattered back: a cell listed twice gets the same value twice,
         # so each cell is updated once per scan.
         self._cells[touched] = np.clip(self._cells[touched] + m.free, -m.clamp, m.clamp)
-        self._cells[ends] = np.clip(
-            self._cells[ends] + (m.occupied - m.free), -m.clamp, m.clamp
-        )
+        self._cells[ends] = np.clip(self._cells[ends] + (m.occupied - m.free), -m.clamp, m.clamp)
         self._known[touched] = True
         self._cells[spare] = 0.0
         self._known[spare] = False

@@ -166,7 +166,7 @@ def beam_flat_cells(
     minor = np.floor(b0[:, None] + (db / np.abs(da))[:, None] * k)
     flat = major * stride_a[:, None] + minor * stride_b[:, None]
     flat = np.where(k <= samples[:, None], flat, spare).astype(np.int64)
-    ends = (
-        np.floor(a0 + length * da) * stride_a + np.floor(b0 + length * db) * stride_b
-    ).astype(np.int64)
+    ends = (np.floor(a0 + length * da) * stride_a + np.floor(b0 + length * db) * stride_b).astype(
+        np.int64
+    )
     return np.concatenate((flat, ends[:, None]), axis=1), ends

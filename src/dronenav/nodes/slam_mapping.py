@@ -61,9 +61,7 @@ class SlamMappingParams:
             )
         if not (math.isfinite(self.resolution) and self.resolution >= 0):
             raise ValueError(f"resolution must be >= 0 m/cell, got {self.resolution}")
-        if self.resolution > 0 and not (
-            0 < self.width <= 20000 and 0 < self.height <= 20000
-        ):
+        if self.resolution > 0 and not (0 < self.width <= 20000 and 0 < self.height <= 20000):
             raise ValueError(
                 f"width and height must be 1 .. 20000 cells with a resolution, "
                 f"got {self.width} x {self.height}"
@@ -145,9 +143,7 @@ class SlamMapping(StackNode):
             origin=info.origin,
         )
         self.grid = LogOddsGrid(info.height, info.width, self.params.model)
-        self.log.info(
-            f"mapping a {info.width} X {info.height} map @ {info.resolution:.3f} m/cell"
-        )
+        self.log.info(f"mapping a {info.width} X {info.height} map @ {info.resolution:.3f} m/cell")
         self._dirty = True
         self._publish_if_changed()
 
@@ -187,9 +183,7 @@ class SlamMapping(StackNode):
         info = self.info
         origin = info.origin
         map_yaw = origin.orientation.yaw()
-        u, v = world_to_map(
-            x, y, info.resolution, (origin.position.x, origin.position.y, map_yaw)
-        )
+        u, v = world_to_map(x, y, info.resolution, (origin.position.x, origin.position.y, map_yaw))
         if not (-0.5 <= u < info.width - 0.5 and -0.5 <= v < info.height - 0.5):
             self._skip("pose", f"the pose ({x:.2f}, {y:.2f}) m is outside the map")
             return
@@ -223,4 +217,3 @@ class SlamMapping(StackNode):
         if grid is not None:
             self._dirty = False
             self.map_pub.publish(grid)
-
