@@ -17,6 +17,7 @@ angles that are not finite, a pose outside the map) is logged and skipped; the m
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -168,8 +169,10 @@ class SlamMapping(StackNode):
             yaw = msg.pose.orientation.yaw()
             self.pose = (position[0], position[1], yaw if math.isfinite(yaw) else 0.0)
 
-    def _skip(self, kind: str, text: str) -> None:
+    def _skip(self, text: str) -> None:
         self.skipped += 1
+        # Logged once per kind of fault (its text without the numbers): scans come at 10 Hz.
+        kind = re.sub(r"-?[\d.]+(e-?\d+)?", "#", text)
         self.warn_once(f"scan:{kind}", f"skipping a scan on /uav/sensors/scan: {text}; map kept")
 
     def _on_scan(self, scan: LaserScan) -> None:
@@ -177,7 +180,7 @@ class SlamMapping(StackNode):
             return
         problem = scan_problem(scan)
         if problem is not None:
-            self._skip("scan", problem)
+            self._skip(problem)
             return
         x, y, yaw = self.pose
         info = self.info
@@ -185,7 +188,7 @@ class SlamMapping(StackNode):
         map_yaw = origin.orientation.yaw()
         u, v = world_to_map(x, y, info.resolution, (origin.position.x, origin.position.y, map_yaw))
         if not (-0.5 <= u < info.width - 0.5 and -0.5 <= v < info.height - 0.5):
-            self._skip("pose", f"the pose ({x:.2f}, {y:.2f}) m is outside the map")
+            self._skip(f"the pose ({x:.2f}, {y:.2f}) m is outside the map")
             return
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         angles = scan.angle_min + scan.angle_increment * np.arange(ranges.size)
