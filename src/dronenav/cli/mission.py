@@ -13,6 +13,8 @@ from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
     DEFAULT_ALTITUDE,
     EXPLORE_BEAMS,
+    NAVIGATOR_BEAMS,
+    NAVIGATORS,
     GoalReport,
     MissionConfig,
     MissionError,
@@ -55,11 +57,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "my_astar.py:AStarPlanner",
     )
     parser.add_argument(
+        "--navigator",
+        choices=NAVIGATORS,
+        default="planner",
+        help="who flies to the goals: the planner (default) on the map, or a Bug algorithm "
+        f"on the range sensor alone (its beams default to {NAVIGATOR_BEAMS})",
+    )
+    parser.add_argument(
         "--timeout",
         type=float,
-        default=120.0,
         metavar="SIM_SECONDS",
-        help="simulated seconds allowed per goal (default 120)",
+        help="simulated seconds allowed per goal (default 120; 600 with a Bug navigator)",
     )
     parser.add_argument(
         "--no-simplify", action="store_true", help="fly every cell of the path as a waypoint"
@@ -143,6 +151,12 @@ def _goal_line(index: int, g: GoalReport) -> str:
         outcome = f"NOT reached: {g.reason}"
     clearance = "inf" if math.isinf(g.min_clearance_m) else f"{g.min_clearance_m:.2f} m"
     path = " -> ".join(f"({_fmt(x)}, {_fmt(y)})" for x, y in g.path) or "none"
+    if g.navigator is not None:  # a Bug navigator's path is its whole track: its points say more
+        points = ", ".join(
+            f"{kind} " + (" ".join(f"({x:.1f}, {y:.1f})" for x, y in g.navigator[key]) or "none")
+            for kind, key in (("hit", "hit_points"), ("leave", "leave_points"))
+        )
+        path = f"{len(g.path)} track poses; {points}"
     return (
         f"goal {index} ({where}): {outcome}\n"
         f"  {g.sim_time_s:.2f} s simulated, flown {g.flown_m:.2f} m, "
@@ -186,7 +200,7 @@ def run(args: argparse.Namespace) -> int:
         goals=_goals(args.goal or []),
         safe_distance=args.safe_distance,
         planner=args.planner,
-        timeout_s=args.timeout,
+        timeout_s=args.timeout or (120.0 if args.navigator == "planner" else 600.0),
         simplify=not args.no_simplify,
         map_source="sensed" if args.sensed or args.explore else "file",
         unknown=args.unknown,
@@ -196,6 +210,7 @@ def run(args: argparse.Namespace) -> int:
         range_max=args.range_max,
         sensor_noise=args.sensor_noise,
         explore_timeout_s=args.explore_timeout,
+        navigator=args.navigator,
     )
     report = run_mission(config)
     if args.json:

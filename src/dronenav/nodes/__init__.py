@@ -7,6 +7,7 @@ args=())`` and reads its private parameters once when it starts.
 from __future__ import annotations
 
 from dronenav.errors import DronenavError
+from dronenav.nodes.bug_navigator import BugNavigatorNode
 from dronenav.nodes.map_server import MapServer
 from dronenav.nodes.mission_observer import MissionObserver
 from dronenav.nodes.path_planner import PathPlanner
@@ -18,6 +19,7 @@ from dronenav.nodes.state_safety import StateSafety
 
 #: Node type name (the module name) -> node class.
 NODE_TYPES: dict[str, type] = {
+    "bug_navigator": BugNavigatorNode,
     "map_server": MapServer,
     "mission_observer": MissionObserver,
     "path_planner": PathPlanner,
@@ -47,6 +49,7 @@ def get_node_type(type_name: str) -> type:
 
 
 __all__ = [
+    "BugNavigatorNode",
     "NODE_TYPES",
     "MapServer",
     "MissionObserver",

@@ -142,6 +142,11 @@ class BugNavigator:
     _reason: str = ""
     _heuristic: float = math.inf  # Tangent Bug: the last heuristic distance in motion to goal
 
+    @property
+    def outcome(self) -> str:
+        """"" while flying; "reached", "unreachable" or "no progress" once done."""
+        return self._outcome
+
     # --- the decision --------------------------------------------------------------------------
 
     def step(self, position: Point, angles: npt.ArrayLike, ranges: npt.ArrayLike) -> BugStep:

@@ -29,6 +29,8 @@ from dronenav.stack.fly import (
 from dronenav.stack.mission import (
     DEFAULT_ALTITUDE,
     EXPLORE_BEAMS,
+    NAVIGATOR_BEAMS,
+    NAVIGATORS,
     GoalReport,
     MappingReport,
     MissionConfig,
@@ -49,6 +51,8 @@ from dronenav.web.server import DEFAULT_HTTP_PORT
 __all__ = [
     "DEFAULT_ALTITUDE",
     "EXPLORE_BEAMS",
+    "NAVIGATOR_BEAMS",
+    "NAVIGATORS",
     "MappingReport",
     "DEFAULT_BRIDGE_PORT",
     "DEFAULT_HTTP_PORT",

@@ -38,6 +38,7 @@ from dronenav.maps.exploration import (
 )
 from dronenav.msgs import OccupancyGrid, Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
+from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.stack.assembly import Stack
 from dronenav.stack.fly import MAP_SOURCES, fly_plan, planner_argument
 from dronenav.stack.options import StackOptions
@@ -51,6 +52,13 @@ DEFAULT_ALTITUDE = 5.0
 #: The range sensor's beams when exploring: with the lab's 8 fixed beams most cells between
 #: them stay unseen, and exploring would be a sweep of many short legs.
 EXPLORE_BEAMS = 72
+
+#: Who may fly to the goals: the planner, or a Bug algorithm on the range sensor alone.
+NAVIGATORS = ("planner", *BUG_ALGORITHMS)
+
+#: The range sensor's beams for a Bug navigator: boundary following needs the nearest point of
+#: the boundary, which the lab's 8 beams (45 degrees apart) mostly miss.
+NAVIGATOR_BEAMS = 72
 
 #: Frontier goals nearer the drone than this (metres) are taken only when no other is left:
 #: a frontier next to the drone usually sits between two beams and is seen on the way.
@@ -87,6 +95,8 @@ class MissionConfig:
             figure; 72 when exploring), reach (metres) and noise (metres), on a sensed map.
         explore_timeout_s: simulated seconds the exploration may take in all.
         coverage_every_s: simulated seconds between samples of the coverage (sensed maps).
+        navigator: "planner" (path_planner), or a Bug algorithm flying on the range sensor
+            alone: bug0, bug1, bug2 or tangent (its beams then default to 72).
     """
 
     map_file: str
@@ -106,8 +116,15 @@ class MissionConfig:
     sensor_noise: float = 0.0
     coverage_every_s: float = 5.0
     explore_timeout_s: float = 3600.0
+    navigator: str = "planner"
 
     def __post_init__(self) -> None:
+        if self.navigator not in NAVIGATORS:
+            raise MissionError(
+                f"navigator must be one of {', '.join(NAVIGATORS)}, got {self.navigator!r}"
+            )
+        if self.navigator != "planner" and self.beams is None:
+            object.__setattr__(self, "beams", NAVIGATOR_BEAMS)
         if self.explore:
             object.__setattr__(self, "map_source", "sensed")
         if not self.goals and not self.explore:
@@ -160,6 +177,9 @@ class GoalReport:
             boundary during this leg, metres (``inf`` on a map without obstacles).
         final_position: where the drone was at the outcome, metres.
         plans: how many times the planner planned for this goal (replans included).
+        navigator: a Bug navigator's account (None with the planner): ``algorithm``,
+            ``outcome`` ("reached", "unreachable", "no progress"), ``hit_points`` and
+            ``leave_points`` ([[x, y], ...] metres).
     """
 
     goal: tuple[float, float, float]
@@ -171,6 +191,7 @@ class GoalReport:
     min_clearance_m: float
     final_position: tuple[float, float, float] | None
     plans: int
+    navigator: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -231,6 +252,8 @@ class MissionReport:
                 goal["min_clearance_m"] = None
             if goal["final_position"] is not None:
                 goal["final_position"] = list(goal["final_position"])
+            if goal["navigator"] is None:
+                del goal["navigator"]  # the planner's report is as it always was
         if doc["mapping"] is None:
             del doc["mapping"]  # a map file's report is as it always was
         else:
@@ -295,7 +318,9 @@ def run_mission(config: MissionConfig) -> MissionReport:
     }
     sensed = config.map_source == "sensed"
     extra = {} if config.unknown is None else {"unknown": config.unknown}
-    if sensed:
+    if config.navigator != "planner":
+        extra["navigator"] = config.navigator
+    if sensed or config.navigator != "planner":
         extra.update(
             beams=str(config.beams),
             range_max=repr(float(config.range_max)),
@@ -513,4 +538,19 @@ def _fly_goal(
         min_clearance_m=snapshot.leg_min_clearance_m,
         final_position=snapshot.position,
         plans=max(commander.plans() - plans_before, 0),
+        navigator=_navigator_account(
+            outcome or (commander.statuses[-1] if commander.statuses else None), reached
+        ),
     )
+
+
+def _navigator_account(outcome: dict[str, Any] | None, reached: bool) -> dict[str, Any] | None:
+    """A Bug navigator's hit and leave points from its last status (None: the planner)."""
+    if outcome is None or "navigator" not in outcome:
+        return None
+    return {
+        "algorithm": outcome["navigator"],
+        "outcome": "reached" if reached else outcome.get("outcome") or "not reached",
+        "hit_points": outcome.get("hit_points", []),
+        "leave_points": outcome.get("leave_points", []),
+    }

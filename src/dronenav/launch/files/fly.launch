@@ -19,6 +19,9 @@
   <arg name="beams" default="8"/>
   <arg name="range_max" default="10.0"/>
   <arg name="sensor_noise" default="0.0"/>
+  <!-- Who flies to the goal: "planner" (path_planner plans on /map) or a Bug algorithm that
+       sees only the range sensor, no map: bug0, bug1, bug2 or tangent (bug_navigator). -->
+  <arg name="navigator" default="planner"/>
 
   <!-- The map file goes in as a string parameter rather than args="...", so a path with
        spaces (or a name that looks like a number) arrives intact. -->
@@ -27,10 +30,14 @@
     <remap if="$(eval map_source == 'sensed')" from="/map" to="/world"/>
   </node>
 
-  <node name="path_planner" pkg="dronenav" type="path_planner" output="screen">
+  <node if="$(eval navigator == 'planner')" name="path_planner" pkg="dronenav" type="path_planner" output="screen">
     <param name="safe_distance" value="$(arg safe_distance)"/>
     <param name="planner" value="$(arg planner)"/>
     <param name="unknown" type="str" value="$(arg unknown)"/>
+  </node>
+
+  <node unless="$(eval navigator == 'planner')" name="bug_navigator" pkg="dronenav" type="bug_navigator" output="screen">
+    <param name="algorithm" type="str" value="$(arg navigator)"/>
   </node>
 
   <node name="state_safety" pkg="dronenav" type="state_safety" output="screen"/>
@@ -50,4 +57,11 @@
     </node>
     <node name="slam_mapping" pkg="dronenav" type="slam_mapping" output="screen"/>
   </group>
+
+  <!-- A Bug navigator's range sensor on the map file (the world is /map itself). -->
+  <node if="$(eval map_source != 'sensed' and navigator != 'planner')" name="range_sensor" pkg="dronenav" type="range_sensor" output="screen">
+    <param name="beams" value="$(arg beams)"/>
+    <param name="range_max" value="$(arg range_max)"/>
+    <param name="noise" value="$(arg sensor_noise)"/>
+  </node>
 </launch>
