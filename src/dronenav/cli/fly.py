@@ -22,6 +22,7 @@ from typing import Any
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
 from dronenav.cli.run import access_arguments, add_access_options
 from dronenav.errors import DronenavError
+from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
     DEFAULT_BRIDGE_PORT,
@@ -35,8 +36,18 @@ from dronenav.stack import (
 )
 
 #: fly.launch's args as ``NAME:=VALUE`` words, and the option each one is.
-LAUNCH_ARGS = {"map_file": "map", "safe_distance": "safe_distance", "planner": "planner"}
-_DEFAULTS: dict[str, Any] = {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar"}
+LAUNCH_ARGS = {
+    "map_file": "map",
+    "safe_distance": "safe_distance",
+    "planner": "planner",
+    "navigator": "navigator",
+}
+_DEFAULTS: dict[str, Any] = {
+    "map": DEFAULT_MAP,
+    "safe_distance": 1,
+    "planner": "astar",
+    "navigator": "planner",
+}
 
 
 def _flag(dest: str) -> str:
@@ -72,6 +83,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         map_file=given["map"],
         safe_distance=given["safe_distance"],
         planner=given["planner"],
+        navigator=given["navigator"],
         bridge_port=args.port,
         http_port=args.http_port,
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
@@ -87,7 +99,11 @@ def run(args: argparse.Namespace) -> int:
     def ready(stack: Stack) -> None:
         print(
             f"dronenav fly: map {options.map_file}, safe distance {options.safe_distance}, "
-            f"planner {options.planner}"
+            + (
+                f"planner {options.planner}"
+                if options.navigator == "planner"
+                else f"navigator {options.navigator} (range sensor only, no map)"
+            )
         )
         hint = ""
         # Only a port picked in place of the default was "taken"; one given with --port was asked for.
@@ -141,6 +157,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help=f"one of {', '.join(planner_names())} (astar), or your own class: "
         "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
         "process of its own and is reloaded when you edit the file)",
+    )
+    parser.add_argument(
+        "--navigator",
+        default=None,
+        choices=("planner", *BUG_ALGORITHMS),
+        help="who flies to the goals: the planner (default), or a Bug algorithm on the "
+        "range sensor alone, no map",
     )
     parser.add_argument(
         "--port",

@@ -49,8 +49,8 @@ def get_node_type(type_name: str) -> type:
 
 
 __all__ = [
-    "BugNavigatorNode",
     "NODE_TYPES",
+    "BugNavigatorNode",
     "MapServer",
     "MissionObserver",
     "PathPlanner",

@@ -94,9 +94,7 @@ class BugNavigatorNode(StackNode):
         self.reason = ""
         self.track: list[tuple[float, float]] = []
         self._said: tuple[Any, ...] = ()
-        self.request = self.create_publisher(
-            "/uav/input/position_request", Vector3, queue_size=10
-        )
+        self.request = self.create_publisher("/uav/input/position_request", Vector3, queue_size=10)
         self.status_pub = self.create_publisher(
             "/uav/planner/status", String, latch=True, queue_size=10
         )
@@ -110,7 +108,9 @@ class BugNavigatorNode(StackNode):
 
     def _publish_status(self) -> None:
         nav = self.navigator
-        doc = {
+        hits = [[round(x, 3), round(y, 3)] for x, y in nav.hit_points] if nav else []
+        leaves = [[round(x, 3), round(y, 3)] for x, y in nav.leave_points] if nav else []
+        doc: dict[str, Any] = {
             "state": self.state,
             "goal": list(self.goal) if self.goal is not None else None,
             "reason": self.reason,
@@ -120,13 +120,11 @@ class BugNavigatorNode(StackNode):
             "stop": None,
             "navigator": self.params.algorithm,
             "mode": nav.mode if nav is not None else "",
-            "hit_points": [[round(x, 3), round(y, 3)] for x, y in nav.hit_points] if nav else [],
-            "leave_points": (
-                [[round(x, 3), round(y, 3)] for x, y in nav.leave_points] if nav else []
-            ),
+            "hit_points": hits,
+            "leave_points": leaves,
             "outcome": nav.outcome if nav is not None else "",
         }
-        said = (doc["state"], doc["mode"], len(doc["hit_points"]), len(doc["leave_points"]))
+        said = (self.state, doc["mode"], len(hits), len(leaves))
         if said != self._said or self.state in ("reached", "failed"):
             self._said = said
             self.status_pub.publish(String(data=json.dumps(doc)))
@@ -170,9 +168,8 @@ class BugNavigatorNode(StackNode):
             return
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         n = ranges.size
-        spanned = int(round((scan.angle_max - scan.angle_min) / scan.angle_increment)) + 1 if (
-            scan.angle_increment
-        ) else 1
+        step = scan.angle_increment
+        spanned = round((scan.angle_max - scan.angle_min) / step) + 1 if step else 1
         if n == 0 or spanned != n or not math.isfinite(scan.range_max) or scan.range_max <= 0:
             self.warn_once(
                 "scan",

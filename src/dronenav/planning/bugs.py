@@ -84,7 +84,12 @@ class BugParams:
             raise ValueError(
                 f"algorithm must be one of {', '.join(BUG_ALGORITHMS)}, got {self.algorithm!r}"
             )
-        for name in ("follow_distance", "step", "goal_tolerance", "point_tolerance", "sensor_range",
+        for name in (
+            "follow_distance",
+            "step",
+            "goal_tolerance",
+            "point_tolerance",
+            "sensor_range",
             "max_travel",
         ):
             value = getattr(self, name)
@@ -144,7 +149,7 @@ class BugNavigator:
 
     @property
     def outcome(self) -> str:
-        """"" while flying; "reached", "unreachable" or "no progress" once done."""
+        """ "" while flying; "reached", "unreachable" or "no progress" once done."""
         return self._outcome
 
     # --- the decision --------------------------------------------------------------------------
@@ -257,10 +262,17 @@ class BugNavigator:
             if h < best_h:
                 best, best_h = edge, h
         gx, gy = self.goal[0] - here[0], self.goal[1] - here[1]
-        points = np.stack([here[0] + r[finite] * np.cos(theta[finite]),
-                           here[1] + r[finite] * np.sin(theta[finite])])
+        points = np.stack(
+            [
+                here[0] + r[finite] * np.cos(theta[finite]),
+                here[1] + r[finite] * np.sin(theta[finite]),
+            ]
+        )
         if goal_distance < 1e-9 or _clear(
-            here, (gx / goal_distance, gy / goal_distance), goal_distance, points,
+            here,
+            (gx / goal_distance, gy / goal_distance),
+            goal_distance,
+            points,
             p.follow_distance,
         ):
             return self.goal
@@ -293,9 +305,7 @@ class BugNavigator:
         self._heuristic = math.inf
         return BugStep(self._toward(here, self.goal, np.zeros((2, 0))), MOTION_TO_GOAL)
 
-    def _follow(
-        self, here: Point, points: FloatArray, theta: FloatArray, r: FloatArray
-    ) -> BugStep:
+    def _follow(self, here: Point, points: FloatArray, theta: FloatArray, r: FloatArray) -> BugStep:
         p = self.params
         e = self._encounter
         assert e is not None
@@ -352,8 +362,9 @@ class BugNavigator:
                     "unreachable",
                     "Tangent Bug went round the obstacle back to where it began following it",
                 )
-            ahead = _free_toward(here, (gx / to_goal, gy / to_goal), to_goal, points,
-                                 p.follow_distance)
+            ahead = _free_toward(
+                here, (gx / to_goal, gy / to_goal), to_goal, points, p.follow_distance
+            )
             reach = to_goal - min(ahead, p.sensor_range)
             if reach < e.followed_min - p.point_tolerance and ahead > p.follow_distance:
                 return self._leave(here)

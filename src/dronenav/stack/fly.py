@@ -17,6 +17,7 @@ from dronenav.graph import ClockMode
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import data_dir, load_map, resolve_map
 from dronenav.planning import UnknownPlannerError
+from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.planning.planners.registry import check_planner, planner_names
 from dronenav.planning.planners.spec import PlannerSpecError, parse_planner_spec
 from dronenav.stack.assembly import Stack
@@ -50,6 +51,8 @@ class FlyOptions:
         token: the secret clients must give; None: none on loopback, else a new one.
         allow_hosts: more names accepted in ``Host`` (``--allow-host``).
         allow_origins: more web origins accepted (``--allow-origin``).
+        navigator: "planner" (path_planner), or a Bug algorithm flying on the range sensor
+            alone (``fly.launch navigator:=bug1``): bug0, bug1, bug2 or tangent.
     """
 
     map_file: str = DEFAULT_MAP
@@ -64,8 +67,13 @@ class FlyOptions:
     token: str | None = field(default=None, repr=False)
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
+    navigator: str = "planner"
 
     def __post_init__(self) -> None:
+        if self.navigator not in ("planner", *BUG_ALGORITHMS):
+            raise DronenavError(
+                f"--navigator must be planner, {', '.join(BUG_ALGORITHMS)}; got {self.navigator!r}"
+            )
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
             raise DronenavError(
                 f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
@@ -167,4 +175,7 @@ def fly_stack(options: FlyOptions) -> Stack:
         allow_hosts=options.allow_hosts,
         allow_origins=options.allow_origins,
     )
-    return Stack(fly_plan(map_file, options.safe_distance, options.planner), stack_options)
+    # A Bug navigator's boundary following needs a denser scan than the lab's 8 beams.
+    bug = {} if options.navigator == "planner" else {"navigator": options.navigator, "beams": "72"}
+    plan = fly_plan(map_file, options.safe_distance, options.planner, extra_args=bug)
+    return Stack(plan, stack_options)
