@@ -1,0 +1,99 @@
+"""Bug navigators flown through the whole stack: the scan, state_safety, the controller, the
+simulated quadrotor; the report's hit and leave points; 0 collisions on every packaged map."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from types import ModuleType
+
+import pytest
+
+from dronenav.stack import MissionConfig, MissionError, run_mission
+from tests.support import ROOT
+
+
+def bench_bugs() -> ModuleType:
+    """bench/bugs.py, whose goals the table in bench/RESULTS.md flies."""
+    spec = importlib.util.spec_from_file_location("bench_bugs", ROOT / "bench" / "bugs.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bug1_flies_round_the_trap_and_reports_its_hit_and_leave_points() -> None:
+    report = run_mission(
+        MissionConfig("bug_trap", [(0.0, 10.0, 5.0)], navigator="bug1", timeout_s=600.0)
+    )
+    (goal,) = report.goals
+    assert goal.reached and report.collisions == 0 and report.cage_violations == 0
+    assert goal.navigator is not None and goal.navigator["outcome"] == "reached"
+    ((hx, hy),) = goal.navigator["hit_points"]
+    ((lx, ly),) = goal.navigator["leave_points"]
+    assert abs(hx) < 0.5 and 4.5 < hy < 5.5  # inside the cup, below its bottom (y = 6 m)
+    assert 7.5 < ly < 8.5  # outside the bottom (y = 7 m), one follow distance off
+    # the whole boundary and back to the closest point: far more than A*'s ~35 m
+    assert 110 < goal.flown_m < 160
+    assert goal.min_clearance_m > 0.3
+    doc = report.to_dict()
+    assert doc["goals"][0]["navigator"]["hit_points"] == [[hx, hy]]
+    planner = run_mission(MissionConfig("bug_trap", [(0.0, 10.0, 5.0)]))
+    assert "navigator" not in planner.to_dict()["goals"][0]  # the planner's report unchanged
+
+
+def test_bug0_looping_in_the_trap_is_no_progress_in_finite_time() -> None:
+    report = run_mission(
+        MissionConfig("bug_trap", [(0.0, 10.0, 5.0)], navigator="bug0", timeout_s=600.0)
+    )
+    (goal,) = report.goals
+    assert not goal.reached and goal.reason.startswith("no progress: ")
+    assert goal.navigator is not None and goal.navigator["outcome"] == "no progress"
+    assert goal.sim_time_s < 120 and report.collisions == 0
+
+
+def test_a_bad_navigator_is_named() -> None:
+    with pytest.raises(MissionError, match="navigator must be one of planner, bug0"):
+        MissionConfig("bug_trap", [(0.0, 10.0, 5.0)], navigator="bug3")
+
+
+@pytest.mark.slow
+def test_every_navigator_on_every_packaged_map_collides_never() -> None:
+    bench = bench_bugs()
+    for map_file in bench.GOALS:
+        for navigator in bench.NAVIGATORS:
+            flight = bench.fly(map_file, navigator)
+            assert flight.collisions == 0, flight
+            assert flight.outcome in ("reached", "unreachable", "no progress"), flight
+
+
+@pytest.mark.slow
+def test_the_cli_prints_the_navigators_points_as_json() -> None:
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "dronenav",
+            "mission",
+            "--map",
+            "bug_trap",
+            "--navigator",
+            "bug1",
+            "--goal",
+            "0",
+            "10",
+            "5",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["success"] and doc["collisions"] == 0
+    assert doc["goals"][0]["navigator"]["algorithm"] == "bug1"
+    assert len(doc["goals"][0]["navigator"]["leave_points"]) == 1
