@@ -2,8 +2,11 @@
 
 ``fly.launch navigator:=bug0|bug1|bug2|tangent`` runs it in place of path_planner.
 
-Subscribes ``/uav/sensors/scan`` (sensor_msgs/LaserScan), ``/uav/sensors/gps`` and
-``/uav/input/goal`` (geometry_msgs/Vector3, metres). On every scan it asks the navigator
+Subscribes ``/uav/sensors/scan`` (sensor_msgs/LaserScan), ``/uav/sensors/gps``,
+``/uav/input/goal`` (geometry_msgs/Vector3, metres) and ``/map_metadata``, of which it reads
+only the map's bounds: state_safety's virtual cage, which the navigator sees as a wall
+(:func:`~dronenav.planning.bugs.fence_ranges`) and follows like an obstacle, so that it never
+asks for a setpoint the cage refuses. On every scan it asks the navigator
 (:class:`dronenav.planning.bugs.BugNavigator`) for the next setpoint, ``~step`` metres ahead,
 and publishes it on ``/uav/input/position_request`` at the goal's altitude (through
 state_safety, so the virtual cage still holds). Publishes:
@@ -29,9 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from dronenav.msgs import LaserScan, Path, PoseStamped, String, Vector3
+from dronenav.msgs import LaserScan, MapMetaData, Path, PoseStamped, String, Vector3
 from dronenav.nodes._common import StackNode, vector_problem
-from dronenav.planning.bugs import BUG_ALGORITHMS, BugNavigator, BugParams
+from dronenav.nodes.state_safety import map_bounds
+from dronenav.planning.bugs import BUG_ALGORITHMS, BugNavigator, BugParams, fence_ranges
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,7 @@ class BugNavigatorParams:
     step: float = 0.8
     goal_tolerance: float = 0.5
     point_tolerance: float = 0.6
-    max_travel: float = 2000.0
+    max_travel: float = 500.0
     track_spacing: float = 0.5
 
     def __post_init__(self) -> None:
@@ -102,6 +106,8 @@ class BugNavigatorNode(StackNode):
         self.create_subscription("/uav/sensors/gps", PoseStamped, self._on_gps, queue_size=1)
         self.create_subscription("/uav/input/goal", Vector3, self._on_goal, queue_size=10)
         self.create_subscription("/uav/sensors/scan", LaserScan, self._on_scan, queue_size=1)
+        self.create_subscription("/map_metadata", MapMetaData, self._on_map, queue_size=1)
+        self.bounds: tuple[float, float, float, float] | None = None
         self._publish_status()
 
     # --- status --------------------------------------------------------------------------------
@@ -148,6 +154,14 @@ class BugNavigatorNode(StackNode):
         yaw = msg.pose.orientation.yaw()
         self.yaw = yaw if math.isfinite(yaw) else 0.0
 
+    def _on_map(self, info: MapMetaData) -> None:
+        # Only the map's bounds: state_safety's cage when none is set. The cells stay unread.
+        bounds = map_bounds(info)
+        if bounds is None:
+            self.log.error("ignoring /map_metadata: no positive size or resolution, or bad origin")
+            return
+        self.bounds = bounds
+
     def _on_goal(self, msg: Vector3) -> None:
         problem = vector_problem(msg)
         if problem is not None:
@@ -187,6 +201,9 @@ class BugNavigatorNode(StackNode):
                 self.params.bug_params(float(scan.range_max)), (x, y), self.goal[:2]
             )
         angles = self.yaw + scan.angle_min + scan.angle_increment * np.arange(n)
+        if self.bounds is not None:
+            fence = fence_ranges((x, y), angles, self.bounds, float(scan.range_max))
+            ranges = np.minimum(ranges, fence)
         decision = self.navigator.step((x, y), angles, ranges)
         if not self.track or math.dist(self.track[-1], (x, y)) >= self.params.track_spacing:
             self.track.append((x, y))

@@ -40,6 +40,7 @@ __all__ = [
     "BugNavigator",
     "BugParams",
     "BugStep",
+    "fence_ranges",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -77,7 +78,7 @@ class BugParams:
     goal_tolerance: float = 0.5
     point_tolerance: float = 0.6
     sensor_range: float = 10.0
-    max_travel: float = 2000.0
+    max_travel: float = 500.0
 
     def __post_init__(self) -> None:
         if self.algorithm not in BUG_ALGORITHMS:
@@ -146,6 +147,7 @@ class BugNavigator:
     _outcome: str = ""
     _reason: str = ""
     _heuristic: float = math.inf  # Tangent Bug: the last heuristic distance in motion to goal
+    _heading: Point | None = None  # the boundary's direction at the last following step
 
     @property
     def outcome(self) -> str:
@@ -301,6 +303,7 @@ class BugNavigator:
     def _leave(self, here: Point) -> BugStep:
         self.leave_points.append(here)
         self._encounter = None
+        self._heading = None
         self.mode = MOTION_TO_GOAL
         self._heuristic = math.inf
         return BugStep(self._toward(here, self.goal, np.zeros((2, 0))), MOTION_TO_GOAL)
@@ -335,6 +338,7 @@ class BugNavigator:
                     e.returning = True
                     if e.closest_at > e.circled / 2:  # the shorter way back is the other way
                         e.side = -e.side
+                        self._heading = None
             elif math.dist(here, e.closest) <= p.point_tolerance:
                 if not clear:
                     return self._finish(
@@ -378,6 +382,16 @@ class BugNavigator:
             return self._toward(here, self.goal, points)
         rel = points - np.array([[here[0]], [here[1]]])
         dist = np.hypot(rel[0], rel[1])
+        if self._heading is not None:
+            # Only the followed side, and what lies ahead (a wall to turn at), steer: in a
+            # passage two follow distances wide the far wall is as near as the followed one,
+            # and flipping between them would hold the drone in place.
+            hx, hy = self._heading
+            ahead = rel[0] * hx + rel[1] * hy > 0.7 * dist
+            followed = side * (hx * rel[1] - hy * rel[0]) <= 0
+            dist = np.where(ahead | followed, dist, np.inf)
+            if not np.isfinite(dist).any():
+                dist = np.hypot(rel[0], rel[1])
         k = int(np.argmin(dist))
         near = max(float(dist[k]), 1e-6)
         nx, ny = rel[0, k] / near, rel[1, k] / near
@@ -386,6 +400,7 @@ class BugNavigator:
         gain = max(-2.0, min(2.0, gain))
         vx, vy = tx + gain * nx, ty + gain * ny
         norm = math.hypot(vx, vy) or 1.0
+        self._heading = (tx, ty)
         return (here[0] + p.step * vx / norm, here[1] + p.step * vy / norm)
 
 
@@ -427,3 +442,27 @@ def _line_distance(a: Point, b: Point, p: Point) -> float:
     if norm < 1e-12:
         return math.dist(a, p)
     return abs((p[0] - a[0]) * dy - (p[1] - a[1]) * dx) / norm
+
+
+def fence_ranges(
+    position: Point,
+    angles: npt.ArrayLike,
+    bounds: tuple[float, float, float, float],
+    range_max: float,
+) -> FloatArray:
+    """How far each beam from ``position`` travels before it leaves the box ``bounds``
+    ((x_min, x_max, y_min, y_max), metres), metres; ``inf`` beyond ``range_max``.
+
+    The navigator sees the virtual cage as a wall: taking the smaller of this and each scan
+    reading, it follows the cage's edge as it follows an obstacle, instead of asking for
+    setpoints that state_safety refuses (which would leave the drone hovering for good).
+    """
+    theta = np.asarray(angles, dtype=np.float64).ravel()
+    x, y = float(position[0]), float(position[1])
+    x_min, x_max, y_min, y_max = bounds
+    c, s = np.cos(theta), np.sin(theta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tx = np.where(c > 1e-12, (x_max - x) / c, np.where(c < -1e-12, (x_min - x) / c, np.inf))
+        ty = np.where(s > 1e-12, (y_max - y) / s, np.where(s < -1e-12, (y_min - y) / s, np.inf))
+    t = np.maximum(np.minimum(tx, ty), 0.0)
+    return np.where(t <= range_max, t, np.inf)
