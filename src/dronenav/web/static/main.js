@@ -157,6 +157,12 @@ async function main() {
   };
   window.dronenav.planner = { state: "?", text: "?" };
   const plannerText = (st) => {
+    // A Bug navigator (navigator:=bug1) flies in place of the planner: its mode and points.
+    if (st.navigator && st.state === "following") {
+      const n = (st.hit_points || []).length;
+      const m = (st.leave_points || []).length;
+      return `${st.navigator}: ${st.mode || "motion-to-goal"} (hit points ${n}, leave points ${m})`;
+    }
     if (st.state === "following") return `following waypoint ${st.waypoint + 1} of ${st.waypoints}`;
     if (st.state === "waiting" || st.state === "planning") return st.reason || st.state;
     return st.state;
@@ -172,6 +178,7 @@ async function main() {
     const fresh = pendingGoal !== null;
     pendingGoal = null;
     showPlanner(st.state, plannerText(st));
+    view.setBugPoints(st.hit_points, st.leave_points);
     const g = Array.isArray(st.goal) ? ` (${st.goal.join(", ")})` : "";
     if (st.state === "failed") say(`no plan to the goal${g}: ${st.reason}`, true);
     else if (st.state === "reached") say(st.reason ? `goal${g} reached: ${st.reason}` : `goal${g} reached`);

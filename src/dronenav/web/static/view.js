@@ -90,6 +90,7 @@ export class MapView {
     this.showSearch = true;
     this.showInflated = true;
     this.path = [];
+    this.bug = { hits: [], leaves: [] }; // a Bug navigator's hit and leave points, metres
     this.waypoint = null;
     this.goal = null;
     this.drone = null; // {x, y, z, yaw}
@@ -249,6 +250,13 @@ export class MapView {
 
   setPath(msg) {
     this.path = (msg.poses || []).map((p) => ({ x: p.pose.position.x, y: p.pose.position.y }));
+    this.dirty = true;
+  }
+
+  // A Bug navigator's hit points (red) and leave points (green), [[x, y], ...] in metres.
+  setBugPoints(hits, leaves) {
+    const points = (list) => (Array.isArray(list) ? list : []).map(([x, y]) => ({ x, y }));
+    this.bug = { hits: points(hits), leaves: points(leaves) };
     this.dirty = true;
   }
 
@@ -532,6 +540,15 @@ export class MapView {
       ctx.moveTo(sx - r, sy - r); ctx.lineTo(sx + r, sy + r);
       ctx.moveTo(sx - r, sy + r); ctx.lineTo(sx + r, sy - r);
       ctx.stroke();
+    }
+    for (const [list, colour] of [[this.bug.hits, "#d22"], [this.bug.leaves, "#1a9a3a"]]) {
+      for (const p of list) {
+        const [sx, sy] = this.toScreen(p.x, p.y);
+        ctx.fillStyle = colour;
+        ctx.strokeStyle = "#222";
+        ctx.lineWidth = 1.5;
+        ctx.beginPath(); ctx.arc(sx, sy, 0.6 * r, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+      }
     }
     if (this.waypoint) {
       const [sx, sy] = this.toScreen(this.waypoint.x, this.waypoint.y);
