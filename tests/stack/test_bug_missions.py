@@ -32,7 +32,7 @@ def test_bug1_flies_round_the_trap_and_reports_its_hit_and_leave_points() -> Non
     assert goal.reached and report.collisions == 0 and report.cage_violations == 0
     assert goal.navigator is not None and goal.navigator["outcome"] == "reached"
     ((hx, hy),) = goal.navigator["hit_points"]
-    ((lx, ly),) = goal.navigator["leave_points"]
+    ((_, ly),) = goal.navigator["leave_points"]
     assert abs(hx) < 0.5 and 4.5 < hy < 5.5  # inside the cup, below its bottom (y = 6 m)
     assert 7.5 < ly < 8.5  # outside the bottom (y = 7 m), one follow distance off
     # the whole boundary and back to the closest point: far more than A*'s ~35 m
