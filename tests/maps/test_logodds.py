@@ -53,3 +53,14 @@ def test_a_bad_model_is_named() -> None:
         InverseSensorModel(free=0.1)
     with pytest.raises(ValueError, match="at least one cell"):
         LogOddsGrid(0, 3)
+
+
+def test_the_clamp_holds_at_the_model_limits() -> None:
+    model = InverseSensorModel(free=-2.5, occupied=2.5, clamp=30.0)
+    grid = LogOddsGrid(2, 8, model)
+    for _ in range(30):
+        grid.integrate(0.0, 0.0, [0.0], [4.0], 8.0)
+    assert grid.log_odds[0, 4] == pytest.approx(30.0) and grid.log_odds[0, 1] == -30.0
+    assert grid.known[0, :5].all() and not grid.known[0, 5:].any()
+    with pytest.raises(ValueError, match="clamp"):
+        InverseSensorModel(clamp=31.0)

@@ -108,9 +108,9 @@ def test_beam_cells_lists_every_cell_in_order() -> None:
 def test_the_dda_walk_is_eight_connected_and_ends_in_the_end_cell() -> None:
     rng = np.random.default_rng(7)
     angles = rng.uniform(-math.pi, math.pi, 50)
-    crossed, ends = beam_flat_cells(20.3, 19.6, angles, 15.0, (50, 50), spare=2500)
+    crossed, ends = beam_flat_cells(20.3, 19.6, angles, 15.0, (50, 50))
     for beam, end in zip(crossed, ends, strict=True):
-        cells = beam[beam != 2500]
+        cells = beam
         rows, cols = np.divmod(cells, 50)
         assert np.abs(np.diff(rows)).max() <= 1 and np.abs(np.diff(cols)).max() <= 1
         assert cells[-1] == end and cells[0] == 20 + 50 * 20

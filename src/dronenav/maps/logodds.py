@@ -28,9 +28,10 @@ class InverseSensorModel:
     """What one reading adds to a cell's log-odds of being occupied, ``log(p / (1 - p))``.
 
     Attributes:
-        free: added to a cell a beam crossed (negative).
-        occupied: added to the cell a beam ended in (positive).
-        clamp: the log-odds are kept within [-clamp, clamp], so a cell can change its mind.
+        free: added to a cell a beam crossed (-2.5 .. 0).
+        occupied: added to the cell a beam ended in (0 .. 2.5).
+        clamp: the log-odds are kept within [-clamp, clamp] (at most 30), so a cell can
+            change its mind.
     """
 
     free: float = -0.4
@@ -38,19 +39,26 @@ class InverseSensorModel:
     clamp: float = 4.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.free) and self.free < 0):
-            raise ValueError(f"free must be a negative log-odds, got {self.free}")
-        if not (math.isfinite(self.occupied) and self.occupied > 0):
-            raise ValueError(f"occupied must be a positive log-odds, got {self.occupied}")
-        if not (math.isfinite(self.clamp) and self.clamp > 0):
-            raise ValueError(f"clamp must be a positive log-odds, got {self.clamp}")
+        if not (math.isfinite(self.free) and -2.5 <= self.free < 0):
+            raise ValueError(f"free must be a log-odds in [-2.5, 0), got {self.free}")
+        if not (math.isfinite(self.occupied) and 0 < self.occupied <= 2.5):
+            raise ValueError(f"occupied must be a log-odds in (0, 2.5], got {self.occupied}")
+        if not (math.isfinite(self.clamp) and 0 < self.clamp <= 30):
+            raise ValueError(f"clamp must be a log-odds in (0, 30], got {self.clamp}")
+
+
+#: Log-odds are kept as whole thousandths in int16 (half the memory of float32, which a
+#: scan's scattered updates feel), with this value for a cell no beam has been to.
+_UNIT = 1000.0
+_UNKNOWN = np.iinfo(np.int16).min
 
 
 class LogOddsGrid:
-    """The log-odds of ``rows x cols`` cells, all unknown (0) to begin with.
+    """The log-odds of ``rows x cols`` cells, all unknown to begin with.
 
     Cells are indexed like an OccupancyGrid's: row is the y index, col the x index; positions
-    are map coordinates in cells (:func:`dronenav.maps.world_to_map`).
+    are map coordinates in cells (:func:`dronenav.maps.world_to_map`). Log-odds are stored in
+    thousandths.
     """
 
     def __init__(self, rows: int, cols: int, model: InverseSensorModel | None = None) -> None:
@@ -58,19 +66,23 @@ class LogOddsGrid:
             raise ValueError(f"a grid needs at least one cell, got {rows} x {cols}")
         self.shape = (int(rows), int(cols))
         self.model = model if model is not None else InverseSensorModel()
-        # One spare cell at the end takes the updates of slots that are not cells of the grid.
-        self._cells = np.zeros(rows * cols + 1, dtype=np.float32)
-        self._known = np.zeros(rows * cols + 1, dtype=np.bool_)
-
-    @property
-    def log_odds(self) -> npt.NDArray[np.float32]:
-        """The ``(rows, cols)`` log-odds (a view)."""
-        return self._cells[:-1].reshape(self.shape)
+        m = self.model
+        self._free = np.int16(round(m.free * _UNIT))
+        self._hit = np.int16(round((m.occupied - m.free) * _UNIT))
+        self._clamp = int(round(m.clamp * _UNIT))
+        # One spare cell at the end takes the end updates of beams that met nothing.
+        self._cells = np.full(rows * cols + 1, _UNKNOWN, dtype=np.int16)
 
     @property
     def known(self) -> npt.NDArray[np.bool_]:
-        """``(rows, cols)``: whether any beam has crossed or ended in the cell (a view)."""
-        return self._known[:-1].reshape(self.shape)
+        """``(rows, cols)``: whether any beam has crossed or ended in the cell."""
+        return self._cells[:-1].reshape(self.shape) != _UNKNOWN
+
+    @property
+    def log_odds(self) -> npt.NDArray[np.float64]:
+        """The ``(rows, cols)`` log-odds (0 where unknown)."""
+        cells = self._cells[:-1].reshape(self.shape)
+        return np.where(cells == _UNKNOWN, 0.0, cells / _UNIT)
 
     def integrate(
         self,
@@ -83,7 +95,7 @@ class LogOddsGrid:
         """Add one scan taken at map point (u, v).
 
         Args:
-            u, v: the sensor's position in map coordinates, cells.
+            u, v: the sensor's position in map coordinates, cells; inside the grid.
             angles: each beam's direction in the map frame, radians.
             ranges: each beam's reading, cells; ``inf`` or at least ``range_max``: the beam
                 met nothing (its cells up to ``range_max`` are free).
@@ -93,24 +105,27 @@ class LogOddsGrid:
         hit = np.isfinite(r) & (r < range_max)
         length = np.where(hit, r + _PAST_END, range_max)
         spare = self._cells.size - 1
-        crossed, ends = beam_flat_cells(u, v, angles, length, self.shape, spare)
+        crossed, ends = beam_flat_cells(u, v, angles, length, self.shape)
         # A beam cut where it leaves the grid ended in no obstacle.
-        reach = grid_reach(u, v, angles, self.shape)
-        ends = np.where(hit & (length <= reach), ends, spare)
-        touched = crossed.ravel()
-        m = self.model
+        ends = np.where(hit & (length <= grid_reach(u, v, angles, self.shape)), ends, spare)
+        touched = crossed.ravel()  # every beam's end cell included
         # Gathered, changed and scattered back: a cell listed twice gets the same value twice,
         # so each cell is updated once per scan.
-        self._cells[touched] = np.clip(self._cells[touched] + m.free, -m.clamp, m.clamp)
-        self._cells[ends] = np.clip(self._cells[ends] + (m.occupied - m.free), -m.clamp, m.clamp)
-        self._known[touched] = True
-        self._cells[spare] = 0.0
-        self._known[spare] = False
+        values = self._cells[touched]
+        values[values == _UNKNOWN] = 0
+        values += self._free
+        np.maximum(values, -self._clamp, out=values)
+        self._cells[touched] = values
+        # In int32: a cell at the clamp plus a hit may pass int16's range.
+        values32 = self._cells[ends].astype(np.int32) + int(self._hit)
+        self._cells[ends] = np.minimum(values32, self._clamp)
+        self._cells[spare] = _UNKNOWN
 
     def occupancy(self) -> npt.NDArray[np.int8]:
         """The ``(rows, cols)`` OccupancyGrid values: 0..100 (probability of occupied, percent)
         where known, -1 where no beam has been."""
-        p = 100.0 / (1.0 + np.exp(-self.log_odds.astype(np.float64)))
+        cells = self._cells[:-1].reshape(self.shape)
+        p = 100.0 / (1.0 + np.exp(-cells / _UNIT))
         out = np.rint(p).astype(np.int8)
-        out[~self.known] = -1
+        out[cells == _UNKNOWN] = -1
         return out

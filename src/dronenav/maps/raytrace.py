@@ -124,7 +124,6 @@ def beam_flat_cells(
     angles: npt.ArrayLike,
     lengths: npt.ArrayLike,
     shape: tuple[int, int],
-    spare: int,
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """The cells of beams from map point (u, v) as flat (row-major) indices, for updating many
     cells at once: a DDA line walk, one cell per step along each beam's major axis.
@@ -137,36 +136,35 @@ def beam_flat_cells(
         angles: the beams' directions in the map frame, radians.
         lengths: the beams' lengths, cells; each beam is cut where it leaves the grid.
         shape: the grid's (rows, cols).
-        spare: the index given to slots that are no cell (past a beam's end).
 
     Returns:
         ``(crossed, ends)``: a ``(B, M)`` array of the cells each beam crosses, its end cell
-        included (unused slots hold ``spare``), and a ``(B,)`` array of the cell each beam
-        ends in.
+        included (a shorter beam's slots past its end repeat its last sample), and a ``(B,)``
+        array of the cell each beam ends in.
     """
     theta = np.atleast_1d(np.asarray(angles, dtype=np.float64))
     length = np.broadcast_to(np.asarray(lengths, dtype=np.float64), theta.shape)
     length = np.minimum(np.maximum(length, 0.0), grid_reach(u, v, theta, shape))
-    cols = shape[1]
+    cols = float(shape[1])
     c, s = np.cos(theta), np.sin(theta)
-    x_major = np.abs(c) >= np.abs(s)
+    major = np.maximum(np.abs(c), np.abs(s))
     x0, y0 = u + 0.5, v + 0.5
-    a0 = np.where(x_major, x0, y0)
-    b0 = np.where(x_major, y0, x0)
-    da = np.where(x_major, c, s)
-    db = np.where(x_major, s, c)
-    step = np.sign(da)
-    stride_a = np.where(x_major, 1.0, cols)
-    stride_b = np.where(x_major, cols, 1.0)
-    # Sample k sits one cell further along the major axis than sample k - 1.
-    samples = np.floor(length * np.abs(da)).astype(np.int64)
-    count = int(samples.max(initial=0)) + 1
-    k = np.arange(count, dtype=np.float64)[None, :]
-    major = np.floor(a0[:, None] + step[:, None] * k)
-    minor = np.floor(b0[:, None] + (db / np.abs(da))[:, None] * k)
-    flat = major * stride_a[:, None] + minor * stride_b[:, None]
-    flat = np.where(k <= samples[:, None], flat, spare).astype(np.int64)
-    ends = (np.floor(a0 + length * da) * stride_a + np.floor(b0 + length * db) * stride_b).astype(
-        np.int64
-    )
-    return np.concatenate((flat, ends[:, None]), axis=1), ends
+    # Sample k lies k cells further along the beam's major axis than its start: one sample
+    # per column (or row), each 8-connected to the one before. float32 holds every index of
+    # a grid up to 16 million cells exactly, at half the memory traffic of float64.
+    samples = np.floor(length * major).astype(np.float32)
+    count = int(samples.max(initial=0.0)) + 1
+    f32 = np.float32
+    k = np.minimum(np.arange(count, dtype=f32)[None, :], samples[:, None])
+    x = np.multiply(k, (c / major).astype(f32)[:, None])
+    np.add(x, f32(x0), out=x)
+    np.floor(x, out=x)
+    y = np.multiply(k, (s / major).astype(f32)[:, None], out=k)
+    np.add(y, f32(y0), out=y)
+    np.floor(y, out=y)
+    np.multiply(y, f32(cols), out=y)
+    crossed = np.empty((theta.size, count + 1), dtype=np.int64)
+    np.add(y, x, out=crossed[:, :count], casting="unsafe")  # the flat index: row * cols + col
+    ends = (np.floor(y0 + length * s) * cols + np.floor(x0 + length * c)).astype(np.int64)
+    crossed[:, count] = ends
+    return crossed, ends
