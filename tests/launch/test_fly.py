@@ -62,7 +62,7 @@ def test_a_bad_map_file_names_the_node_and_starts_nothing(tmp_path: Path) -> Non
     with pytest.raises(LaunchError) as info:
         launch("fly", {"map_file": str(tmp_path / "absent.yaml")}, graph, node_types=get_node_type)
     message = str(info.value)
-    assert "fly.launch:14:" in message
+    assert "fly.launch:25:" in message
     assert '<node name="map_server" type="map_server">: failed to start' in message
     assert "absent.yaml" in message
     assert graph.node_names() == []

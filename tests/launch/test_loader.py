@@ -630,7 +630,30 @@ def test_fly_launch_defaults() -> None:
         "/path_planner/safe_distance": 1,
         "/path_planner/planner": "astar",
     }
-    assert plan.args == {"map_file": "medium0.yaml", "safe_distance": "1", "planner": "astar"}
+    assert plan.args == {
+        "map_file": "medium0.yaml",
+        "safe_distance": "1",
+        "planner": "astar",
+        "map_source": "file",
+        "unknown": "",
+        "beams": "8",
+        "range_max": "10.0",
+        "sensor_noise": "0.0",
+    }
+
+
+def test_fly_launch_sensed_builds_the_map_in_flight() -> None:
+    plan = load_launch("fly", {"map_file": "gap.yaml", "map_source": "sensed", "beams": "36"})
+    names = [n.full_name for n in plan.nodes]
+    assert names[-2:] == ["/range_sensor", "/slam_mapping"]
+    remapped = {n.full_name: dict(n.remaps) for n in plan.nodes}
+    # The map file is the world the drone flies in and the sensor sees; /map is the sensed one.
+    for name in ("/map_server", "/quadrotor_sim", "/range_sensor"):
+        assert remapped[name] == {"/map": "/world"}, name
+    assert remapped["/slam_mapping"] == {} and remapped["/path_planner"] == {}
+    assert plan.params["/path_planner/unknown"] == "free"
+    assert plan.params["/path_planner/replan"] == "blocked"
+    assert plan.params["/range_sensor/beams"] == 36
 
 
 def test_fly_launch_keeps_a_map_path_with_spaces_and_a_numeric_name(tmp_path: Path) -> None:

@@ -20,6 +20,7 @@ from dronenav.graph import LocalGraph, Node, ParameterError
 from dronenav.msgs import (
     Bool,
     Header,
+    LaserScan,
     LoadMapRequest,
     Log,
     MapMetaData,
@@ -50,6 +51,8 @@ BAD_PARAMS: dict[str, tuple[str, Any]] = {
     "path_planner": ("safe_distance", -1),
     "position_controller": ("p", "fast"),
     "quadrotor_sim": ("mass", 0.0),
+    "range_sensor": ("range_max", -1.0),
+    "slam_mapping": ("map_update_interval", 0.0),
     "state_safety": ("acceptance_range", 0.0),
 }
 
@@ -83,6 +86,11 @@ MALFORMED: dict[str, list[Message]] = {
     "nav_msgs/MapMetaData": [MapMetaData(), MapMetaData(resolution=NAN, width=3, height=3)],
     "std_msgs/Bool": [Bool(data=True), Bool(data=False)],
     "std_msgs/String": [String(data="{not json")],
+    "sensor_msgs/LaserScan": [
+        LaserScan(angle_increment=0.5, ranges=np.ones(7, dtype=np.float32)),
+        LaserScan(range_max=NAN, ranges=np.array([NAN], dtype=np.float32)),
+        LaserScan(range_max=5.0, ranges=np.array([-1.0], dtype=np.float32)),
+    ],
 }
 
 
@@ -202,6 +210,13 @@ WELL_FORMED: dict[str, Message] = {
     "geometry_msgs/Vector3": Vector3(x=2.0, y=1.0, z=2.0),
     "geometry_msgs/Twist": Twist(linear=Vector3(x=0.5)),
     "std_msgs/Bool": Bool(data=False),
+    "sensor_msgs/LaserScan": LaserScan(
+        angle_min=-math.pi,
+        angle_max=math.pi / 2,
+        angle_increment=math.pi / 2,
+        range_max=10.0,
+        ranges=np.array([1.0, 2.0, math.inf, 3.0], dtype=np.float32),
+    ),
 }
 
 #: A well-formed request for each service type a node may offer.

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from dronenav.graph import LocalGraph
+from dronenav.graph import LocalGraph, ParameterError
 from dronenav.maps import make_grid
 from dronenav.msgs import (
     Bool,
@@ -430,3 +430,35 @@ def test_a_goal_given_up_before_its_plan_was_due_is_not_planned() -> None:
     assert rig.status()["state"] == "failed"
     assert "not a finite number" in rig.status()["reason"]
     assert rig.node.plans == 0 and rig.paths[-1].poses == []
+
+
+def test_replan_blocked_keeps_a_path_the_new_map_leaves_clear_and_replans_one_it_blocks() -> None:
+    unknown = ["????????"] * 6
+    rig = Rig({"unknown": "free", "replan": "blocked"}, rows=unknown)
+    rig.goal(7.5, 0.5, 5.0)
+    first = rig.path_xy()
+    assert first[-1] == (7.5, 0.5) and rig.status()["plans"] == 1  # straight through unknown
+    # Seen: a wall far above the path: the path stays as it is.
+    rig.probe.send("/map", grid_from_rows(["..####..", *(["????????"] * 5)]))
+    rig.graph.spin(0.01)
+    assert rig.status()["plans"] == 1 and rig.path_xy() == first
+    # Seen: a wall across the path: planned again, around it, through what is still unknown.
+    rig.probe.send("/map", grid_from_rows([*(["????????"] * 3), *(["....#..."] * 3)]))
+    rig.graph.spin(0.01)
+    assert rig.status()["plans"] == 2
+    path = rig.path_xy()
+    assert path[-1] == (7.5, 0.5) and max(y for _, y in path) > 3.0
+
+
+def test_unknown_blocked_plans_only_through_known_cells() -> None:
+    rows = ["........", "????????", "????????", "????????", "????????", "........"]
+    rig = Rig({"unknown": "blocked", "safe_distance": 0}, rows=rows)
+    rig.goal(7.5, 5.5, 5.0)
+    assert rig.status()["state"] == "failed"
+    free = Rig({"unknown": "free", "safe_distance": 0}, rows=rows)
+    free.goal(7.5, 5.5, 5.0)
+    assert free.status()["state"] == "following"
+    with pytest.raises(ParameterError, match="unknown must be free or blocked"):
+        Rig({"unknown": "maybe"})
+    with pytest.raises(ParameterError, match="replan must be always or blocked"):
+        Rig({"replan": "sometimes"})

@@ -147,9 +147,7 @@ def test_slam_mapping_skips_a_scan_from_outside_the_map() -> None:
 
 def test_slam_mapping_takes_its_geometry_from_parameters() -> None:
     graph = LocalGraph()
-    graph.set_param(
-        "/slam_mapping", {"resolution": 0.5, "width": 8, "height": 4, "origin_x": -2.0}
-    )
+    graph.set_param("/slam_mapping", {"resolution": 0.5, "width": 8, "height": 4, "origin_x": -2.0})
     probe = Probe(graph)
     maps = probe.record("/map", OccupancyGrid)
     SlamMapping(graph)

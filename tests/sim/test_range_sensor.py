@@ -88,7 +88,7 @@ def test_noise_is_seeded_and_kept_within_the_sensor_limits() -> None:
     a = noisy_ranges(ranges, 0.1, np.random.default_rng(3), 0.05, 5.0)
     b = noisy_ranges(ranges, 0.1, np.random.default_rng(3), 0.05, 5.0)
     assert a.tolist() == b.tolist()
-    assert a[0] != 1.0 and 0.05 <= a.min() and a[1] <= 5.0 and math.isinf(a[2])
+    assert a[0] != 1.0 and a.min() >= 0.05 and a[1] <= 5.0 and math.isinf(a[2])
     assert noisy_ranges(ranges, 0.0, np.random.default_rng(3), 0.05, 5.0)[0] == 1.0
 
 

@@ -69,7 +69,7 @@ class LogOddsGrid:
         m = self.model
         self._free = np.int16(round(m.free * _UNIT))
         self._hit = np.int16(round((m.occupied - m.free) * _UNIT))
-        self._clamp = int(round(m.clamp * _UNIT))
+        self._clamp = round(m.clamp * _UNIT)
         # One spare cell at the end takes the end updates of beams that met nothing.
         self._cells = np.full(rows * cols + 1, _UNKNOWN, dtype=np.int16)
 

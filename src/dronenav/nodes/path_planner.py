@@ -41,6 +41,7 @@ has changed, so an edit takes effect on the next goal ("reloaded my_astar.py" in
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import math
@@ -134,6 +135,9 @@ class PathPlannerParams:
             be approached that much closer before the next one is sent.
         unknown: "blocked" (unknown cells, -1, are obstacles) or "free" (planned through, for
             a map that is being discovered).
+        replan: when a new map comes in flight, "always" plan again, or only when it
+            "blocked" the rest of the path (an obstacle, or a cell it inflates that the path's
+            map left clear, on a segment still to fly): for a map being discovered.
     """
 
     safe_distance: int = 1
@@ -146,6 +150,7 @@ class PathPlannerParams:
     waypoint_tolerance: float = 0.5
     min_clearance: float = 0.35
     unknown: str = "blocked"
+    replan: str = "always"
 
     def __post_init__(self) -> None:
         if self.safe_distance < 0:
@@ -165,6 +170,8 @@ class PathPlannerParams:
             raise ValueError(f"waypoint_tolerance must be positive, got {self.waypoint_tolerance}")
         if self.unknown not in _UNKNOWN:
             raise ValueError(f"unknown must be free or blocked, got {self.unknown!r}")
+        if self.replan not in ("always", "blocked"):
+            raise ValueError(f"replan must be always or blocked, got {self.replan!r}")
 
     def options(self) -> PlanOptions:
         return PlanOptions(
@@ -461,8 +468,9 @@ class PathPlanner(StackNode):
         self.grid, self.occupancy, self.cost = grid, occupancy, cost
         self._publish_inflated()
         if self.flying:
-            # A map being discovered changes often: replan only when the change is in the way.
-            if not self._path_still_clear(cost):
+            # A map being discovered changes every second: with ~replan "blocked" only a
+            # change in the way of the rest of the path replans.
+            if self.params.replan == "always" or not self._path_still_clear(cost):
                 self._plan()
         else:  # a path drawn over the old map is no path over this one
             self.path_pub.publish(Path(header=self.header("map")))
@@ -485,8 +493,8 @@ class PathPlanner(StackNode):
         cells = np.array([world_to_cell_coordinates(self.grid, p[0], p[1]) for p in points])
         newly = cost.blocked | (cost.inflated & ~planned.inflated)
         rows, cols = cost.shape
-        for a, b in zip(cells[:-1], cells[1:], strict=True):
-            n = int(math.ceil(float(np.hypot(*(b - a))) / 0.25)) + 2
+        for a, b in itertools.pairwise(cells):
+            n = math.ceil(float(np.hypot(*(b - a))) / 0.25) + 2
             line = np.rint(np.linspace(a, b, n)).astype(np.intp)
             inside = (line[:, 0] >= 0) & (line[:, 0] < rows) & (line[:, 1] >= 0)
             inside &= line[:, 1] < cols

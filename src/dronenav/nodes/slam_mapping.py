@@ -176,12 +176,12 @@ class SlamMapping(StackNode):
         self.warn_once(f"scan:{kind}", f"skipping a scan on /uav/sensors/scan: {text}; map kept")
 
     def _on_scan(self, scan: LaserScan) -> None:
-        if self.grid is None or self.info is None or self.pose is None:
-            return
         problem = scan_problem(scan)
         if problem is not None:
             self._skip(problem)
             return
+        if self.grid is None or self.info is None or self.pose is None:
+            return  # nothing to map onto, or from, yet
         x, y, yaw = self.pose
         info = self.info
         origin = info.origin

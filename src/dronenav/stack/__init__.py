@@ -48,14 +48,14 @@ from dronenav.web.server import DEFAULT_HTTP_PORT
 
 __all__ = [
     "DEFAULT_ALTITUDE",
-    "EXPLORE_BEAMS",
-    "MappingReport",
     "DEFAULT_BRIDGE_PORT",
     "DEFAULT_HTTP_PORT",
     "DEFAULT_MAP",
+    "EXPLORE_BEAMS",
     "HOST",
     "FlyOptions",
     "GoalReport",
+    "MappingReport",
     "MissionConfig",
     "MissionError",
     "MissionReport",

@@ -12,9 +12,9 @@
        (slam_mapping builds it in flight from range_sensor's scans; the map file is then the
        world the sensor sees and the drone can hit, on /world). -->
   <arg name="map_source" default="file"/>
-  <!-- How the planner treats unknown cells: "free" (planned through; the default on a sensed
-       map) or "blocked" (the default on a map file). -->
-  <arg name="unknown" default="$(eval 'free' if map_source == 'sensed' else 'blocked')"/>
+  <!-- How the planner treats unknown cells: "free" (planned through) or "blocked"; empty:
+       free on a sensed map, the planner's own default (blocked) on a map file. -->
+  <arg name="unknown" default=""/>
   <!-- The range sensor (map_source:=sensed): beams, reach in metres, noise in metres. -->
   <arg name="beams" default="8"/>
   <arg name="range_max" default="10.0"/>
@@ -30,7 +30,10 @@
   <node name="path_planner" pkg="dronenav" type="path_planner" output="screen">
     <param name="safe_distance" value="$(arg safe_distance)"/>
     <param name="planner" value="$(arg planner)"/>
-    <param name="unknown" type="str" value="$(arg unknown)"/>
+    <param if="$(eval unknown != '' or map_source == 'sensed')" name="unknown" type="str"
+           value="$(eval unknown or 'free')"/>
+    <!-- A map being discovered changes all the time: replan when a change is in the way. -->
+    <param if="$(eval map_source == 'sensed')" name="replan" type="str" value="blocked"/>
   </node>
 
   <node name="state_safety" pkg="dronenav" type="state_safety" output="screen"/>
