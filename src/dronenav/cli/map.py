@@ -9,6 +9,13 @@ from typing import Any
 
 import numpy as np
 
+from dronenav.cli._graphtools import (
+    Inbox,
+    InputError,
+    add_bridge_options,
+    join_graph,
+    open_transport,
+)
 from dronenav.cli._util import add_command, add_command_group
 from dronenav.maps import (
     DEFAULT_FREE_THRESH,
@@ -28,6 +35,7 @@ from dronenav.maps import (
 from dronenav.maps.grid import origin_pose
 from dronenav.maps.render import save_png, text_preview
 from dronenav.maps.saver import IMAGE_FORMATS, map_image, write_map_files
+from dronenav.msgs import OccupancyGrid
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -105,6 +113,21 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     convert.add_argument("--force", action="store_true", help="replace existing output files")
     convert.set_defaults(func=run_convert)
+
+    save = add_command(
+        sub,
+        "save",
+        "Save the map a running stack publishes on /map (like map_saver): the map file, or "
+        "the map built in flight with map_source:=sensed.",
+        "dronenav map save sensed_gap",
+    )
+    save.add_argument("output", help="path without extension (or .yaml) for the YAML + image")
+    save.add_argument("--topic", default="/map", help="the map's topic (default /map)")
+    save.add_argument("--mode", choices=MODES, default="trinary", help="mode (default trinary)")
+    save.add_argument("--format", choices=IMAGE_FORMATS, default="pgm", help="image format")
+    save.add_argument("--force", action="store_true", help="replace existing output files")
+    add_bridge_options(save)
+    save.set_defaults(func=run_save)
 
 
 def map_summary(file: str, flavor: str = "ros1") -> dict[str, Any]:
@@ -206,6 +229,24 @@ def run_convert(args: argparse.Namespace) -> int:
         yaml_path, image_path = save_map(
             grid, args.output, mode, args.format, args.free, args.occupied, overwrite=args.force
         )
+    except MapExistsError as exc:
+        raise MapExistsError(f"{exc} (--force replaces it)") from None
+    print(f"wrote {yaml_path} and {image_path}")
+    return 0
+
+
+def run_save(args: argparse.Namespace) -> int:
+    """Wait (up to ``--timeout``) for one map on ``--topic`` of the running stack; save it."""
+    stem = args.output[: -len(".yaml")] if args.output.endswith(".yaml") else args.output
+    with open_transport(args) as transport:
+        inbox = Inbox(transport, join_graph(transport, "map"), args.topic, OccupancyGrid)
+        received = inbox.get(args.timeout)
+    if received is None:
+        raise InputError(f"no map arrived on {args.topic} within --timeout {args.timeout:g} s")
+    grid = received[0]
+    assert isinstance(grid, OccupancyGrid)
+    try:
+        yaml_path, image_path = save_map(grid, stem, args.mode, args.format, overwrite=args.force)
     except MapExistsError as exc:
         raise MapExistsError(f"{exc} (--force replaces it)") from None
     print(f"wrote {yaml_path} and {image_path}")
