@@ -22,6 +22,7 @@ import yaml
 
 from dronenav.graph.errors import GraphError
 from dronenav.graph.names import check_name, join, normalize
+from dronenav.inputs import load_yaml, quote, read_text_bounded, shorten, yaml_problem
 from dronenav.launch.errors import LaunchError
 from dronenav.launch.plan import LaunchPlan, NodeSpec
 from dronenav.launch.substitution import SubstitutionContext, SubstitutionError, substitute
@@ -142,7 +143,7 @@ class _Loader:
                     return to_bool(text) == want
                 except ValueError:
                     raise self.fail(
-                        scope, tag, f"attribute {key}: {text!r} is not true, false, 1 or 0"
+                        scope, tag, f"attribute {key}: {quote(text)} is not true, false, 1 or 0"
                     ) from None
         return True
 
@@ -153,7 +154,7 @@ class _Loader:
             return to_bool(values[key])
         except ValueError:
             raise self.fail(
-                scope, tag, f"attribute {key}: {values[key]!r} is not true or false"
+                scope, tag, f"attribute {key}: {quote(values[key])} is not true or false"
             ) from None
 
     def check_graph_name(self, scope: _Scope, tag: Tag, what: str, name: str) -> None:
@@ -253,20 +254,20 @@ class _Loader:
             return
         name = values["name"]
         if not name or any(c.isspace() or c in "$()" for c in name):
-            raise self.fail(scope, tag, f"invalid arg name {name!r}")
+            raise self.fail(scope, tag, f"invalid arg name {quote(name)}")
         if "value" in values and "default" in values:
             raise self.fail(scope, tag, "an <arg> takes value= or default=, not both")
         fa = scope.file_args
         if name in scope.args and not fa.lenient:
-            raise self.fail(scope, tag, f"arg '{name}' is declared twice")
+            raise self.fail(scope, tag, f"arg '{shorten(name)}' is declared twice")
         fa.used.add(name)
         if "value" in values:
             if name in fa.passed and not fa.lenient and fa.passed[name] != values["value"]:
                 raise self.fail(
                     scope,
                     tag,
-                    f"arg '{name}' is fixed to {values['value']!r} (value=) and cannot be set "
-                    f"to {fa.passed[name]!r}",
+                    f"arg '{name}' is fixed to {quote(values['value'])} (value=) and cannot be set "
+                    f"to {quote(fa.passed[name])}",
                 )
             scope.args[name] = values["value"]
         else:
@@ -292,7 +293,7 @@ class _Loader:
         if sources[0] == "textfile":
             path = self.path(scope, values["textfile"])
             try:
-                text = path.read_text()
+                text = read_text_bounded(path)
             except OSError as exc:
                 raise self.fail(scope, tag, f"textfile {path}: {exc.strerror}") from None
             type_name = values.get("type", "str")
@@ -301,7 +302,7 @@ class _Loader:
         try:
             value = convert_value(text, type_name)
         except ValueError as exc:
-            raise self.fail(scope, tag, f"param {name}: {exc}") from None
+            raise self.fail(scope, tag, f"param {shorten(name)}: {exc}") from None
         self.place_param(scope, name, value, node)
 
     def place_param(self, scope: _Scope, name: str, value: Any, node: str | None) -> None:
@@ -325,13 +326,13 @@ class _Loader:
             raise self.fail(
                 scope,
                 tag,
-                f"command={command!r} is not supported (only load); "
+                f"command={quote(command)} is not supported (only load); "
                 "dump and delete act on a running parameter server, not on a launch",
             )
         if "file" in values:
             path = self.path(scope, values["file"])
             try:
-                text = path.read_text()
+                text = read_text_bounded(path)
             except OSError as exc:
                 raise self.fail(scope, tag, f"file {path}: {exc.strerror}") from None
             first_line = 1
@@ -341,12 +342,9 @@ class _Loader:
         if self.flag(scope, tag, values, "subst_value"):
             text = self.sub(scope, tag, "(text)", text)
         try:
-            value = yaml.safe_load(text)
+            value = load_yaml(text)
         except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" (line {first_line + mark.line})" if mark is not None else ""
-            problem = getattr(exc, "problem", None) or str(exc)
-            raise self.fail(scope, tag, f"invalid YAML{where}: {problem}") from None
+            raise self.fail(scope, tag, f"invalid YAML: {yaml_problem(exc, first_line)}") from None
         ns, param = values.get("ns", ""), values.get("param", "")
         # ns= is roslaunch's older spelling of a prefix for param=; either may be absent.
         name = param if not ns or param.startswith(("/", "~")) else f"{ns.rstrip('/')}/{param}"
@@ -410,18 +408,18 @@ class _Loader:
             return
         name = values["name"]
         if not name or "/" in name or name.startswith("~"):
-            raise self.fail(scope, tag, f"node name {name!r} must be a base name (no / or ~)")
+            raise self.fail(scope, tag, f"node name {quote(name)} must be a base name (no / or ~)")
         self.check_graph_name(scope, tag, "node name", name)
         if values["pkg"] not in self.packages:
             raise self.fail(
                 scope,
                 tag,
-                f"unknown package '{values['pkg']}'; known packages: "
+                f"unknown package '{shorten(values['pkg'])}'; known packages: "
                 + ", ".join(sorted(self.packages)),
             )
         if values.get("output", "log") not in ("log", "screen"):
             raise self.fail(
-                scope, tag, f"attribute output: {values['output']!r} is not log or screen"
+                scope, tag, f"attribute output: {quote(values['output'])} is not log or screen"
             )
         for key in ("respawn", "required"):
             self.flag(scope, tag, values, key)  # validated; every node lives in this process

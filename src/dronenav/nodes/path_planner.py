@@ -53,6 +53,7 @@ import numpy as np
 import numpy.typing as npt
 
 from dronenav.graph import ClockMode, LocalGraph, ParameterError
+from dronenav.inputs import range_problem
 from dronenav.maps import (
     MapError,
     cells_to_world,
@@ -80,6 +81,7 @@ from dronenav.msgs import (
 from dronenav.nodes._common import StackNode, grid_problem, vector_problem
 from dronenav.planning import (
     FREE,
+    SAFE_DISTANCE_RANGE,
     CostGrid,
     GoalOccupiedError,
     Inflation,
@@ -153,8 +155,9 @@ class PathPlannerParams:
     replan: str = "always"
 
     def __post_init__(self) -> None:
-        if self.safe_distance < 0:
-            raise ValueError(f"safe_distance must be >= 0 cells, got {self.safe_distance}")
+        problem = range_problem("safe_distance", self.safe_distance, *SAFE_DISTANCE_RANGE, "cells")
+        if problem is not None:
+            raise ValueError(problem)
         check_planner(self.planner)  # a name, a file that exists, a module name; none loaded
         if not (math.isfinite(self.planner_timeout) and self.planner_timeout > 0):
             raise ValueError(f"planner_timeout must be > 0 s, got {self.planner_timeout}")
