@@ -88,7 +88,7 @@ def test_noise_is_seeded_and_kept_within_the_sensor_limits() -> None:
     a = noisy_ranges(ranges, 0.1, np.random.default_rng(3), 0.05, 5.0)
     b = noisy_ranges(ranges, 0.1, np.random.default_rng(3), 0.05, 5.0)
     assert a.tolist() == b.tolist()
-    assert a[0] != 1.0 and 0.05 <= a.min() and a[1] <= 5.0 and math.isinf(a[2])
+    assert a[0] != 1.0 and a.min() >= 0.05 and a[1] <= 5.0 and math.isinf(a[2])
     assert noisy_ranges(ranges, 0.0, np.random.default_rng(3), 0.05, 5.0)[0] == 1.0
 
 
@@ -108,9 +108,9 @@ def test_beam_cells_lists_every_cell_in_order() -> None:
 def test_the_dda_walk_is_eight_connected_and_ends_in_the_end_cell() -> None:
     rng = np.random.default_rng(7)
     angles = rng.uniform(-math.pi, math.pi, 50)
-    crossed, ends = beam_flat_cells(20.3, 19.6, angles, 15.0, (50, 50), spare=2500)
+    crossed, ends = beam_flat_cells(20.3, 19.6, angles, 15.0, (50, 50))
     for beam, end in zip(crossed, ends, strict=True):
-        cells = beam[beam != 2500]
+        cells = beam
         rows, cols = np.divmod(cells, 50)
         assert np.abs(np.diff(rows)).max() <= 1 and np.abs(np.diff(cols)).max() <= 1
         assert cells[-1] == end and cells[0] == 20 + 50 * 20

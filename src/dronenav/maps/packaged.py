@@ -7,7 +7,8 @@ from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 
-from dronenav.maps.errors import MapError
+from dronenav.inputs import file_problem, shorten
+from dronenav.maps.errors import NotAMapFileError
 
 
 def data_dir() -> Path:
@@ -29,12 +30,14 @@ def resolve_map(name: str | Path, folders: Sequence[Path] = ()) -> Path:
     ``FOLDER/medium0.yaml``.
 
     Raises:
-        MapError: none of those; the message suggests the closest packaged or saved names
+        NotAMapFileError: none of those (or something there that is not a regular file: a
+            folder, a fifo, a device); the message suggests the closest packaged or saved names
             (for the lab's ``map_small0.yaml``: ``small0``, and that the lab's own file is
             given by its path) and lists the packaged names.
     """
     path = Path(name).expanduser()
-    if path.is_file():
+    problem = file_problem(path)
+    if problem is None:
         return path
     text = str(name)
     stem = text[:-5] if text.endswith(".yaml") else text
@@ -42,20 +45,22 @@ def resolve_map(name: str | Path, folders: Sequence[Path] = ()) -> Path:
     if bare:
         for folder in (data_dir(), *(Path(f).expanduser() for f in folders)):
             candidate = folder / f"{stem}.yaml"
-            if candidate.is_file():
+            if file_problem(candidate) is None:  # (is_file raises on a name too long)
                 return candidate
-    if path.is_dir():
-        raise MapError(f"{path}: is a folder, not a map YAML file")
+    if problem == "is a folder":
+        raise NotAMapFileError(f"{path}: is a folder, not a map YAML file")
+    if not problem.startswith("not found"):
+        raise NotAMapFileError(f"{shorten(text)}: map file {problem}")
     saved = sorted({p.stem for f in folders for p in Path(f).expanduser().glob("*.yaml")})
-    hint = _closest(Path(stem).name, [*packaged_maps(), *saved])
+    hint = _closest(shorten(Path(stem).name), [*packaged_maps(), *saved])
     if Path(stem).name.startswith("map_"):
         # dronenav's own maps share the lab's names, not its files
-        hint += f" (the lab's own {Path(stem).name}.yaml is a file: give its path)"
+        hint += f" (the lab's own {shorten(Path(stem).name)}.yaml is a file: give its path)"
     where = "".join(
-        f"; none saved as {stem}.yaml in {Path(f).expanduser()}" for f in folders if bare
+        f"; none saved as {shorten(stem)}.yaml in {Path(f).expanduser()}" for f in folders if bare
     )
-    raise MapError(
-        f"{text}: map file not found (and not a packaged map: {', '.join(packaged_maps())})"
+    raise NotAMapFileError(
+        f"{shorten(text)}: map file not found (and not a packaged map: {', '.join(packaged_maps())})"
         f"{where}{hint}"
     )
 

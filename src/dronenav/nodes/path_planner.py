@@ -41,6 +41,7 @@ has changed, so an edit takes effect on the next goal ("reloaded my_astar.py" in
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import math
@@ -52,6 +53,7 @@ import numpy as np
 import numpy.typing as npt
 
 from dronenav.graph import ClockMode, LocalGraph, ParameterError
+from dronenav.inputs import range_problem
 from dronenav.maps import (
     MapError,
     cells_to_world,
@@ -79,6 +81,7 @@ from dronenav.msgs import (
 from dronenav.nodes._common import StackNode, grid_problem, vector_problem
 from dronenav.planning import (
     FREE,
+    SAFE_DISTANCE_RANGE,
     CostGrid,
     GoalOccupiedError,
     Inflation,
@@ -134,6 +137,9 @@ class PathPlannerParams:
             be approached that much closer before the next one is sent.
         unknown: "blocked" (unknown cells, -1, are obstacles) or "free" (planned through, for
             a map that is being discovered).
+        replan: when a new map comes in flight, "always" plan again, or only when it
+            "blocked" the rest of the path (an obstacle, or a cell it inflates that the path's
+            map left clear, on a segment still to fly): for a map being discovered.
     """
 
     safe_distance: int = 1
@@ -146,10 +152,12 @@ class PathPlannerParams:
     waypoint_tolerance: float = 0.5
     min_clearance: float = 0.35
     unknown: str = "blocked"
+    replan: str = "always"
 
     def __post_init__(self) -> None:
-        if self.safe_distance < 0:
-            raise ValueError(f"safe_distance must be >= 0 cells, got {self.safe_distance}")
+        problem = range_problem("safe_distance", self.safe_distance, *SAFE_DISTANCE_RANGE, "cells")
+        if problem is not None:
+            raise ValueError(problem)
         check_planner(self.planner)  # a name, a file that exists, a module name; none loaded
         if not (math.isfinite(self.planner_timeout) and self.planner_timeout > 0):
             raise ValueError(f"planner_timeout must be > 0 s, got {self.planner_timeout}")
@@ -165,6 +173,8 @@ class PathPlannerParams:
             raise ValueError(f"waypoint_tolerance must be positive, got {self.waypoint_tolerance}")
         if self.unknown not in _UNKNOWN:
             raise ValueError(f"unknown must be free or blocked, got {self.unknown!r}")
+        if self.replan not in ("always", "blocked"):
+            raise ValueError(f"replan must be always or blocked, got {self.replan!r}")
 
     def options(self) -> PlanOptions:
         return PlanOptions(
@@ -461,8 +471,9 @@ class PathPlanner(StackNode):
         self.grid, self.occupancy, self.cost = grid, occupancy, cost
         self._publish_inflated()
         if self.flying:
-            # A map being discovered changes often: replan only when the change is in the way.
-            if not self._path_still_clear(cost):
+            # A map being discovered changes every second: with ~replan "blocked" only a
+            # change in the way of the rest of the path replans.
+            if self.params.replan == "always" or not self._path_still_clear(cost):
                 self._plan()
         else:  # a path drawn over the old map is no path over this one
             self.path_pub.publish(Path(header=self.header("map")))
@@ -485,8 +496,8 @@ class PathPlanner(StackNode):
         cells = np.array([world_to_cell_coordinates(self.grid, p[0], p[1]) for p in points])
         newly = cost.blocked | (cost.inflated & ~planned.inflated)
         rows, cols = cost.shape
-        for a, b in zip(cells[:-1], cells[1:], strict=True):
-            n = int(math.ceil(float(np.hypot(*(b - a))) / 0.25)) + 2
+        for a, b in itertools.pairwise(cells):
+            n = math.ceil(float(np.hypot(*(b - a))) / 0.25) + 2
             line = np.rint(np.linspace(a, b, n)).astype(np.intp)
             inside = (line[:, 0] >= 0) & (line[:, 0] < rows) & (line[:, 1] >= 0)
             inside &= line[:, 1] < cols

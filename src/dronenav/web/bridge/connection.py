@@ -23,6 +23,7 @@ from websockets.exceptions import ConnectionClosed
 
 from dronenav.errors import DronenavError
 from dronenav.graph import Transport
+from dronenav.inputs import clip_line
 from dronenav.web.bridge.errors import ProtocolError
 from dronenav.web.bridge.frames import FrameCache
 from dronenav.web.bridge.operations import ON_ARRIVAL, QUEUED, SUPPORTED
@@ -130,6 +131,7 @@ class Connection:
 
     def status(self, level: str, text: str, op_id: Any = None) -> None:
         """Log ``text`` and tell the client, if it listens at ``level``."""
+        text = clip_line(text)  # it may quote what the client sent
         if level == "error":
             skipped = self._log_budget.take()
             if skipped is not None:
