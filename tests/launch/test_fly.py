@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+import dronenav.launch
 from dronenav.graph import LocalGraph
 from dronenav.launch import LaunchError, launch
 from dronenav.msgs import OccupancyGrid
@@ -62,7 +63,9 @@ def test_a_bad_map_file_names_the_node_and_starts_nothing(tmp_path: Path) -> Non
     with pytest.raises(LaunchError) as info:
         launch("fly", {"map_file": str(tmp_path / "absent.yaml")}, graph, node_types=get_node_type)
     message = str(info.value)
-    assert "fly.launch:25:" in message
+    text = (Path(dronenav.launch.__file__).parent / "files" / "fly.launch").read_text()
+    line = text[: text.index('<node name="map_server"')].count("\n") + 1
+    assert f"fly.launch:{line}:" in message
     assert '<node name="map_server" type="map_server">: failed to start' in message
     assert "absent.yaml" in message
     assert graph.node_names() == []

@@ -639,7 +639,18 @@ def test_fly_launch_defaults() -> None:
         "beams": "8",
         "range_max": "10.0",
         "sensor_noise": "0.0",
+        "navigator": "planner",
     }
+
+
+def test_fly_launch_navigator_flies_a_bug_algorithm_in_place_of_the_planner() -> None:
+    plan = load_launch("fly", {"map_file": "bug_trap.yaml", "navigator": "bug1"})
+    names = [n.full_name for n in plan.nodes]
+    assert "/path_planner" not in names
+    assert "/bug_navigator" in names and names[-1] == "/range_sensor"
+    assert plan.params["/bug_navigator/algorithm"] == "bug1"
+    # the sensor ray-casts the map file itself: nothing is remapped
+    assert dict(next(n for n in plan.nodes if n.full_name == "/range_sensor").remaps) == {}
 
 
 def test_fly_launch_sensed_builds_the_map_in_flight() -> None:

@@ -46,6 +46,7 @@ ARGS: dict[str, tuple[str, ...]] = {"map_server": ("medium0",)}
 
 #: For every node type: a private parameter and a value it must refuse.
 BAD_PARAMS: dict[str, tuple[str, Any]] = {
+    "bug_navigator": ("algorithm", "bug9"),
     "map_server": ("map_file", 42),
     "mission_observer": ("virtual_cage/x", -3.0),
     "path_planner": ("safe_distance", -1),
