@@ -11,7 +11,8 @@ from types import ModuleType
 
 import pytest
 
-from dronenav.stack import MissionConfig, MissionError, run_mission
+from dronenav.errors import DronenavError
+from dronenav.stack import FlyOptions, MissionConfig, MissionError, fly_stack, run_mission
 from tests.support import ROOT
 
 
@@ -97,3 +98,13 @@ def test_the_cli_prints_the_navigators_points_as_json() -> None:
     assert doc["success"] and doc["collisions"] == 0
     assert doc["goals"][0]["navigator"]["algorithm"] == "bug1"
     assert len(doc["goals"][0]["navigator"]["leave_points"]) == 1
+
+
+def test_dronenav_fly_navigator_starts_bug_navigator_in_place_of_the_planner() -> None:
+    stack = fly_stack(FlyOptions(map_file="bug_trap", navigator="bug1"))
+    names = [n.full_name for n in stack.plan.nodes]
+    assert "/bug_navigator" in names and "/range_sensor" in names
+    assert "/path_planner" not in names
+    assert stack.plan.params["/range_sensor/beams"] == 72
+    with pytest.raises(DronenavError, match="--navigator must be planner, bug0"):
+        FlyOptions(navigator="bug7")
