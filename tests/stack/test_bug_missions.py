@@ -21,8 +21,9 @@ def bench_bugs() -> ModuleType:
     spec = importlib.util.spec_from_file_location("bench_bugs", ROOT / "bench" / "bugs.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    sys.modules.setdefault(spec.name, module)  # its dataclasses look their module up
+    spec.loader.exec_module(sys.modules[spec.name])
+    return sys.modules[spec.name]
 
 
 def test_bug1_flies_round_the_trap_and_reports_its_hit_and_leave_points() -> None:
