@@ -164,3 +164,17 @@ def test_slam_mapping_refuses_a_size_without_cells() -> None:
     graph.set_param("/slam_mapping", {"resolution": 0.5})
     with pytest.raises(ParameterError, match="width and height"):
         SlamMapping(graph)
+
+
+def test_slam_mapping_refuses_a_grid_too_big_to_hold() -> None:
+    graph = LocalGraph()
+    graph.set_param("/slam_mapping", {"resolution": 0.01, "width": 20000, "height": 20000})
+    with pytest.raises(ParameterError, match="more than the 100,000,000"):
+        SlamMapping(graph)
+    graph = LocalGraph()
+    probe = Probe(graph)
+    mapper = SlamMapping(graph)
+    probe.send("/map_metadata", MapMetaData(width=1520, height=4294967295, resolution=0.05))
+    graph.spin(0.1)
+    assert mapper.grid is None
+    assert "ignoring /map_metadata" in probe.log_text("/slam_mapping")

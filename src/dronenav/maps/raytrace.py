@@ -11,6 +11,7 @@ distance at which it enters.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +63,12 @@ def beam_cells(
     theta = np.atleast_1d(np.asarray(angles, dtype=np.float64))
     length = np.broadcast_to(np.asarray(lengths, dtype=np.float64), theta.shape)
     length = np.maximum(np.where(np.isfinite(length), length, 0.0), 0.0)
+    # Past the grid's farthest corner a beam crosses no cell of it.
+    rows_n, cols_n = shape
+    farthest = max(
+        math.hypot(cu - u, cv - v) for cu in (-0.5, cols_n - 0.5) for cv in (-0.5, rows_n - 0.5)
+    )
+    length = np.minimum(length, farthest + 1.0)
     c, s = np.cos(theta), np.sin(theta)
     x_major = np.abs(c) >= np.abs(s)
     # Shifted by half a cell, cell k spans [k, k + 1) on either axis: floor gives the index.
@@ -94,7 +101,6 @@ def beam_cells(
     xm = x_major[:, None]
     cols = np.where(xm, major, minor).astype(np.intp)
     rows = np.where(xm, minor, major).astype(np.intp)
-    rows_n, cols_n = shape
     valid = (
         np.repeat(on_beam, 2, axis=1)
         & (rows >= 0)

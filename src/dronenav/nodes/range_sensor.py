@@ -48,10 +48,10 @@ class RangeSensorParams:
     frame_id: str = "base_link"
 
     def __post_init__(self) -> None:
-        if not 1 <= self.beams <= 10000:
-            raise ValueError(f"beams must be 1 .. 10000, got {self.beams}")
-        if not (math.isfinite(self.range_max) and self.range_max > 0):
-            raise ValueError(f"range_max must be a positive number of metres, got {self.range_max}")
+        if not 1 <= self.beams <= 3600:
+            raise ValueError(f"beams must be 1 .. 3600, got {self.beams}")
+        if not (math.isfinite(self.range_max) and 0 < self.range_max <= 1000):
+            raise ValueError(f"range_max must be in (0, 1000] metres, got {self.range_max}")
         if not (0 <= self.range_min < self.range_max):
             raise ValueError(
                 f"range_min must be >= 0 and below range_max ({self.range_max} m), "

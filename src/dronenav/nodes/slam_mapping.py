@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dronenav.maps import world_to_map
+from dronenav.maps import DEFAULT_MAX_PIXELS, geometry_problem, world_to_map
 from dronenav.maps.logodds import InverseSensorModel, LogOddsGrid
 from dronenav.msgs import LaserScan, MapMetaData, OccupancyGrid, Point, Pose, PoseStamped
 from dronenav.nodes._common import StackNode
@@ -62,11 +62,17 @@ class SlamMappingParams:
             )
         if not (math.isfinite(self.resolution) and self.resolution >= 0):
             raise ValueError(f"resolution must be >= 0 m/cell, got {self.resolution}")
-        if self.resolution > 0 and not (0 < self.width <= 20000 and 0 < self.height <= 20000):
-            raise ValueError(
-                f"width and height must be 1 .. 20000 cells with a resolution, "
-                f"got {self.width} x {self.height}"
+        if self.resolution > 0:
+            if not (self.width > 0 and self.height > 0):
+                raise ValueError(
+                    f"width and height must be at least 1 cell with a resolution, "
+                    f"got {self.width} x {self.height}"
+                )
+            problem = mapped_geometry_problem(
+                self.width, self.height, self.resolution, (self.origin_x, self.origin_y, 0.0)
             )
+            if problem is not None:
+                raise ValueError(problem)
         if not all(math.isfinite(v) for v in (self.origin_x, self.origin_y)):
             raise ValueError(f"origin ({self.origin_x}, {self.origin_y}) must be finite")
         self.model  # noqa: B018 -- checks l_free, l_occ and l_clamp
@@ -77,6 +83,17 @@ class SlamMappingParams:
     def model(self) -> InverseSensorModel:
         """The inverse sensor model these parameters describe."""
         return InverseSensorModel(self.l_free, self.l_occ, self.l_clamp)
+
+
+def mapped_geometry_problem(
+    width: int, height: int, resolution: float, origin: tuple[float, float, float]
+) -> str | None:
+    """Why a grid of this geometry cannot be mapped (outside a map's physical ranges, or more
+    cells than a map image may hold), or None."""
+    problem = geometry_problem(width, height, resolution, origin)
+    if problem is None and width * height > DEFAULT_MAX_PIXELS:
+        problem = f"{width} x {height} cells is more than the {DEFAULT_MAX_PIXELS:,} a map may hold"
+    return problem
 
 
 def scan_problem(scan: LaserScan) -> str | None:
@@ -149,11 +166,19 @@ class SlamMapping(StackNode):
         self._publish_if_changed()
 
     def _on_metadata(self, info: MapMetaData) -> None:
-        if not (info.width > 0 and info.height > 0 and info.resolution > 0):
-            self.log.error(
-                f"ignoring /map_metadata: {info.width} x {info.height} cells "
-                f"@ {info.resolution} m/cell"
+        position = info.origin.position
+        problem = (
+            f"{info.width} x {info.height} cells"
+            if not (info.width > 0 and info.height > 0)
+            else mapped_geometry_problem(
+                info.width,
+                info.height,
+                info.resolution,
+                (position.x, position.y, info.origin.orientation.yaw()),
             )
+        )
+        if problem is not None:
+            self.log.error(f"ignoring /map_metadata: {problem}")
             return
         old = self.info
         same = old is not None and (
