@@ -14,12 +14,14 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
+from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, LocalGraph, Node
 from dronenav.maps import (
@@ -87,6 +89,8 @@ class MissionConfig:
             figure; 72 when exploring), reach (metres) and noise (metres), on a sensed map.
         explore_timeout_s: simulated seconds the exploration may take in all.
         coverage_every_s: simulated seconds between samples of the coverage (sensed maps).
+        record: a ``.bag`` or ``.mcap`` file to record every topic of the flight to (its
+            times are the simulated ones from the wall time the mission started); None: none.
     """
 
     map_file: str
@@ -106,8 +110,11 @@ class MissionConfig:
     sensor_noise: float = 0.0
     coverage_every_s: float = 5.0
     explore_timeout_s: float = 3600.0
+    record: FilePath | None = None
 
     def __post_init__(self) -> None:
+        if self.record is not None:
+            recording_format(FilePath(self.record))
         if self.explore:
             object.__setattr__(self, "map_source", "sensed")
         if not self.goals and not self.explore:
@@ -294,9 +301,9 @@ def run_mission(config: MissionConfig) -> MissionReport:
         "/path_planner/simplify": config.simplify,
     }
     sensed = config.map_source == "sensed"
-    extra = {} if config.unknown is None else {"unknown": config.unknown}
+    args = {} if config.unknown is None else {"unknown": config.unknown}
     if sensed:
-        extra.update(
+        args.update(
             beams=str(config.beams),
             range_max=repr(float(config.range_max)),
             sensor_noise=repr(float(config.sensor_noise)),
@@ -306,10 +313,14 @@ def run_mission(config: MissionConfig) -> MissionReport:
         config.safe_distance,
         config.planner,
         map_source=config.map_source,
-        extra_args=extra,
+        extra_args=args,
     )
     mapping: MappingReport | None = None
-    with Stack(plan, _MISSION_STACK, params=params).start() as stack:
+    extra = []
+    if config.record is not None:
+        record, started = config.record, time.time()
+        extra.append(lambda t: Recorder(t, record, time_offset=started))
+    with Stack(plan, _MISSION_STACK, params=params, extra_nodes=extra).start() as stack:
         graph = stack.graph
         # Latched /map and /map_metadata reach the observer although it joins after map_server.
         # On a sensed map the observer judges clearance against the world, not the map.
