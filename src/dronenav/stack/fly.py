@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode
 from dronenav.launch import LaunchPlan, load_launch
@@ -53,6 +54,7 @@ class FlyOptions:
         allow_origins: more web origins accepted (``--allow-origin``).
         navigator: "planner" (path_planner), or a Bug algorithm flying on the range sensor
             alone (``fly.launch navigator:=bug1``): bug0, bug1, bug2 or tangent.
+        record: a ``.bag`` or ``.mcap`` file to record every topic to while flying; None: none.
     """
 
     map_file: str = DEFAULT_MAP
@@ -68,12 +70,15 @@ class FlyOptions:
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
     navigator: str = "planner"
+    record: Path | None = None
 
     def __post_init__(self) -> None:
         if self.navigator not in ("planner", *BUG_ALGORITHMS):
             raise DronenavError(
                 f"--navigator must be planner, {', '.join(BUG_ALGORITHMS)}; got {self.navigator!r}"
             )
+        if self.record is not None:
+            recording_format(Path(self.record))
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
             raise DronenavError(
                 f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
@@ -175,7 +180,9 @@ def fly_stack(options: FlyOptions) -> Stack:
         allow_hosts=options.allow_hosts,
         allow_origins=options.allow_origins,
     )
+    record = options.record
+    extra = [] if record is None else [lambda t: Recorder(t, record)]
     # A Bug navigator's boundary following needs a denser scan than the lab's 8 beams.
     bug = {} if options.navigator == "planner" else {"navigator": options.navigator, "beams": "72"}
     plan = fly_plan(map_file, options.safe_distance, options.planner, extra_args=bug)
-    return Stack(plan, stack_options)
+    return Stack(plan, stack_options, extra_nodes=extra)

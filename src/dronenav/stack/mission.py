@@ -14,12 +14,14 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
+from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
 from dronenav.graph import ClockMode, LocalGraph, Node
 from dronenav.maps import (
@@ -97,6 +99,8 @@ class MissionConfig:
         coverage_every_s: simulated seconds between samples of the coverage (sensed maps).
         navigator: "planner" (path_planner), or a Bug algorithm flying on the range sensor
             alone: bug0, bug1, bug2 or tangent (its beams then default to 72).
+        record: a ``.bag`` or ``.mcap`` file to record every topic of the flight to (its
+            times are the simulated ones from the wall time the mission started); None: none.
     """
 
     map_file: str
@@ -117,6 +121,7 @@ class MissionConfig:
     coverage_every_s: float = 5.0
     explore_timeout_s: float = 3600.0
     navigator: str = "planner"
+    record: FilePath | None = None
 
     def __post_init__(self) -> None:
         if self.navigator not in NAVIGATORS:
@@ -125,6 +130,8 @@ class MissionConfig:
             )
         if self.navigator != "planner" and self.beams is None:
             object.__setattr__(self, "beams", NAVIGATOR_BEAMS)
+        if self.record is not None:
+            recording_format(FilePath(self.record))
         if self.explore:
             object.__setattr__(self, "map_source", "sensed")
         if not self.goals and not self.explore:
@@ -317,11 +324,11 @@ def run_mission(config: MissionConfig) -> MissionReport:
         "/path_planner/simplify": config.simplify,
     }
     sensed = config.map_source == "sensed"
-    extra = {} if config.unknown is None else {"unknown": config.unknown}
+    args = {} if config.unknown is None else {"unknown": config.unknown}
     if config.navigator != "planner":
-        extra["navigator"] = config.navigator
+        args["navigator"] = config.navigator
     if sensed or config.navigator != "planner":
-        extra.update(
+        args.update(
             beams=str(config.beams),
             range_max=repr(float(config.range_max)),
             sensor_noise=repr(float(config.sensor_noise)),
@@ -331,10 +338,14 @@ def run_mission(config: MissionConfig) -> MissionReport:
         config.safe_distance,
         config.planner,
         map_source=config.map_source,
-        extra_args=extra,
+        extra_args=args,
     )
     mapping: MappingReport | None = None
-    with Stack(plan, _MISSION_STACK, params=params).start() as stack:
+    extra = []
+    if config.record is not None:
+        record, started = config.record, time.time()
+        extra.append(lambda t: Recorder(t, record, time_offset=started))
+    with Stack(plan, _MISSION_STACK, params=params, extra_nodes=extra).start() as stack:
         graph = stack.graph
         # Latched /map and /map_metadata reach the observer although it joins after map_server.
         # On a sensed map the observer judges clearance against the world, not the map.
