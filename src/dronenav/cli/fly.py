@@ -28,14 +28,19 @@ if TYPE_CHECKING:
     from dronenav.stack import FlyOptions, Stack
 
 #: fly.launch's args as ``NAME:=VALUE`` words, and the option each one is.
-LAUNCH_ARGS = {"map_file": "map", "safe_distance": "safe_distance", "planner": "planner"}
+LAUNCH_ARGS = {
+    "map_file": "map",
+    "safe_distance": "safe_distance",
+    "planner": "planner",
+    "navigator": "navigator",
+}
 
 
 def _defaults() -> dict[str, Any]:
     """The defaults of fly.launch's args (the map's is the stack's)."""
     from dronenav.stack import DEFAULT_MAP
 
-    return {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar"}
+    return {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar", "navigator": "planner"}
 
 
 def _flag(dest: str) -> str:
@@ -74,6 +79,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         map_file=given["map"],
         safe_distance=given["safe_distance"],
         planner=given["planner"],
+        navigator=given["navigator"],
         bridge_port=args.port,
         http_port=args.http_port,
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
@@ -94,7 +100,11 @@ def run(args: argparse.Namespace) -> int:
     def ready(stack: Stack) -> None:
         print(
             f"dronenav fly: map {options.map_file}, safe distance {options.safe_distance}, "
-            f"planner {options.planner}"
+            + (
+                f"planner {options.planner}"
+                if options.navigator == "planner"
+                else f"navigator {options.navigator} (range sensor only, no map)"
+            )
         )
         hint = ""
         # Only a port picked in place of the default was "taken"; one given with --port was asked for.
@@ -117,6 +127,7 @@ SUMMARY = "Fly the simulated drone from a web page: the stack, a rosbridge endpo
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from dronenav.planning.bugs import BUG_ALGORITHMS
     from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, DEFAULT_MAP
 
@@ -156,6 +167,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help=f"one of {', '.join(planner_names())} (astar), or your own class: "
         "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
         "process of its own and is reloaded when you edit the file)",
+    )
+    parser.add_argument(
+        "--navigator",
+        default=None,
+        choices=("planner", *BUG_ALGORITHMS),
+        help="who flies to the goals: the planner (default), or a Bug algorithm on the "
+        "range sensor alone, no map",
     )
     parser.add_argument(
         "--port",
