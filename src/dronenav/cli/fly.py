@@ -17,27 +17,30 @@ from __future__ import annotations
 import argparse
 import webbrowser
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from dronenav.cli._ros1 import add_ros1_option, run_fly_ros1
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
 from dronenav.cli.run import access_arguments, add_access_options
 from dronenav.errors import DronenavError
-from dronenav.planning.planners.registry import planner_names
-from dronenav.stack import (
-    DEFAULT_BRIDGE_PORT,
-    DEFAULT_HTTP_PORT,
-    DEFAULT_MAP,
-    FlyOptions,
-    Stack,
-    default_maps_dir,
-    fly_stack,
-    run_until_stopped,
-)
+
+if TYPE_CHECKING:
+    from dronenav.stack import FlyOptions, Stack
 
 #: fly.launch's args as ``NAME:=VALUE`` words, and the option each one is.
-LAUNCH_ARGS = {"map_file": "map", "safe_distance": "safe_distance", "planner": "planner"}
-_DEFAULTS: dict[str, Any] = {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar"}
+LAUNCH_ARGS = {
+    "map_file": "map",
+    "safe_distance": "safe_distance",
+    "planner": "planner",
+    "navigator": "navigator",
+}
+
+
+def _defaults() -> dict[str, Any]:
+    """The defaults of fly.launch's args (the map's is the stack's)."""
+    from dronenav.stack import DEFAULT_MAP
+
+    return {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar", "navigator": "planner"}
 
 
 def _flag(dest: str) -> str:
@@ -47,7 +50,8 @@ def _flag(dest: str) -> str:
 def launch_args(args: argparse.Namespace) -> dict[str, Any]:
     """The map, safe distance and planner from the options and the ``NAME:=VALUE`` words
     (each given once, either way), with the defaults for the rest."""
-    values = {dest: getattr(args, dest) for dest in _DEFAULTS}
+    defaults = _defaults()
+    values = {dest: getattr(args, dest) for dest in defaults}
     for name, text in parse_assignments(getattr(args, "assignments", [])).items():
         dest = LAUNCH_ARGS.get(name)
         if dest is None:
@@ -64,15 +68,18 @@ def launch_args(args: argparse.Namespace) -> dict[str, Any]:
                 ) from None
         else:
             values[dest] = text
-    return {dest: _DEFAULTS[dest] if v is None else v for dest, v in values.items()}
+    return {dest: defaults[dest] if v is None else v for dest, v in values.items()}
 
 
 def options_from_args(args: argparse.Namespace) -> FlyOptions:
+    from dronenav.stack import FlyOptions, default_maps_dir
+
     given = launch_args(args)
     return FlyOptions(
         map_file=given["map"],
         safe_distance=given["safe_distance"],
         planner=given["planner"],
+        navigator=given["navigator"],
         bridge_port=args.port,
         http_port=args.http_port,
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
@@ -86,12 +93,18 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
 def run(args: argparse.Namespace) -> int:
     if args.ros1:
         return run_fly_ros1(args)
+    from dronenav.stack import DEFAULT_BRIDGE_PORT, fly_stack, run_until_stopped
+
     options = options_from_args(args)
 
     def ready(stack: Stack) -> None:
         print(
             f"dronenav fly: map {options.map_file}, safe distance {options.safe_distance}, "
-            f"planner {options.planner}"
+            + (
+                f"planner {options.planner}"
+                if options.navigator == "planner"
+                else f"navigator {options.navigator} (range sensor only, no map)"
+            )
         )
         hint = ""
         # Only a port picked in place of the default was "taken"; one given with --port was asked for.
@@ -110,11 +123,18 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+SUMMARY = "Fly the simulated drone from a web page: the stack, a rosbridge endpoint and the page."
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from dronenav.planning.bugs import BUG_ALGORITHMS
+    from dronenav.planning.planners.registry import planner_names
+    from dronenav.stack import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, DEFAULT_MAP
+
     parser = add_command(
         subparsers,
         "fly",
-        "Fly the simulated drone from a web page: the stack, a rosbridge endpoint and the page.",
+        SUMMARY,
         "dronenav fly --map bug_trap --safe-distance 2 --no-browser\n"
         "  dronenav fly map_file:=gap.yaml safe_distance:=2",
     )
@@ -147,6 +167,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help=f"one of {', '.join(planner_names())} (astar), or your own class: "
         "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
         "process of its own and is reloaded when you edit the file)",
+    )
+    parser.add_argument(
+        "--navigator",
+        default=None,
+        choices=("planner", *BUG_ALGORITHMS),
+        help="who flies to the goals: the planner (default), or a Bug algorithm on the "
+        "range sensor alone, no map",
     )
     parser.add_argument(
         "--port",

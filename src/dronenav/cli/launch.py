@@ -3,22 +3,33 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from dronenav.cli._ros1 import add_ros1_option, ros_packages, run_ros1
 from dronenav.cli._util import IntermixedParser, add_command, parse_assignments
 from dronenav.cli.run import add_page_options, add_run_options, page_options, run_plan
-from dronenav.launch import load_launch, packaged_launch_files
-from dronenav.launch.summary import dump_params, node_names, summary
+
+
+def _packaged_names() -> str:
+    """The packaged launch files, as ``dronenav.launch.packaged_launch_files`` lists them, read
+    from their folder without importing the launch package (the summary is read at once)."""
+    folder = Path(__file__).resolve().parents[1] / "launch" / "files"
+    return ", ".join(sorted(p.name for p in folder.glob("*.launch")))
+
+
+SUMMARY = (
+    "Start the nodes of a roslaunch XML file until Ctrl-C, on wall time, with the "
+    "rosbridge endpoint on 127.0.0.1:9090 (and with --page, the web page on 8080). FILE "
+    f"is a path or a packaged launch file ({_packaged_names()}); name:=value sets the file's "
+    "<arg>s."
+)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    packaged = ", ".join(packaged_launch_files())
     parser = add_command(
         subparsers,
         "launch",
-        "Start the nodes of a roslaunch XML file until Ctrl-C, on wall time, with the "
-        "rosbridge endpoint on 127.0.0.1:9090 (and with --page, the web page on 8080). FILE "
-        f"is a path or a packaged launch file ({packaged}); name:=value sets the file's <arg>s.",
+        SUMMARY,
         "dronenav launch fly.launch map_file:=gap.yaml safe_distance:=2 --page\n"
         "  dronenav launch fly --print\n"
         "  dronenav launch fly --speed 2 --port 9091",
@@ -59,6 +70,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def run(args: argparse.Namespace) -> int:
+    from dronenav.launch import load_launch
+    from dronenav.launch.summary import dump_params, node_names, summary
+
     # over ROS 1, a launch file may also name the nodes of the ROS packages on ROS_PACKAGE_PATH
     more = ros_packages() if args.ros1 else None
     plan = load_launch(args.file, parse_assignments(args.assignments), more_packages=more)

@@ -8,20 +8,21 @@ import logging
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dronenav.cli._progress import ProgressLine, wants_progress
 from dronenav.cli._util import add_command, check_output
-from dronenav.maps import load_map
-from dronenav.msgs import OccupancyGrid
-from dronenav.planning.planners.registry import planner_names
-from dronenav.stack import (
-    DEFAULT_ALTITUDE,
-    GoalReport,
-    MissionConfig,
-    MissionError,
-    MissionProgress,
-    MissionReport,
-    run_mission,
+
+if TYPE_CHECKING:
+    from dronenav.msgs import OccupancyGrid
+    from dronenav.stack import GoalReport, MissionProgress, MissionReport
+
+
+SUMMARY = (
+    "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
+    "report each goal: reached or why not, time, path, distance flown, clearance; and "
+    "collisions and cage violations. Exit status 1 when a goal is missed or anything "
+    "went wrong."
 )
 
 #: GIF frames by default, and the plot's longest side in a frame, pixels.
@@ -31,13 +32,13 @@ GIF_SIZE = 480
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav mission``."""
+    from dronenav.planning.planners.registry import planner_names
+    from dronenav.stack import DEFAULT_ALTITUDE, EXPLORE_BEAMS, NAVIGATOR_BEAMS, NAVIGATORS
+
     parser = add_command(
         subparsers,
         "mission",
-        "Fly the whole stack over a map in simulated time (as fast as the CPU allows) and "
-        "report each goal: reached or why not, time, path, distance flown, clearance; and "
-        "collisions and cage violations. Exit status 1 when a goal is missed or anything "
-        "went wrong.",
+        SUMMARY,
         "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --png flight.png",
     )
     parser.add_argument(
@@ -48,7 +49,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="append",
         nargs="+",
         type=float,
-        required=True,
         metavar="X Y [Z]",
         help=f"a goal in metres (Z defaults to {DEFAULT_ALTITUDE:g}); repeat for more, "
         "flown in order",
@@ -64,11 +64,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "my_astar.py:AStarPlanner",
     )
     parser.add_argument(
+        "--navigator",
+        choices=NAVIGATORS,
+        default="planner",
+        help="who flies to the goals: the planner (default) on the map, or a Bug algorithm "
+        f"on the range sensor alone (its beams default to {NAVIGATOR_BEAMS})",
+    )
+    parser.add_argument(
         "--timeout",
         type=float,
-        default=120.0,
         metavar="SIM_SECONDS",
-        help="simulated seconds allowed per goal (default 120)",
+        help="simulated seconds allowed per goal (default 120; 600 with a Bug navigator)",
     )
     parser.add_argument(
         "--no-simplify", action="store_true", help="fly every cell of the path as a waypoint"
@@ -95,6 +101,54 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="FILE.bag|FILE.mcap",
         help="record every topic of the flight to a ROS 1 bag or an MCAP file",
     )
+    sensing = parser.add_argument_group(
+        "maps built in flight",
+        "The range sensor ray-casts the map file (the world); slam_mapping builds /map from "
+        "its scans; the report gains coverage and accuracy.",
+    )
+    sensing.add_argument(
+        "--sensed",
+        action="store_true",
+        help="fly on the map built in flight (map_source:=sensed) instead of the map file",
+    )
+    sensing.add_argument(
+        "--explore",
+        action="store_true",
+        help="after the goals (if any), fly to frontiers until none is reachable (implies "
+        "--sensed)",
+    )
+    sensing.add_argument(
+        "--save-map",
+        metavar="OUT.yaml",
+        help="save the sensed map there at the end (trinary PGM + YAML, replacing them)",
+    )
+    sensing.add_argument(
+        "--unknown",
+        choices=("free", "blocked"),
+        help="plan through unknown cells or around them (default: free on a sensed map, "
+        "blocked on a file)",
+    )
+    sensing.add_argument(
+        "--beams",
+        type=int,
+        help=f"the range sensor's beams (default 8; {EXPLORE_BEAMS} with --explore)",
+    )
+    sensing.add_argument(
+        "--range-max", type=float, default=10.0, help="the sensor's reach, metres (default 10)"
+    )
+    sensing.add_argument(
+        "--sensor-noise",
+        type=float,
+        default=0.0,
+        help="standard deviation of the sensor's noise, metres (default 0)",
+    )
+    sensing.add_argument(
+        "--explore-timeout",
+        type=float,
+        default=3600.0,
+        metavar="SIM_SECONDS",
+        help="simulated seconds the exploration may take (default 3600)",
+    )
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument(
         "-v", "--verbose", action="store_true", help="show the nodes' info log on stderr"
@@ -103,6 +157,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _goals(raw: list[list[float]]) -> list[tuple[float, float, float]]:
+    from dronenav.stack import DEFAULT_ALTITUDE, MissionError
+
     goals = []
     for values in raw:
         if len(values) not in (2, 3):
@@ -126,6 +182,12 @@ def _goal_line(index: int, g: GoalReport) -> str:
         outcome = f"NOT reached: {g.reason}"
     clearance = "inf" if math.isinf(g.min_clearance_m) else f"{g.min_clearance_m:.2f} m"
     path = " -> ".join(f"({_fmt(x)}, {_fmt(y)})" for x, y in g.path) or "none"
+    if g.navigator is not None:  # a Bug navigator's path is its whole track: its points say more
+        points = ", ".join(
+            f"{kind} " + (" ".join(f"({x:.1f}, {y:.1f})" for x, y in g.navigator[key]) or "none")
+            for kind, key in (("hit", "hit_points"), ("leave", "leave_points"))
+        )
+        path = f"{len(g.path)} track poses; {points}"
     return (
         f"goal {index} ({where}): {outcome}\n"
         f"  {g.sim_time_s:.2f} s simulated, flown {g.flown_m:.2f} m, "
@@ -141,12 +203,27 @@ def format_report(report: MissionReport) -> str:
         f"refused requests {report.refused_requests}; {report.sim_time_s:.1f} s simulated "
         f"in {report.wall_time_s:.2f} s"
     )
+    m = report.mapping
+    if m is not None:
+        explored = (
+            f"; explored: {m.frontier_goals} frontier goals ({m.frontier_goals_missed} missed), "
+            f"{m.frontiers_left} reachable frontier cells left"
+            if m.explored
+            else ""
+        )
+        saved = f"; saved {m.saved_map}" if m.saved_map else ""
+        lines.append(
+            f"sensed map: coverage {m.coverage:.1%}, accuracy {m.accuracy:.1%}{explored}{saved}"
+        )
     lines.append("mission succeeded" if report.success else "mission FAILED")
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
     """Fly the mission; 0 when every goal was reached with no collision or cage violation."""
+    from dronenav.maps import load_map
+    from dronenav.stack import MissionConfig, MissionError, run_mission
+
     # Warnings (refused requests, collisions) always show; the info log only when asked.
     logging.basicConfig(
         level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s"
@@ -158,11 +235,20 @@ def run(args: argparse.Namespace) -> int:
     grid = load_map(args.map)  # a bad map: one line here, not a node failing to start
     config = MissionConfig(
         map_file=args.map,
-        goals=_goals(args.goal),
+        goals=_goals(args.goal or []),
         safe_distance=args.safe_distance,
         planner=args.planner,
-        timeout_s=args.timeout,
+        timeout_s=args.timeout or (120.0 if args.navigator == "planner" else 600.0),
         simplify=not args.no_simplify,
+        map_source="sensed" if args.sensed or args.explore else "file",
+        unknown=args.unknown,
+        explore=args.explore,
+        save_map=args.save_map,
+        beams=args.beams,
+        range_max=args.range_max,
+        sensor_noise=args.sensor_noise,
+        explore_timeout_s=args.explore_timeout,
+        navigator=args.navigator,
         record=args.record,
     )
     line = ProgressLine(enabled=wants_progress(sys.stderr, json_output=args.json))
@@ -199,7 +285,8 @@ def progress_text(p: MissionProgress) -> str:
 
 
 def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
-    from dronenav.stack import flight_image  # Pillow drawing only when a picture is asked for
+    # Pillow drawing only when a picture is asked for
+    from dronenav.stack import MissionError, flight_image
 
     try:
         flight_image(grid, report).save(out, format="PNG")
@@ -211,7 +298,7 @@ def _write_png(grid: OccupancyGrid, report: MissionReport, out: Path) -> str:
 def _write_gif(
     grid: OccupancyGrid, report: MissionReport, out: Path, frames: int, line: ProgressLine
 ) -> str:
-    from dronenav.stack import flight_frames
+    from dronenav.stack import MissionError, flight_frames
 
     def drawing(k: int, n: int) -> None:
         line.show(f"drawing {out}: frame {k} of {n}")

@@ -14,8 +14,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command, has_display
-from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
-from dronenav.web.server import DEFAULT_HTTP_PORT
 
 if TYPE_CHECKING:
     from dronenav.stack import Stack
@@ -59,12 +57,20 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+SUMMARY = (
+    "Play a recording (a ROS 1 bag or an MCAP file) into the page: its topics at their "
+    "recorded times, with the rosbridge endpoint and the page."
+)
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
+    from dronenav.web.server import DEFAULT_HTTP_PORT
+
     parser = add_command(
         subparsers,
         "play",
-        "Play a recording (a ROS 1 bag or an MCAP file) into the page: its topics at their "
-        "recorded times, with the rosbridge endpoint and the page.",
+        SUMMARY,
         "dronenav play flight.bag --speed 2 --loop --no-browser",
     )
     parser.add_argument("file", type=Path, metavar="FILE.bag|FILE.mcap", help="the recording")

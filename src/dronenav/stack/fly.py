@@ -18,6 +18,7 @@ from dronenav.graph import ClockMode
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import data_dir, load_map, resolve_map
 from dronenav.planning import UnknownPlannerError
+from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.planning.planners.registry import check_planner, planner_names
 from dronenav.planning.planners.spec import PlannerSpecError, parse_planner_spec
 from dronenav.stack.assembly import Stack
@@ -51,6 +52,8 @@ class FlyOptions:
         token: the secret clients must give; None: none on loopback, else a new one.
         allow_hosts: more names accepted in ``Host`` (``--allow-host``).
         allow_origins: more web origins accepted (``--allow-origin``).
+        navigator: "planner" (path_planner), or a Bug algorithm flying on the range sensor
+            alone (``fly.launch navigator:=bug1``): bug0, bug1, bug2 or tangent.
         record: a ``.bag`` or ``.mcap`` file to record every topic to while flying; None: none.
     """
 
@@ -66,9 +69,14 @@ class FlyOptions:
     token: str | None = field(default=None, repr=False)
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
+    navigator: str = "planner"
     record: Path | None = None
 
     def __post_init__(self) -> None:
+        if self.navigator not in ("planner", *BUG_ALGORITHMS):
+            raise DronenavError(
+                f"--navigator must be planner, {', '.join(BUG_ALGORITHMS)}; got {self.navigator!r}"
+            )
         if self.record is not None:
             recording_format(Path(self.record))
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
@@ -122,9 +130,29 @@ def map_argument(map_file: str, maps_dir: Path | None = None) -> str:
     return map_file
 
 
-def fly_plan(map_file: str, safe_distance: int, planner: str) -> LaunchPlan:
-    """``fly.launch`` with its ``map_file``, ``safe_distance`` and ``planner`` args."""
-    args = {"map_file": map_file, "safe_distance": str(safe_distance), "planner": planner}
+#: fly.launch's ``map_source`` choices: the map file on /map, or the map built in flight.
+MAP_SOURCES = ("file", "sensed")
+
+
+def fly_plan(
+    map_file: str,
+    safe_distance: int,
+    planner: str,
+    *,
+    map_source: str = "file",
+    extra_args: dict[str, str] | None = None,
+) -> LaunchPlan:
+    """``fly.launch`` with its ``map_file``, ``safe_distance``, ``planner`` and
+    ``map_source`` args, and any ``extra_args`` (``unknown``, ``beams``, ...)."""
+    if map_source not in MAP_SOURCES:
+        raise DronenavError(f"map_source must be file or sensed, got {map_source!r}")
+    args = {
+        "map_file": map_file,
+        "safe_distance": str(safe_distance),
+        "planner": planner,
+        **({"map_source": map_source} if map_source != "file" else {}),
+        **(extra_args or {}),
+    }
     return load_launch("fly.launch", args)
 
 
@@ -160,5 +188,7 @@ def fly_stack(options: FlyOptions) -> Stack:
     )
     record = options.record
     extra = [] if record is None else [lambda t: Recorder(t, record)]
-    plan = fly_plan(map_file, options.safe_distance, options.planner)
+    # A Bug navigator's boundary following needs a denser scan than the lab's 8 beams.
+    bug = {} if options.navigator == "planner" else {"navigator": options.navigator, "beams": "72"}
+    plan = fly_plan(map_file, options.safe_distance, options.planner, extra_args=bug)
     return Stack(plan, stack_options, extra_nodes=extra)
