@@ -19,7 +19,6 @@ import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dronenav.cli._ros1 import add_ros1_option, run_fly_ros1
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
 from dronenav.cli.run import access_arguments, add_access_options
 from dronenav.errors import DronenavError
@@ -92,6 +91,8 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
 
 def run(args: argparse.Namespace) -> int:
     if args.ros1:
+        from dronenav.cli._ros1 import run_fly_ros1
+
         return run_fly_ros1(args)
     from dronenav.stack import DEFAULT_BRIDGE_PORT, fly_stack, run_until_stopped
 
@@ -208,5 +209,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     add_access_options(parser)
+    from dronenav.cli._ros1 import add_ros1_option
+
     add_ros1_option(parser)
     parser.set_defaults(func=run)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from dronenav.cli._ros1 import add_ros1_option, ros_packages, run_ros1
 from dronenav.cli._util import IntermixedParser, add_command, parse_assignments
 from dronenav.cli.run import add_page_options, add_run_options, page_options, run_plan
 
@@ -65,11 +64,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     add_run_options(parser)
     add_page_options(parser)
+    from dronenav.cli._ros1 import add_ros1_option
+
     add_ros1_option(parser)
     parser.set_defaults(func=run, show=None)
 
 
 def run(args: argparse.Namespace) -> int:
+    from dronenav.cli._ros1 import ros_packages, run_ros1
     from dronenav.launch import load_launch
     from dronenav.launch.summary import dump_params, node_names, summary
 

@@ -286,10 +286,10 @@ class MissionReport:
                 goal["min_clearance_m"] = None
             if goal["final_position"] is not None:
                 goal["final_position"] = list(goal["final_position"])
-        for key in ("track", "collision_points", "refused_points"):
-            doc[key] = [[round(v, 3) for v in sample] for sample in doc[key]]
             if goal["navigator"] is None:
                 del goal["navigator"]  # the planner's report is as it always was
+        for key in ("track", "collision_points", "refused_points"):
+            doc[key] = [[round(v, 3) for v in sample] for sample in doc[key]]
         if doc["mapping"] is None:
             del doc["mapping"]  # a map file's report is as it always was
         else:
