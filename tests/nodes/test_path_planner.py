@@ -284,6 +284,22 @@ def test_keep_clear_flies_the_grid_path_where_a_shortcut_grazes_a_corner() -> No
     assert keep_clear(raw, straight, blocked, 0.1).tolist() == straight.tolist()
 
 
+def test_keep_clear_steps_around_a_corner_an_any_angle_shortcut_grazes() -> None:
+    # Theta*'s path is its turning points alone: no grid path lies between them to fall back
+    # to, and its line of sight passed the corner (1.5, 2.5) at 0.22 cells (a drone of 0.2 m on
+    # a 0.5 m map hit it).
+    blocked = np.zeros((4, 7), dtype=bool)
+    blocked[2, 2] = True
+    any_angle = np.array([[0, 0], [3, 6]])
+    kept = keep_clear(any_angle, any_angle, blocked, 0.35)
+    assert kept[0].tolist() == [0, 0] and kept[-1].tolist() == [3, 6]
+    assert len(kept) > 2
+    assert all(
+        segment_clearance(blocked, a, b, 0.5) >= 0.5 for a, b in zip(kept, kept[1:], strict=False)
+    )
+    assert not any(blocked[r, c] for r, c in kept)
+
+
 def test_world_to_cell_coordinates() -> None:
     grid = grid_from_rows(["...."] * 3, resolution=0.5, origin=(-1.0, 2.0))
     assert world_to_cell_coordinates(grid, -0.75, 2.25).tolist() == [0.0, 0.0]  # (row, col)

@@ -92,6 +92,7 @@ from dronenav.planning import (
     StartOccupiedError,
     build_cost_grid,
     get_planner,
+    grid_search,
     obstacle_distance,
     plan_on_cost_grid,
 )
@@ -287,11 +288,31 @@ def keep_clear(
     for n in range(len(simplified) - 1):
         i, j = positions[n], positions[n + 1]
         a, b = simplified[n], simplified[n + 1]
-        if j - i > 1 and segment_clearance(blocked, a, b, reach) < reach:
+        if segment_clearance(blocked, a, b, reach) >= reach:
+            out.append(b)
+        elif j - i > 1:
             out.extend(drop_collinear(raw[i : j + 1])[1:])
         else:
-            out.append(b)
+            out.extend(grid_steps(blocked, a, b)[1:])
     return np.asarray(out, dtype=np.int64)
+
+
+def grid_steps(
+    blocked: npt.NDArray[np.bool_], a: npt.NDArray[np.int64], b: npt.NDArray[np.int64]
+) -> npt.NDArray[np.int64]:
+    """The turning cells of a grid path from ``a`` to ``b`` around ``blocked``, ``a`` and ``b``
+    included; ``[a, b]`` when there is none. An any-angle planner's line of sight may pass an
+    obstacle's corner closer than the drone's radius; grid steps through cell centres never
+    cut one."""
+    if np.abs(b - a).max() <= 1:
+        return np.asarray([a, b], dtype=np.int64)
+    try:
+        path = grid_search(blocked, tuple(int(v) for v in a), tuple(int(v) for v in b)).path
+    except PlanningError:  # an end in an obstacle: nothing better to fly
+        path = None
+    if path is None:
+        return np.asarray([a, b], dtype=np.int64)
+    return drop_collinear(np.asarray(path, dtype=np.int64))
 
 
 def search_message(result: PlanResult | None, width: int) -> Int32MultiArray:

@@ -101,7 +101,13 @@ def check_planner(spec: object) -> str:
     """``spec`` when it names a planner one could load (a known name, an existing file, a module
     name), without importing anything; else :class:`UnknownPlannerError` listing the names."""
     parsed = parse_planner_spec(spec)
-    if parsed.kind is SpecKind.NAME and parsed.text not in planner_names():
+    # A registered name needs no look at the installed packages (which reads every one's
+    # metadata: tens of milliseconds per stack started).
+    if (
+        parsed.kind is SpecKind.NAME
+        and parsed.text not in _REGISTRY
+        and parsed.text not in planner_names()
+    ):
         known = ", ".join(planner_names())
         raise UnknownPlannerError(
             f"unknown planner {parsed.text!r}; registered: {known}; or name a class in a file "
