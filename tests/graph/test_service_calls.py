@@ -101,3 +101,35 @@ def test_the_service_timeout_is_positive_finite_seconds(seconds: float) -> None:
         LocalGraph(service_timeout=seconds)
     with pytest.raises(ValueError, match="service_timeout"):
         LocalOptions(service_timeout=seconds)
+
+
+def test_a_serialized_handler_that_hangs_is_named_in_the_log(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    # Python cannot stop the thread: the graph waits for the handler, and the log says which.
+    graph = LocalGraph(Clock(ClockMode.WALL), service_timeout=0.3)
+    release = threading.Event()
+    Node("provider", graph).create_service(
+        "/stuck",
+        SetBool,
+        lambda request: release.wait(10) and SetBoolResponse(),  # type: ignore[return-value]
+    )
+    graph.start()
+    try:
+        with caplog.at_level("WARNING", logger="dronenav.graph"):
+            with pytest.raises(ServiceError, match=r"/stuck did not answer within 0\.3 s"):
+                graph.call_service("/stuck", SetBool, SetBoolRequest())
+            held = [r.getMessage() for r in caplog.records if r.levelname == "ERROR"]
+            assert len(held) == 1, held
+            assert "/stuck's handler has run for 0.3 s" in held[0]
+            assert "holds the graph" in held[0] and "concurrent" in held[0]
+            release.set()
+            deadline = time.monotonic() + 5
+            while time.monotonic() < deadline and not any(
+                "ended after its caller gave up" in r.getMessage() for r in caplog.records
+            ):
+                time.sleep(0.02)
+        assert any("ended after its caller gave up" in r.getMessage() for r in caplog.records)
+    finally:
+        release.set()
+        graph.shutdown()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from typing import Any
@@ -294,9 +295,7 @@ def test_keep_clear_steps_around_a_corner_an_any_angle_shortcut_grazes() -> None
     kept = keep_clear(any_angle, any_angle, blocked, 0.35)
     assert kept[0].tolist() == [0, 0] and kept[-1].tolist() == [3, 6]
     assert len(kept) > 2
-    assert all(
-        segment_clearance(blocked, a, b, 0.5) >= 0.5 for a, b in zip(kept, kept[1:], strict=False)
-    )
+    assert all(segment_clearance(blocked, a, b, 0.5) >= 0.5 for a, b in itertools.pairwise(kept))
     assert not any(blocked[r, c] for r, c in kept)
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
-from dronenav.cli.run import access_arguments, add_access_options
+from dronenav.cli.run import access_arguments, add_access_options, add_service_timeout_option
 from dronenav.errors import DronenavError
 from dronenav.planning.planners.registry import planner_names
 from dronenav.stack import (
@@ -77,6 +77,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
         speed=args.speed,
         open_browser=not args.no_browser,
+        service_timeout=args.service_timeout,
         **access_arguments(args),
     )
 
@@ -167,5 +168,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--speed", type=float, default=1.0, help="simulated time per wall second (1.0)"
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    add_service_timeout_option(parser)
     add_access_options(parser)
     parser.set_defaults(func=run)

@@ -24,7 +24,26 @@ if TYPE_CHECKING:
 # planners, numba and scipy, which parsing options or printing a launch file does not need.
 
 _ACCESS_OPTIONS = ("--host", "--token", "--allow-host", "--allow-origin")
-_RUN_OPTIONS = ("--speed", "--sim-time-speed", "--port", "--no-bridge", *_ACCESS_OPTIONS)
+_RUN_OPTIONS = (
+    "--speed",
+    "--sim-time-speed",
+    "--port",
+    "--no-bridge",
+    "--service-timeout",
+    *_ACCESS_OPTIONS,
+)
+
+
+def add_service_timeout_option(parser: argparse.ArgumentParser) -> None:
+    """``--service-timeout``: shared by ``fly``, ``launch`` and ``run``."""
+    parser.add_argument(
+        "--service-timeout",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="seconds a service call waits for its handler, a node's or a bridge client's, "
+        "before it fails (default 5)",
+    )
 
 
 def add_access_options(parser: argparse.ArgumentParser) -> None:
@@ -74,6 +93,7 @@ def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
 
 def add_run_options(parser: argparse.ArgumentParser) -> None:
     """The options shared by ``dronenav launch`` and ``dronenav run``."""
+    add_service_timeout_option(parser)
     parser.add_argument(
         "--speed",
         "--sim-time-speed",
@@ -153,7 +173,12 @@ def run_options(args: argparse.Namespace, page: PageOptions | None = None) -> Ru
     from dronenav.stack import RunOptions
 
     return RunOptions(
-        speed=args.speed, bridge=args.bridge, port=args.port, page=page, **access_arguments(args)
+        speed=args.speed,
+        bridge=args.bridge,
+        port=args.port,
+        page=page,
+        service_timeout=args.service_timeout,
+        **access_arguments(args),
     )
 
 

@@ -16,7 +16,7 @@ from dronenav.graph.errors import (
     TransportOptionError,
     UnknownTransportError,
 )
-from dronenav.graph.local import LocalGraph, LocalOptions
+from dronenav.graph.local import DEFAULT_SERVICE_TIMEOUT, LocalGraph, LocalOptions
 from dronenav.graph.names import resolve
 from dronenav.graph.node import Node, NodeLogger
 from dronenav.graph.params import ParameterServer, load_params
@@ -38,6 +38,7 @@ from dronenav.graph.transport import (
 )
 
 __all__ = [
+    "DEFAULT_SERVICE_TIMEOUT",
     "ENTRY_POINT_GROUP",
     "Clock",
     "ClockMode",

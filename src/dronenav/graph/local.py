@@ -312,7 +312,16 @@ class LocalGraph(Transport):
                     with self._lock:
                         if call.abandoned:  # its caller gave up while the executor was busy
                             return
+                        call.holding = True
                         call.response = self._answer(srv, request)
+                        call.holding = False
+                    if call.abandoned:
+                        _log.warning(
+                            "[%s] service %s's handler ended after its caller gave up; "
+                            "the graph waited for it meanwhile",
+                            srv.node,
+                            srv.name,
+                        )
             except BaseException as exc:  # handed to the caller, who raises it
                 call.error = exc
             finally:
@@ -327,6 +336,16 @@ class LocalGraph(Transport):
             raise
         if not call.done.wait(timeout):
             call.abandoned = True
+            if call.holding:
+                # Python cannot stop a thread: say which handler stops the clock and the nodes.
+                _log.error(
+                    "[%s] service %s's handler has run for %g s (service_timeout) and holds "
+                    "the graph: the clock and every callback wait until it returns (a handler "
+                    "that waits on something outside the graph must be advertised concurrent)",
+                    srv.node,
+                    srv.name,
+                    timeout,
+                )
             raise ServiceError(
                 f"service {srv.name} did not answer within {timeout:g} s (service_timeout)"
             )
@@ -534,6 +553,7 @@ class _Call:
     response: Message | None = None
     error: BaseException | None = None
     abandoned: bool = False
+    holding: bool = False  # its serialized handler runs, under the graph's lock
 
 
 def check_service_timeout(seconds: float) -> None:

@@ -22,7 +22,7 @@ from dronenav.nodes import get_node_type
 from dronenav.nodes.sim_control import SimControl
 from dronenav.stack.options import DEFAULT_BRIDGE_PORT, HOST, StackOptions
 from dronenav.web.access import Access, url_host
-from dronenav.web.bridge import RosbridgeServer
+from dronenav.web.bridge import BridgeOptions, RosbridgeServer
 from dronenav.web.server import DEFAULT_HTTP_PORT, WebConfig, WebServer, port_is_free
 
 _log = logging.getLogger(__name__)
@@ -74,7 +74,10 @@ class Stack:
     ) -> None:
         self.plan = plan
         self.options = options if options is not None else StackOptions()
-        self._graph = LocalGraph(Clock(self.options.clock, speed=self.options.speed))
+        self._graph = LocalGraph(
+            Clock(self.options.clock, speed=self.options.speed),
+            service_timeout=self.options.service_timeout,
+        )
         o = self.options
         self.access = Access.serving(
             o.host, token=o.token, allow_hosts=o.allow_hosts, allow_origins=o.allow_origins
@@ -149,7 +152,13 @@ class Stack:
                 self._graph.start()
             if o.bridge:
                 port = pick_port(o.bridge_port, DEFAULT_BRIDGE_PORT, o.host)
-                self.bridge = RosbridgeServer(self._graph, o.host, port, access=self.access)
+                self.bridge = RosbridgeServer(
+                    self._graph,
+                    o.host,
+                    port,
+                    access=self.access,
+                    options=BridgeOptions(service_timeout=o.service_timeout),
+                )
                 self.bridge.start()
             if o.page is not None:
                 assert self.bridge is not None  # StackOptions: a page needs the bridge

@@ -13,14 +13,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dronenav.errors import DronenavError
-from dronenav.graph import ClockMode
+from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import data_dir, load_map, resolve_map
 from dronenav.planning import UnknownPlannerError
 from dronenav.planning.planners.registry import check_planner, planner_names
 from dronenav.planning.planners.spec import PlannerSpecError, parse_planner_spec
 from dronenav.stack.assembly import Stack
-from dronenav.stack.options import HOST, PageOptions, StackOptions
+from dronenav.stack.options import HOST, PageOptions, StackOptions, check_service_timeout
 
 #: The map ``dronenav fly`` flies when none is given.
 DEFAULT_MAP = "medium0.yaml"
@@ -50,6 +50,7 @@ class FlyOptions:
         token: the secret clients must give; None: none on loopback, else a new one.
         allow_hosts: more names accepted in ``Host`` (``--allow-host``).
         allow_origins: more web origins accepted (``--allow-origin``).
+        service_timeout: seconds a service call waits for its handler (``--service-timeout``).
     """
 
     map_file: str = DEFAULT_MAP
@@ -64,8 +65,10 @@ class FlyOptions:
     token: str | None = field(default=None, repr=False)
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
+    service_timeout: float = DEFAULT_SERVICE_TIMEOUT
 
     def __post_init__(self) -> None:
+        check_service_timeout(self.service_timeout)
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
             raise DronenavError(
                 f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
@@ -146,5 +149,6 @@ def fly_stack(options: FlyOptions) -> Stack:
         token=options.token,
         allow_hosts=options.allow_hosts,
         allow_origins=options.allow_origins,
+        service_timeout=options.service_timeout,
     )
     return Stack(fly_plan(map_file, options.safe_distance, options.planner), stack_options)

@@ -7,13 +7,23 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dronenav.errors import DronenavError
-from dronenav.graph import ClockMode
+from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
+from dronenav.inputs import range_problem
 from dronenav.web.access import Access
 from dronenav.web.bridge import DEFAULT_HOST
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
 
 #: The address the rosbridge endpoint and the page listen on: this machine only.
 HOST = DEFAULT_HOST
+
+
+def check_service_timeout(seconds: float) -> None:
+    """Refuse a service timeout that is not 0.1 .. 3600 seconds (``--service-timeout``)."""
+    if isinstance(seconds, bool) or not isinstance(seconds, int | float):
+        raise DronenavError(f"--service-timeout must be seconds, got {seconds!r}")
+    problem = range_problem("--service-timeout", seconds, 0.1, 3600.0, "s")
+    if problem is not None:
+        raise DronenavError(problem)
 
 
 def _check_port(what: str, port: int | None) -> None:
@@ -68,6 +78,8 @@ class StackOptions:
             loopback, a new one when ``host`` is beyond loopback.
         allow_hosts: more names accepted in ``Host`` (``--allow-host``).
         allow_origins: more web origins accepted (``--allow-origin``).
+        service_timeout: seconds a service call waits for its handler (a node's or a bridge
+            client's) before it fails (``--service-timeout``).
     """
 
     clock: ClockMode = ClockMode.WALL
@@ -81,9 +93,11 @@ class StackOptions:
     token: str | None = field(default=None, repr=False)
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
+    service_timeout: float = DEFAULT_SERVICE_TIMEOUT
 
     def __post_init__(self) -> None:
         Access(self.allow_hosts, self.allow_origins, self.token)  # one line naming a bad value
+        check_service_timeout(self.service_timeout)
         if not isinstance(self.clock, ClockMode):
             raise DronenavError(
                 f"stack: clock must be a ClockMode (sim or wall), got {self.clock!r}"
@@ -118,8 +132,10 @@ class RunOptions:
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
     page: PageOptions | None = None
+    service_timeout: float = DEFAULT_SERVICE_TIMEOUT
 
     def __post_init__(self) -> None:
+        check_service_timeout(self.service_timeout)
         if self.page is not None and not self.bridge:
             raise DronenavError("--page talks to the stack through the bridge: drop --no-bridge")
         if not (self.speed > 0 and self.speed < float("inf")):
@@ -141,4 +157,5 @@ class RunOptions:
             token=self.token,
             allow_hosts=self.allow_hosts,
             allow_origins=self.allow_origins,
+            service_timeout=self.service_timeout,
         )
