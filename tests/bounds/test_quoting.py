@@ -130,3 +130,28 @@ def test_a_goal_with_a_huge_field_comes_back_as_a_short_status() -> None:
         assert "must be a number, got '7777" in status["msg"]
         assert len(status["msg"]) < 600
         assert stack.gps.goals.empty()
+
+
+@pytest.mark.parametrize(
+    "planner",
+    [
+        "x" * 100_000,  # an unknown name
+        "y" * 100_000 + ".py:Planner",  # a file name too long for the system (was an OSError)
+        "m.py:" + "q" * 100_000,  # not a class name
+        "a\0b.py:Planner",  # a NUL in the file's name (was a ValueError)
+    ],
+)
+def test_a_planner_argument_is_quoted_short_and_never_an_os_error(planner: str) -> None:
+    from dronenav.errors import DronenavError
+    from dronenav.launch import find_launch_file, load_launch, start_plan
+    from dronenav.nodes import get_node_type
+    from dronenav.stack import MissionConfig
+
+    with pytest.raises(DronenavError) as info:
+        MissionConfig("small0", [(0.0, 0.0, 5.0)], planner=planner)
+    assert len(str(info.value)) < 600
+    plan = load_launch(find_launch_file("fly.launch"), args={"planner": planner})
+    with pytest.raises(DronenavError) as info:
+        start_plan(plan, LocalGraph(), node_types=get_node_type).close()
+    assert len(str(info.value)) < 800, str(info.value)[:300]
+    assert "path_planner" in str(info.value)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from dronenav.errors import DronenavError
 from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
+from dronenav.inputs import quote
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import data_dir, load_map, resolve_map
 from dronenav.planning import UnknownPlannerError
@@ -96,7 +97,7 @@ def planner_argument(planner: str) -> str:
     except UnknownPlannerError:
         known = ", ".join(planner_names())
         raise DronenavError(
-            f"--planner {planner!r} is unknown; known: {known}; or a class in a file or a "
+            f"--planner {quote(planner)} is unknown; known: {known}; or a class in a file or a "
             "module: my_astar.py:AStarPlanner, mypkg.planning:MyPlanner"
         ) from None
     return parse_planner_spec(planner).absolute().text

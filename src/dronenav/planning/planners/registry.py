@@ -10,6 +10,7 @@ from collections.abc import Callable
 from importlib import metadata
 from typing import TypeVar, overload
 
+from dronenav.inputs import quote
 from dronenav.planning.errors import InvalidOptionError, PlannerSpecError, UnknownPlannerError
 from dronenav.planning.planners.base import Planner
 from dronenav.planning.planners.spec import (
@@ -110,7 +111,7 @@ def check_planner(spec: object) -> str:
     ):
         known = ", ".join(planner_names())
         raise UnknownPlannerError(
-            f"unknown planner {parsed.text!r}; registered: {known}; or name a class in a file "
+            f"unknown planner {quote(parsed.text)}; registered: {known}; or name a class in a file "
             "or a module: my_astar.py:AStarPlanner, mypkg.planning:MyPlanner"
         )
     return parsed.text
@@ -142,7 +143,7 @@ def planner_class(name: str, *, reload: bool = False) -> type[Planner]:
             obj = entry.load()
         except (ImportError, AttributeError) as exc:
             raise PlannerSpecError(
-                f"planner {parsed.text!r} (entry point {entry.value}): {type(exc).__name__}: {exc}"
+                f"planner {quote(parsed.text)} (entry point {entry.value}): {type(exc).__name__}: {exc}"
             ) from None
         return planner_type(obj, parsed.text)
     return planner_type(load_spec_object(parsed, reload=reload), parsed.label)

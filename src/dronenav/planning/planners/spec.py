@@ -32,6 +32,7 @@ from enum import StrEnum
 from pathlib import Path
 from types import ModuleType
 
+from dronenav.inputs import quote, shorten
 from dronenav.planning.errors import InvalidOptionError, PlannerSpecError
 from dronenav.planning.planners.base import Planner
 
@@ -91,23 +92,31 @@ def parse_planner_spec(text: object) -> PlannerSpec:
     """Parse ``text`` (see the module docstring); only the syntax is checked, and that a file
     exists. Raises :class:`PlannerSpecError` naming the problem."""
     if not isinstance(text, str) or not text.strip():
-        raise PlannerSpecError(f"a planner is a name, FILE.py:CLASS or MODULE:CLASS, got {text!r}")
+        raise PlannerSpecError(
+            f"a planner is a name, FILE.py:CLASS or MODULE:CLASS, got {quote(text)}"
+        )
     text = text.strip()
     if ":" not in text or re.fullmatch(r"[A-Za-z]:[\\/][^:]*", text):
         return PlannerSpec(text, SpecKind.NAME, text)
     target, _, attribute = text.rpartition(":")
     if not _IDENTIFIER.fullmatch(attribute):
         raise PlannerSpecError(
-            f"planner {text!r}: {attribute!r} after the last ':' is not a class name"
+            f"planner {quote(text)}: {quote(attribute)} after the last ':' is not a class name"
         )
     if target.endswith(".py") or os.sep in target or "/" in target:
         path = Path(target).expanduser()
-        if not path.is_file():
-            raise PlannerSpecError(f"planner {text!r}: there is no file {target}")
+        try:
+            is_file = path.is_file()
+        except (OSError, ValueError):  # a name too long for the system, a NUL in it
+            is_file = False
+        if not is_file:
+            raise PlannerSpecError(
+                f"planner {quote(text)}: there is no file {shorten(str(target))}"
+            )
         return PlannerSpec(text, SpecKind.FILE, target, attribute)
     if not _MODULE.fullmatch(target):
         raise PlannerSpecError(
-            f"planner {text!r}: {target!r} is neither a .py file nor a module name"
+            f"planner {quote(text)}: {quote(target)} is neither a .py file nor a module name"
         )
     return PlannerSpec(text, SpecKind.MODULE, target, attribute)
 
@@ -161,13 +170,13 @@ def load_spec_object(spec: PlannerSpec, *, reload: bool = False) -> object:
                 file = Path(spec.target.replace(".", os.sep) + ".py")
                 hint = f" (for the file, name it {file}:{spec.attribute})" if file.is_file() else ""
                 raise PlannerSpecError(
-                    f"planner {spec.text!r}: no module named {exc.name!r}{hint}"
+                    f"planner {quote(spec.text)}: no module named {exc.name!r}{hint}"
                 ) from None
             raise
         if reload:
             module = importlib.reload(module)
     else:
-        raise PlannerSpecError(f"planner {spec.text!r} is a name, not a file or a module")
+        raise PlannerSpecError(f"planner {quote(spec.text)} is a name, not a file or a module")
     try:
         return getattr(module, spec.attribute)
     except AttributeError:
@@ -175,7 +184,7 @@ def load_spec_object(spec: PlannerSpec, *, reload: bool = False) -> object:
         classes = sorted(n for n, v in vars(module).items() if inspect.isclass(v))
         known = f" (its classes: {', '.join(classes)})" if classes else ""
         raise PlannerSpecError(
-            f"planner {spec.text!r}: {where} has no {spec.attribute!r}{known}"
+            f"planner {quote(spec.text)}: {where} has no {spec.attribute!r}{known}"
         ) from None
 
 
