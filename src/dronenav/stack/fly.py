@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
 from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
 from dronenav.inputs import quote
@@ -52,6 +53,7 @@ class FlyOptions:
         allow_hosts: more names accepted in ``Host`` (``--allow-host``).
         allow_origins: more web origins accepted (``--allow-origin``).
         service_timeout: seconds a service call waits for its handler (``--service-timeout``).
+        record: a ``.bag`` or ``.mcap`` file to record every topic to while flying; None: none.
     """
 
     map_file: str = DEFAULT_MAP
@@ -67,9 +69,12 @@ class FlyOptions:
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
     service_timeout: float = DEFAULT_SERVICE_TIMEOUT
+    record: Path | None = None
 
     def __post_init__(self) -> None:
         check_service_timeout(self.service_timeout)
+        if self.record is not None:
+            recording_format(Path(self.record))
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
             raise DronenavError(
                 f"--safe-distance must be a whole number of cells >= 0, got {self.safe_distance}"
@@ -152,4 +157,7 @@ def fly_stack(options: FlyOptions) -> Stack:
         allow_origins=options.allow_origins,
         service_timeout=options.service_timeout,
     )
-    return Stack(fly_plan(map_file, options.safe_distance, options.planner), stack_options)
+    record = options.record
+    extra = [] if record is None else [lambda t: Recorder(t, record)]
+    plan = fly_plan(map_file, options.safe_distance, options.planner)
+    return Stack(plan, stack_options, extra_nodes=extra)
