@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
-from dronenav.cli.run import access_arguments, add_access_options
+from dronenav.cli.run import access_arguments, add_access_options, add_service_timeout_option
 from dronenav.errors import DronenavError
 
 if TYPE_CHECKING:
@@ -84,6 +84,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
         speed=args.speed,
         open_browser=not args.no_browser,
+        service_timeout=args.service_timeout,
         record=args.record,
         **access_arguments(args),
     )
@@ -208,6 +209,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="record every topic to a ROS 1 bag or an MCAP file until stopped",
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    add_service_timeout_option(parser)
     add_access_options(parser)
     from dronenav.cli._ros1 import add_ros1_option
 

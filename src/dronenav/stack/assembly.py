@@ -78,7 +78,10 @@ class Stack:
     ) -> None:
         self.plan = plan
         self.options = options if options is not None else StackOptions()
-        self._graph = LocalGraph(Clock(self.options.clock, speed=self.options.speed))
+        self._graph = LocalGraph(
+            Clock(self.options.clock, speed=self.options.speed),
+            service_timeout=self.options.service_timeout,
+        )
         o = self.options
         self.access = Access.serving(
             o.host, token=o.token, allow_hosts=o.allow_hosts, allow_origins=o.allow_origins
@@ -152,10 +155,16 @@ class Stack:
             if o.spin_in_background:
                 self._graph.start()
             if o.bridge:
-                from dronenav.web.bridge import RosbridgeServer
+                from dronenav.web.bridge import BridgeOptions, RosbridgeServer
 
                 port = pick_port(o.bridge_port, DEFAULT_BRIDGE_PORT, o.host)
-                self.bridge = RosbridgeServer(self._graph, o.host, port, access=self.access)
+                self.bridge = RosbridgeServer(
+                    self._graph,
+                    o.host,
+                    port,
+                    access=self.access,
+                    options=BridgeOptions(service_timeout=o.service_timeout),
+                )
                 self.bridge.start()
             if o.page is not None:
                 assert self.bridge is not None  # StackOptions: a page needs the bridge
