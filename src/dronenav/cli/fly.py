@@ -19,9 +19,8 @@ import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dronenav.cli._ros1 import add_ros1_option, run_fly_ros1
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
-from dronenav.cli.run import access_arguments, add_access_options
+from dronenav.cli.run import access_arguments, add_access_options, add_service_timeout_option
 from dronenav.errors import DronenavError
 
 if TYPE_CHECKING:
@@ -85,6 +84,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
         speed=args.speed,
         open_browser=not args.no_browser,
+        service_timeout=args.service_timeout,
         record=args.record,
         **access_arguments(args),
     )
@@ -92,6 +92,8 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
 
 def run(args: argparse.Namespace) -> int:
     if args.ros1:
+        from dronenav.cli._ros1 import run_fly_ros1
+
         return run_fly_ros1(args)
     from dronenav.stack import DEFAULT_BRIDGE_PORT, fly_stack, run_until_stopped
 
@@ -207,6 +209,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="record every topic to a ROS 1 bag or an MCAP file until stopped",
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    add_service_timeout_option(parser)
     add_access_options(parser)
+    from dronenav.cli._ros1 import add_ros1_option
+
     add_ros1_option(parser)
     parser.set_defaults(func=run)

@@ -14,7 +14,8 @@ from pathlib import Path
 
 from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
-from dronenav.graph import ClockMode
+from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
+from dronenav.inputs import quote
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import data_dir, load_map, resolve_map
 from dronenav.planning import UnknownPlannerError
@@ -22,7 +23,7 @@ from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.planning.planners.registry import check_planner, planner_names
 from dronenav.planning.planners.spec import PlannerSpecError, parse_planner_spec
 from dronenav.stack.assembly import Stack
-from dronenav.stack.options import HOST, PageOptions, StackOptions
+from dronenav.stack.options import HOST, PageOptions, StackOptions, check_service_timeout
 
 #: The map ``dronenav fly`` flies when none is given.
 DEFAULT_MAP = "medium0.yaml"
@@ -54,6 +55,7 @@ class FlyOptions:
         allow_origins: more web origins accepted (``--allow-origin``).
         navigator: "planner" (path_planner), or a Bug algorithm flying on the range sensor
             alone (``fly.launch navigator:=bug1``): bug0, bug1, bug2 or tangent.
+        service_timeout: seconds a service call waits for its handler (``--service-timeout``).
         record: a ``.bag`` or ``.mcap`` file to record every topic to while flying; None: none.
     """
 
@@ -70,6 +72,7 @@ class FlyOptions:
     allow_hosts: tuple[str, ...] = ()
     allow_origins: tuple[str, ...] = ()
     navigator: str = "planner"
+    service_timeout: float = DEFAULT_SERVICE_TIMEOUT
     record: Path | None = None
 
     def __post_init__(self) -> None:
@@ -77,6 +80,7 @@ class FlyOptions:
             raise DronenavError(
                 f"--navigator must be planner, {', '.join(BUG_ALGORITHMS)}; got {self.navigator!r}"
             )
+        check_service_timeout(self.service_timeout)
         if self.record is not None:
             recording_format(Path(self.record))
         if not isinstance(self.safe_distance, int) or self.safe_distance < 0:
@@ -106,7 +110,7 @@ def planner_argument(planner: str) -> str:
     except UnknownPlannerError:
         known = ", ".join(planner_names())
         raise DronenavError(
-            f"--planner {planner!r} is unknown; known: {known}; or a class in a file or a "
+            f"--planner {quote(planner)} is unknown; known: {known}; or a class in a file or a "
             "module: my_astar.py:AStarPlanner, mypkg.planning:MyPlanner"
         ) from None
     return parse_planner_spec(planner).absolute().text
@@ -185,6 +189,7 @@ def fly_stack(options: FlyOptions) -> Stack:
         token=options.token,
         allow_hosts=options.allow_hosts,
         allow_origins=options.allow_origins,
+        service_timeout=options.service_timeout,
     )
     record = options.record
     extra = [] if record is None else [lambda t: Recorder(t, record)]

@@ -10,6 +10,7 @@ from collections.abc import Callable
 from importlib import metadata
 from typing import TypeVar, overload
 
+from dronenav.inputs import quote
 from dronenav.planning.errors import InvalidOptionError, PlannerSpecError, UnknownPlannerError
 from dronenav.planning.planners.base import Planner
 from dronenav.planning.planners.spec import (
@@ -101,10 +102,16 @@ def check_planner(spec: object) -> str:
     """``spec`` when it names a planner one could load (a known name, an existing file, a module
     name), without importing anything; else :class:`UnknownPlannerError` listing the names."""
     parsed = parse_planner_spec(spec)
-    if parsed.kind is SpecKind.NAME and parsed.text not in planner_names():
+    # A registered name needs no look at the installed packages (which reads every one's
+    # metadata: tens of milliseconds per stack started).
+    if (
+        parsed.kind is SpecKind.NAME
+        and parsed.text not in _REGISTRY
+        and parsed.text not in planner_names()
+    ):
         known = ", ".join(planner_names())
         raise UnknownPlannerError(
-            f"unknown planner {parsed.text!r}; registered: {known}; or name a class in a file "
+            f"unknown planner {quote(parsed.text)}; registered: {known}; or name a class in a file "
             "or a module: my_astar.py:AStarPlanner, mypkg.planning:MyPlanner"
         )
     return parsed.text
@@ -136,7 +143,7 @@ def planner_class(name: str, *, reload: bool = False) -> type[Planner]:
             obj = entry.load()
         except (ImportError, AttributeError) as exc:
             raise PlannerSpecError(
-                f"planner {parsed.text!r} (entry point {entry.value}): {type(exc).__name__}: {exc}"
+                f"planner {quote(parsed.text)} (entry point {entry.value}): {type(exc).__name__}: {exc}"
             ) from None
         return planner_type(obj, parsed.text)
     return planner_type(load_spec_object(parsed, reload=reload), parsed.label)
