@@ -32,7 +32,7 @@ def test_rospy_words_are_split_from_the_nodes_own() -> None:
 def test_node_types_are_the_labs_and_the_bridge() -> None:
     assert node_class(BRIDGE_TYPE) is RosbridgeNode
     assert node_class("path_planner.py").__name__ == "PathPlanner"
-    with pytest.raises(DronenavError, match=r"unknown node type 'nope'.*known types: map_server"):
+    with pytest.raises(DronenavError, match=r"unknown node type 'nope'.*known types: .*map_server"):
         node_class("nope")
 
 

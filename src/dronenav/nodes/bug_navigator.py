@@ -183,7 +183,9 @@ class BugNavigatorNode(StackNode):
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         n = ranges.size
         step = scan.angle_increment
-        spanned = round((scan.angle_max - scan.angle_min) / step) + 1 if step else 1
+        span = (scan.angle_max - scan.angle_min) / step if step else 0.0
+        # non-finite angles span no whole number of beams: refused below with the rest
+        spanned = round(span) + 1 if math.isfinite(span) and abs(span) < 1e9 else -1
         if n == 0 or spanned != n or not math.isfinite(scan.range_max) or scan.range_max <= 0:
             self.warn_once(
                 "scan",
