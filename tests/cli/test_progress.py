@@ -9,6 +9,7 @@ import json
 import logging
 import os
 import pty
+import re
 import select
 import subprocess
 import sys
@@ -165,7 +166,9 @@ def test_drawing_an_animation_on_a_terminal_says_which_frame(tmp_path: Path) -> 
     gif = tmp_path / "flight.gif"
     status, text = run_on_a_terminal(*MISSION[:6], "--gif", str(gif), "--frames", "5")
     assert status == 0, text
-    assert f"{ERASE}drawing {gif}: frame 1 of 5" in text and f"{ERASE}writing {gif}" in text
+    # the line is redrawn at most every 0.1 s, so which frames show depends on the machine's speed
+    assert re.search(rf"{re.escape(ERASE)}drawing {re.escape(str(gif))}: frame [1-5] of 5", text)
+    assert f"{ERASE}writing {gif}" in text
     assert text.endswith(f"{ERASE}wrote {gif} (5 frames)\r\n"), text
     assert gif.is_file()
 
