@@ -136,6 +136,9 @@ class PathPlannerParams:
             ``min_clearance``), so that the drone never cuts a corner into one.
         min_clearance: a straight segment of the simplified path must stay this far from
             every obstacle cell (metres); where it would not, the grid path is flown instead.
+            The default is the simulated drone's radius (0.2 m) plus the controller's tracking
+            error on a turn (0.15 m). On fine cells the safe distance is raised to the cells
+            that keep the path's cell centres this far (:func:`margin_cells`).
             A waypoint nearer than ``waypoint_tolerance + min_clearance`` to an obstacle must
             be approached that much closer before the next one is sent.
         unknown: "blocked" (unknown cells, -1, are obstacles) or "free" (planned through, for
@@ -179,14 +182,35 @@ class PathPlannerParams:
         if self.replan not in ("always", "blocked"):
             raise ValueError(f"replan must be always or blocked, got {self.replan!r}")
 
-    def options(self) -> PlanOptions:
+    def safe_distance_at(self, resolution: float | None) -> int:
+        """The safe distance planned with on cells of ``resolution`` metres (cells): the
+        parameter, raised to :func:`margin_cells` where that is more (a drone flying cell
+        centres next to an obstacle on 0.5 m cells would pass 0.25 m from it, within its
+        radius plus its tracking error)."""
+        if resolution is None:
+            return self.safe_distance
+        return max(self.safe_distance, margin_cells(self.min_clearance, resolution))
+
+    def options(self, resolution: float | None = None) -> PlanOptions:
+        """The planning options; on a map of ``resolution`` metres per cell, the safe distance
+        is at least :func:`margin_cells` (``min_clearance`` in cells)."""
         return PlanOptions(
-            safe_distance=self.safe_distance,
+            safe_distance=self.safe_distance_at(resolution),
             inflation=Inflation(self.inflation),
             corner_cutting=self.corner_cutting,
             record_search=True,
             unknown=_UNKNOWN[self.unknown],
         )
+
+
+def margin_cells(min_clearance: float, resolution: float) -> int:
+    """The fewest cells a path's cells must keep from every obstacle for their centres to lie
+    ``min_clearance`` metres from it, on cells of ``resolution`` metres: a cell centre ``k``
+    cells off an obstacle keeps ``(k + 1/2) * resolution`` (a diagonal neighbour's centre keeps
+    ``sqrt(2) / 2`` cells from the corner, more than ``1/2``)."""
+    if not (math.isfinite(resolution) and resolution > 0):
+        return 0
+    return max(0, math.ceil(min_clearance / resolution - 0.5 - 1e-9))
 
 
 def zone_distance(cost: CostGrid) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
@@ -585,13 +609,16 @@ class PathPlanner(StackNode):
         if problem is None:
             try:
                 occupancy = np.array(grid_to_array(grid), dtype=np.int16)
-                cost = build_cost_grid(occupancy, self.params.options())
+                cost = build_cost_grid(occupancy, self.params.options(grid.info.resolution))
             except (MapError, PlanningError) as exc:
                 problem = str(exc)
         if problem is not None:
             self.log.error(f"ignoring the map on /map: {problem}")
             return
+        previous = self.cost
         self.grid, self.occupancy, self.cost = grid, occupancy, cost
+        if previous is None or previous.safe_distance != cost.safe_distance:
+            self._note_margin()
         self._publish_inflated()
         if self.flying:
             # A map being discovered changes every second: with ~replan "blocked" only a
@@ -736,7 +763,9 @@ class PathPlanner(StackNode):
         ) or (self.worker is None and is_external(params.planner)):
             self._start_worker()
         if self.occupancy is not None:
-            self.cost = build_cost_grid(self.occupancy, params.options())
+            resolution = self.grid.info.resolution if self.grid is not None else None
+            self.cost = build_cost_grid(self.occupancy, params.options(resolution))
+            self._note_margin()
             self._publish_inflated()
         if self.flying:
             self._plan()
@@ -746,6 +775,20 @@ class PathPlanner(StackNode):
         )
         self.log.info(f"reconfigured: {text}")
         return TriggerResponse(success=True, message=text)
+
+    def _note_margin(self) -> None:
+        """Say in one line when the map's cells raise the safe distance planned with."""
+        if self.cost is None or self.grid is None:
+            return
+        n, used = self.params.safe_distance, self.cost.safe_distance
+        if used > n:
+            res = self.grid.info.resolution
+            self.log.warn(
+                f"safe_distance {n} cell{'s' * (n != 1)} keeps the path's cell centres "
+                f"{(n + 0.5) * res:g} m from obstacles on this map's {res:g} m cells, nearer "
+                f"than min_clearance {self.params.min_clearance:g} m (the drone's radius and "
+                f"tracking error): planning with {used} cell{'s' * (used != 1)}"
+            )
 
     # --- planning -----------------------------------------------------------------------------
 
@@ -925,6 +968,18 @@ class PathPlanner(StackNode):
         raw = np.asarray(result.cells)
         cells = raw.astype(np.float64)
         reach = self.params.min_clearance / self.grid.info.resolution
+        in_zone = self.cost.classes[goal_cell] != FREE
+        short = False
+        if in_zone and len(raw) > 1:
+            # The path walks into the zone to a goal there; a cell whose centre lies nearer
+            # than min_clearance to an obstacle is not flown to: the path ends before it.
+            clear = point_clearances(self.cost.blocked, raw, reach)
+            keep = len(raw)
+            while keep > 1 and clear[keep - 1] < reach:
+                keep -= 1
+            short = keep < len(raw)
+            raw = raw[:keep]
+            cells = raw.astype(np.float64)
         if self.params.simplify:
             cells = keep_clear(
                 raw, simplify_path(raw, self.cost.inflated), self.cost.blocked, reach
@@ -933,7 +988,6 @@ class PathPlanner(StackNode):
         # segment toward it keeps its clearance; otherwise the goal cell's centre.
         exact = world_to_cell_coordinates(self.grid, goal[0], goal[1])
         previous = cells[-2] if len(cells) > 1 else cells[-1]
-        in_zone = self.cost.classes[goal_cell] != FREE
         if not in_zone and (segment_clearance(self.cost.blocked, previous, exact, reach) >= reach):
             head = cells[:-1] if len(cells) > 1 else cells  # a one-cell path keeps its start
             cells = np.concatenate([head, [exact]])
@@ -953,7 +1007,7 @@ class PathPlanner(StackNode):
         self._path_cost = self.cost
         self.radii = self._advance_radii(flown)
         self.stop = flown[-1]
-        self.stop_why = self._stop_why(goal, flown[-1], in_zone)
+        self.stop_why = self._stop_why(goal, flown[-1], in_zone, short)
         header = self.header("map")
         # Drawn from where the drone is, not from its cell's centre.
         shown = flown
@@ -972,16 +1026,21 @@ class PathPlanner(StackNode):
             self.log.info(self._stop_note("the path ends at"))
         self._send_waypoint()
 
-    def _stop_why(self, goal: Vec, stop: Vec, in_zone: bool) -> str:
-        """Why the path ends at ``stop`` and not at the goal point; "" when it ends there."""
+    def _stop_why(self, goal: Vec, stop: Vec, in_zone: bool, short: bool = False) -> str:
+        """Why the path ends at ``stop`` and not at the goal point; "" when it ends there.
+        ``short``: the path ends before the goal's cell, whose centre is too near an obstacle."""
         if math.dist(goal[:2], stop[:2]) < 1e-6:
             return ""
         if in_zone:
-            n = self.params.safe_distance
-            return (
-                f"the goal is within the safe distance ({n} cell{'s' * (n != 1)}) of an "
-                "obstacle, so the path ends at the centre of its cell"
-            )
+            n = self.cost.safe_distance if self.cost is not None else self.params.safe_distance
+            lead = f"the goal is within the safe distance ({n} cell{'s' * (n != 1)}) of an obstacle"
+            if short:
+                return (
+                    f"{lead} and its cell's centre nearer than min_clearance "
+                    f"({self.params.min_clearance:g} m), so the path ends at the last cell "
+                    "that keeps it"
+                )
+            return f"{lead}, so the path ends at the centre of its cell"
         return (
             f"the last stretch to the goal would pass nearer than {self.params.min_clearance:g} "
             "m to an obstacle, so the path ends at the centre of its cell"

@@ -7,7 +7,8 @@ Subscribes ``/uav/input/position_request`` (geometry_msgs/Vector3), ``/uav/senso
 ``~toggle_cage`` (std_srvs/SetBool) turns the virtual cage on or off.
 
 A request is VERIFYING while it is checked against the virtual cage: ``|x| <= virtual_cage/x``,
-``|y| <= virtual_cage/y``, ``0 <= z <= virtual_cage/z`` (metres). A half-extent that is not set
+``|y| <= virtual_cage/y``, ``0 <= z <= virtual_cage/z`` (metres), each bound kept 5 cm inside
+(``REQUEST_MARGIN``: the drone settling on a request at the boundary would overshoot it). A half-extent that is not set
 falls back to the loaded map's bounds (x, y) and 10 m (z). Inside: forwarded, MOVING until the
 drone is within ``~acceptance_range`` of it, then HOVERING. Outside: refused and logged, and the
 drone is told to hold where it is (HOVERING).
@@ -37,6 +38,11 @@ MOVING = "MOVING"
 
 #: The cage's height when ``virtual_cage/z`` is not set, metres.
 DEFAULT_CAGE_HEIGHT = 10.0
+
+#: How far inside the cage's sides and top a request must lie, metres: the drone settles on a
+#: setpoint with an overshoot of up to a centimetre, so a request on the boundary itself would
+#: take it out of the cage. The floor needs none (the ground holds the drone).
+REQUEST_MARGIN = 0.05
 
 
 #: The cage's physical ranges: half extents as large as the largest map, 1 km up.
@@ -95,10 +101,22 @@ class Cage:
     z_max: float
 
     def contains(self, x: float, y: float, z: float) -> bool:
+        """Whether the point (metres) lies in the cage, its boundary included (the drone is
+        counted out of the cage beyond it)."""
+        return self.admits(x, y, z, 0.0)
+
+    def accepts(self, x: float, y: float, z: float) -> bool:
+        """Whether a position request (metres) may be flown: at least :data:`REQUEST_MARGIN`
+        inside the sides and the top, so that the drone settling on it stays :meth:`contains`."""
+        return self.admits(x, y, z, REQUEST_MARGIN)
+
+    def admits(self, x: float, y: float, z: float, margin: float) -> bool:
+        """Whether the point lies ``margin`` metres inside the sides and the top (the one rule
+        behind :meth:`contains` and :meth:`accepts`)."""
         return (
-            self.x_min <= x <= self.x_max
-            and self.y_min <= y <= self.y_max
-            and self.z_min <= z <= self.z_max
+            self.x_min + margin <= x <= self.x_max - margin
+            and self.y_min + margin <= y <= self.y_max - margin
+            and self.z_min <= z <= self.z_max - margin
         )
 
     def describe(self) -> str:
@@ -194,8 +212,13 @@ class StateSafety(StackNode):
     def _on_request(self, msg: Vector3) -> None:
         self._set_state(VERIFYING)
         problem = vector_problem(msg)
-        if problem is None and self.cage_enabled and not self.cage.contains(msg.x, msg.y, msg.z):
-            problem = f"outside the virtual cage ({self.cage.describe()})"
+        if problem is None and self.cage_enabled and not self.cage.accepts(msg.x, msg.y, msg.z):
+            where = (
+                "outside"
+                if not self.cage.contains(msg.x, msg.y, msg.z)
+                else (f"within {REQUEST_MARGIN:g} m of the boundary of")
+            )
+            problem = f"{where} the virtual cage ({self.cage.describe()})"
         if problem is not None:
             self.log.warn(
                 f"refused position request ({msg.x}, {msg.y}, {msg.z}): {problem}; hovering"
