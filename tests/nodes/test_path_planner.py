@@ -24,8 +24,10 @@ from dronenav.msgs import (
 )
 from dronenav.nodes.path_planner import (
     PathPlanner,
+    PathPlannerParams,
     inflated_grid,
     keep_clear,
+    margin_cells,
     segment_clearance,
     world_to_cell_coordinates,
 )
@@ -477,3 +479,31 @@ def test_unknown_blocked_plans_only_through_known_cells() -> None:
         Rig({"unknown": "maybe"})
     with pytest.raises(ParameterError, match="replan must be always or blocked"):
         Rig({"replan": "sometimes"})
+
+
+@pytest.mark.parametrize(
+    ("min_clearance", "resolution", "cells"),
+    [
+        (0.35, 1.0, 0),
+        (0.35, 0.5, 1),
+        (0.35, 0.25, 1),
+        (0.35, 0.1, 3),
+        (0.0, 0.5, 0),
+        (0.25, 0.5, 0),
+    ],
+)
+def test_margin_cells_keep_the_cell_centres_min_clearance_away(
+    min_clearance: float, resolution: float, cells: int
+) -> None:
+    # A cell centre k cells off an obstacle keeps (k + 1/2) cells from it.
+    assert margin_cells(min_clearance, resolution) == cells
+    assert (cells + 0.5) * resolution >= min_clearance - 1e-9
+    assert cells == 0 or (cells - 0.5) * resolution < min_clearance
+
+
+def test_fine_cells_raise_the_safe_distance_planned_with() -> None:
+    params = PathPlannerParams(safe_distance=0)
+    assert params.options(1.0).safe_distance == 0  # 1 m cells: centres 0.5 m off, enough
+    assert params.options(0.5).safe_distance == 1
+    assert PathPlannerParams(safe_distance=2).options(0.5).safe_distance == 2
+    assert params.options().safe_distance == 0

@@ -9,7 +9,7 @@ import pytest
 from dronenav.graph import LocalGraph
 from dronenav.maps import make_grid
 from dronenav.msgs import SetBool, SetBoolRequest, String, Vector3
-from dronenav.nodes.state_safety import StateSafety, StateSafetyParams, cage_for
+from dronenav.nodes.state_safety import REQUEST_MARGIN, StateSafety, StateSafetyParams, cage_for
 from tests.nodes.helpers import Probe, pose
 
 
@@ -108,3 +108,22 @@ def test_a_cage_extent_must_be_positive(name: str) -> None:
     graph.set_param(f"/state_safety/virtual_cage/{name}", -1.0)
     with pytest.raises(ValueError, match=f"/state_safety: virtual_cage/{name}"):
         StateSafety(graph)
+
+
+def test_a_request_on_the_cage_boundary_is_refused_the_drone_on_it_is_inside() -> None:
+    # The drone settling on a setpoint overshoots it by up to a centimetre: a request must lie
+    # REQUEST_MARGIN inside the sides and top; the drone itself is out only beyond them.
+    cage = cage_for(StateSafetyParams(cage_x=2.0, cage_y=2.0), None)
+    assert cage.contains(0.0, 0.0, 10.0) and not cage.accepts(0.0, 0.0, 10.0)
+    assert cage.accepts(0.0, 0.0, 10.0 - REQUEST_MARGIN)
+    assert not cage.accepts(2.0, 0.0, 5.0) and cage.accepts(1.9, -1.9, 5.0)
+    assert cage.accepts(0.0, 0.0, 0.0)  # the floor: the ground holds the drone
+
+
+def test_a_request_at_the_cage_height_is_refused_with_the_reason() -> None:
+    graph, probe, _ = setup({"virtual_cage": {"x": 5.0, "y": 5.0, "z": 6.0}})
+    probe.send("/uav/sensors/gps", pose(1.0, 1.0, 3.0))
+    probe.send("/uav/input/position_request", Vector3(x=1.0, y=1.0, z=6.0))
+    graph.spin(0.1)
+    assert probe.seen["/uav/safety/refused"] == [Vector3(x=1.0, y=1.0, z=6.0)]
+    assert "within 0.05 m of the boundary of the virtual cage" in probe.log_text("/state_safety")
