@@ -102,9 +102,12 @@ def test_the_goal_and_the_planner_state_show_at_once_and_the_path_runs_from_the_
     # in the same task as the click: no waiting for the bridge or the planner
     now = put.js("() => [window.dronenav.view.goal, window.dronenav.planner.state]")
     assert now[0] is not None and (now[0]["x"], now[0]["y"]) == pytest.approx(target)
-    # the page's own "planning..." or, already, the planner's "planning with astar"
-    assert now[1] == "planning"
-    assert message(put).endswith("planning...")
+    # the page's own "planning..." or the planner's; a compiled planner may even be following
+    # already (its answer came between the click and this call): the observer's record below
+    # shows that "planning..." was drawn first
+    assert now[1] in ("planning", "following"), now
+    if now[1] == "planning":
+        assert message(put).endswith("planning...")
     put.wait_for("() => window.dronenav.view.path.length >= 2", 30)
     start = put.js("() => window.dronenav.view.path[0]")
     # the path starts where the drone stood (0, 0), not at its cell's centre (0.5, 0.5)
