@@ -20,7 +20,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
-from dronenav.cli.run import access_arguments, add_access_options, add_service_timeout_option
+from dronenav.cli.run import (
+    access_arguments,
+    add_access_options,
+    add_server_ports,
+    add_service_timeout_option,
+)
 from dronenav.errors import DronenavError
 
 if TYPE_CHECKING:
@@ -131,7 +136,7 @@ SUMMARY = "Fly the simulated drone from a web page: the stack, a rosbridge endpo
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from dronenav.planning.bugs import BUG_ALGORITHMS
     from dronenav.planning.planners.registry import planner_names
-    from dronenav.stack import DEFAULT_BRIDGE_PORT, DEFAULT_HTTP_PORT, DEFAULT_MAP
+    from dronenav.stack import DEFAULT_MAP
 
     parser = add_command(
         subparsers,
@@ -177,20 +182,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="who flies to the goals: the planner (default), or a Bug algorithm on the "
         "range sensor alone, no map",
     )
-    parser.add_argument(
-        "--port",
-        type=int,
-        default=None,
-        metavar="P",
-        help=f"rosbridge WebSocket port (default {DEFAULT_BRIDGE_PORT}, or a free one if taken)",
-    )
-    parser.add_argument(
-        "--http-port",
-        type=int,
-        default=None,
-        metavar="P",
-        help=f"the page's port (default {DEFAULT_HTTP_PORT}, or a free one if taken)",
-    )
+    add_server_ports(parser)
     parser.add_argument(
         "--maps-dir",
         type=Path,

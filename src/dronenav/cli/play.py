@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from dronenav.cli._util import add_command, has_display
+from dronenav.cli.run import add_server_ports
 
 if TYPE_CHECKING:
     from dronenav.stack import Stack
@@ -64,9 +65,7 @@ SUMMARY = (
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
-    from dronenav.web.server import DEFAULT_HTTP_PORT
-
+    """Add ``dronenav play``."""
     parser = add_command(
         subparsers,
         "play",
@@ -78,19 +77,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--speed", type=float, default=1.0, help="played seconds per wall second (1.0)"
     )
     parser.add_argument("--loop", action="store_true", help="start over at the end")
-    parser.add_argument(
-        "--port",
-        type=int,
-        default=None,
-        metavar="P",
-        help=f"rosbridge WebSocket port (default {DEFAULT_BRIDGE_PORT}, or a free one if taken)",
-    )
-    parser.add_argument(
-        "--http-port",
-        type=int,
-        default=None,
-        metavar="P",
-        help=f"the page's port (default {DEFAULT_HTTP_PORT}, or a free one if taken)",
-    )
+    add_server_ports(parser)
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     parser.set_defaults(func=run)

@@ -92,6 +92,28 @@ def access_arguments(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+def add_server_ports(parser: argparse.ArgumentParser) -> None:
+    """``--port`` and ``--http-port`` of a command that serves the bridge and the page (each
+    the default port, or a free one when that is taken, unless given)."""
+    from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
+    from dronenav.web.server import DEFAULT_HTTP_PORT
+
+    parser.add_argument(
+        "--port",
+        type=int,
+        default=None,
+        metavar="P",
+        help=f"rosbridge WebSocket port (default {DEFAULT_BRIDGE_PORT}, or a free one if taken)",
+    )
+    parser.add_argument(
+        "--http-port",
+        type=int,
+        default=None,
+        metavar="P",
+        help=f"the page's port (default {DEFAULT_HTTP_PORT}, or a free one if taken)",
+    )
+
+
 def add_run_options(parser: argparse.ArgumentParser) -> None:
     """The options shared by ``dronenav launch`` and ``dronenav run``."""
     from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
