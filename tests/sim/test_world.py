@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from dronenav.sim.world import ObstacleField, box_distance
 
@@ -104,3 +106,110 @@ def test_the_world_and_the_planner_share_one_obstacle_threshold() -> None:
     data = np.array([[64, 65, -1]], dtype=np.int8)
     field = ObstacleField.from_occupancy(data.ravel(), 3, 1, 1.0)
     assert field.blocked.tolist() == [[False, True, False]]
+
+
+def scipy_nearest(blocked: np.ndarray) -> np.ndarray:
+    """scipy's feature transform: for every cell, (row, col) of its nearest obstacle cell."""
+    from scipy import ndimage
+
+    _, nearest = ndimage.distance_transform_edt(~blocked, return_indices=True)
+    return np.asarray(nearest)
+
+
+def every_nearest(f: ObstacleField) -> np.ndarray:
+    rows, cols = f.shape
+    found = np.zeros((2, rows, cols), dtype=np.intp)
+    for r in range(rows):
+        for c in range(cols):
+            cell = f.nearest_obstacle(r, c)
+            assert cell is not None
+            found[:, r, c] = cell
+    return found
+
+
+def random_grids() -> list[np.ndarray]:
+    """Grids where ties are frequent (sparse obstacles, small and odd shapes) and rare."""
+    rng = np.random.default_rng(20261218)
+    grids = []
+    for density in (0.002, 0.01, 0.05, 0.2, 0.5, 0.9):
+        for shape in ((1, 1), (1, 17), (23, 1), (9, 9), (31, 47), (64, 40)):
+            grid = rng.random(shape) < density
+            if not grid.any():
+                grid[rng.integers(shape[0]), rng.integers(shape[1])] = True
+            grids.append(grid)
+    # Symmetric layouts: many cells equally far from two, three or four obstacles.
+    for size in (7, 8, 21):
+        grid = np.zeros((size, size), dtype=bool)
+        grid[0, 0] = grid[0, -1] = grid[-1, 0] = grid[-1, -1] = True
+        grids.append(grid)
+        lattice = np.zeros((size, size + 3), dtype=bool)
+        lattice[::4, ::4] = True
+        grids.append(lattice)
+        lattice = np.zeros((size + 2, size), dtype=bool)
+        lattice[1::5, 2::3] = True
+        grids.append(lattice)
+    return grids
+
+
+@pytest.mark.parametrize("index", range(len(random_grids())))
+def test_the_nearest_obstacle_is_scipys_ties_included(index: int) -> None:
+    blocked = random_grids()[index]
+    f = ObstacleField(blocked, 0.1)
+    expected = scipy_nearest(blocked)
+    assert np.array_equal(every_nearest(f), expected)
+
+
+def test_the_nearest_obstacle_off_the_grid_or_on_an_empty_one() -> None:
+    assert ObstacleField(np.zeros((3, 4), dtype=bool), 1.0).nearest_obstacle(2, 3) is None
+    f = field()
+    assert f.nearest_obstacle(0, 0) == (2, 3)
+    for row, col in ((-1, 0), (0, 5), (4, 0)):
+        with pytest.raises(IndexError, match=f"row={row}, col={col}"):
+            f.nearest_obstacle(row, col)
+
+
+def scipy_clearance(f: ObstacleField, nearest: np.ndarray, x: float, y: float) -> float:
+    """The clearance as the field computed it from scipy's transform of the whole grid."""
+    from dronenav.maps import world_to_map
+
+    rows, cols = f.shape
+    u, v = world_to_map(x, y, f.resolution, (f.origin_x, f.origin_y, f.yaw))
+    row = min(max(math.floor(v + 0.5), 0), rows - 1)
+    col = min(max(math.floor(u + 0.5), 0), cols - 1)
+    best = math.inf
+    for r in range(max(row - 1, 0), min(row + 1, rows - 1) + 1):
+        for c in range(max(col - 1, 0), min(col + 1, cols - 1) + 1):
+            orow, ocol = int(nearest[0, r, c]), int(nearest[1, r, c])
+            best = min(best, box_distance(u, v, ocol - 0.5, orow - 0.5, 1.0))
+    return best * f.resolution
+
+
+def test_clearance_is_the_same_as_from_scipys_transform() -> None:
+    rng = np.random.default_rng(7)
+    for blocked in random_grids()[::3]:
+        f = ObstacleField(blocked, 0.25, -1.0, 2.0, 0.4)
+        nearest = scipy_nearest(blocked)
+        height, width = blocked.shape
+        for _ in range(200):
+            # points over the grid (turned by the yaw) and a little beyond it
+            lx, ly = rng.uniform(-1.0, width * 0.25 + 1.0), rng.uniform(-1.0, height * 0.25 + 1.0)
+            x = -1.0 + lx * math.cos(0.4) - ly * math.sin(0.4)
+            y = 2.0 + lx * math.sin(0.4) + ly * math.cos(0.4)
+            assert f.clearance(x, y) == scipy_clearance(f, nearest, x, y)  # bit for bit
+
+
+@given(
+    st.integers(1, 12).flatmap(
+        lambda h: st.integers(1, 12).flatmap(
+            lambda w: st.lists(st.booleans(), min_size=h * w, max_size=h * w).map(
+                lambda cells: np.array(cells, dtype=bool).reshape(h, w)
+            )
+        )
+    )
+)
+def test_any_small_grid_has_scipys_nearest_obstacles(blocked: np.ndarray) -> None:
+    f = ObstacleField(blocked, 1.0)
+    if not blocked.any():
+        assert f.nearest_obstacle(0, 0) is None
+        return
+    assert np.array_equal(every_nearest(f), scipy_nearest(blocked))

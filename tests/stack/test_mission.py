@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from pathlib import Path
 
@@ -133,6 +135,41 @@ def test_the_same_mission_gives_the_same_report() -> None:
     one = fly("small0", (-4.0, 0.0, 5.0), (4.0, -2.0, 3.0))
     two = fly("small0", (-4.0, 0.0, 5.0), (4.0, -2.0, 3.0))
     assert one.goals == two.goals
+
+
+def test_a_report_is_pinned_to_its_numbers() -> None:
+    # The whole report of one mission, to the last bit: a change to the simulation, the
+    # controller, the planner or the clearance measure shows here first.
+    report = fly("medium2", (7.0, -7.0, 5.0), (-7.0, 7.0, 5.0), safe_distance=2, planner="astar")
+    first, second = report.goals
+    assert first.path == [
+        [0.0, 0.0], [-5.5, 1.5], [-8.5, 1.5], [-8.5, -8.5], [8.5, -8.5], [8.5, -6.5], [7.5, -6.5]
+    ]  # fmt: skip
+    assert (first.sim_time_s, first.flown_m, first.min_clearance_m) == (
+        25.25999999999953,
+        38.94904365201504,
+        2.0656205902403415,
+    )
+    assert first.final_position == (7.994841843107113, -6.536091824050572, 4.999198391325802)
+    assert second.path[1:] == [
+        [8.5, -6.5], [8.5, -8.5], [-8.5, -8.5], [-8.5, 1.5], [-3.5, 2.5], [-3.5, 5.5],
+        [-5.5, 7.5], [-6.5, 7.5]
+    ]  # fmt: skip
+    assert (second.sim_time_s, second.flown_m, second.min_clearance_m) == (
+        28.780000000003476,
+        40.050981471912365,
+        0.4819578161622675,
+    )
+    assert second.final_position == (-6.3517898539857365, 7.498757702325172, 4.9999011984216715)
+    assert (report.sim_time_s, report.collisions, report.cage_violations) == (
+        55.040000000003005,
+        0,
+        0,
+    )
+    doc = report.to_dict()
+    assert len(doc["track"]) == 551
+    digest = hashlib.sha256(json.dumps(doc["track"]).encode()).hexdigest()
+    assert digest == "fb93e09c5e92f68923ae15c9b70b065a789220b6593cf4be821710ff8321f09d"
 
 
 def test_timeout_is_reported() -> None:

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
 from dronenav.planning._kernels.inflate import inflate_cutoff
@@ -118,6 +117,8 @@ def obstacle_distance(
     metric = parse_inflation(shape)
     if not mask.any():
         return np.full(mask.shape, np.inf)
+    from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
     if metric is Inflation.SQUARE:
         # The chamfer transform is exact for the chessboard metric and runs in integers.
         return ndimage.distance_transform_cdt(~mask, metric="chessboard").astype(np.float64)

@@ -24,7 +24,6 @@ from numbers import Integral
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from dronenav.planning.costmap import BLOCKED, FREE
 from dronenav.planning.errors import (
@@ -229,6 +228,8 @@ class AStarPlanner:
             return grown
         # The last obstacle (in row-major order) within each cell's (2r+1)^2 window is the one
         # with the largest flat index: a maximum filter over the obstacles' indices finds it.
+        from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
         dtype = np.int32 if grid.size < 2**31 else np.int64
         index = np.where(obstacle.ravel(), np.arange(grid.size, dtype=dtype), -1).astype(dtype)
         last = ndimage.maximum_filter(

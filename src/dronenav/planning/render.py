@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from dronenav.planning.costmap import BLOCKED, FREE, ZONE, CostGrid, obstacle_distance
 from dronenav.planning.result import PlanResult
@@ -108,6 +107,8 @@ def search_image(
         if expanded is None or expanded >= len(order):
             frontier = result.open_cells
         else:
+            from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
             done = np.zeros(cost_grid.shape, dtype=bool)
             done[shown[:, 0], shown[:, 1]] = True
             around = ndimage.binary_dilation(done, structure=np.ones((3, 3), dtype=bool))

@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
@@ -604,6 +603,8 @@ def drone_reachable(
     ``safe_distance`` of them (which its sensor sees on the way)."""
     core = reachable_free(truth, start, safe_distance)
     if safe_distance > 0 and core.any():
+        from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
         eight = np.ones((3, 3), dtype=np.bool_)
         core = ndimage.binary_dilation(core, eight, iterations=safe_distance)
     return np.asarray(core & (truth >= 0) & (truth < DEFAULT_OCCUPIED_THRESHOLD))
