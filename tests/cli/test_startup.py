@@ -63,7 +63,8 @@ def test_map_info_loads_no_planner_and_no_server() -> None:
 
 
 @pytest.mark.slow
-def test_a_mission_loads_neither_the_bridge_server_nor_the_page_server() -> None:
+def test_a_mission_loads_neither_scipy_nor_the_servers() -> None:
     modules = loaded(["mission", "--map", "medium0", "--goal", "-2", "-1", "5", "--json"])
-    assert not roots(modules) & {"websockets", "asyncio"}
+    # scipy.ndimage alone takes about 0.3 s to import: a plain mission has no use for it
+    assert not roots(modules) & {"websockets", "asyncio", "scipy"}
     assert not modules & {"dronenav.web.server", "dronenav.web.bridge.server", "http.server"}
