@@ -66,5 +66,6 @@ def test_map_info_loads_no_planner_and_no_server() -> None:
 def test_a_mission_loads_neither_scipy_nor_the_servers() -> None:
     modules = loaded(["mission", "--map", "medium0", "--goal", "-2", "-1", "5", "--json"])
     # scipy.ndimage alone takes about 0.3 s to import: a plain mission has no use for it
-    assert not roots(modules) & {"websockets", "asyncio", "scipy"}
+    assert not roots(modules) & {"websockets", "asyncio", "scipy", "PIL"}  # a PGM map, no --png
+    assert not modules & {"dronenav.stack.play", "dronenav.stack.picture"}
     assert not modules & {"dronenav.web.server", "dronenav.web.bridge.server", "http.server"}

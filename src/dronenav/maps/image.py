@@ -26,13 +26,16 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from PIL import Image, UnidentifiedImageError
 
 from dronenav.inputs import file_problem
 from dronenav.maps.errors import MapError
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 #: Largest image, in pixels, that the loader decodes unless told otherwise (decompression
 #: bombs: a tiny compressed file can claim a huge size).
@@ -112,6 +115,9 @@ def decode_image(path: str | Path, max_pixels: int = DEFAULT_MAX_PIXELS) -> Deco
 
 
 def _decode_pillow(path: Path, max_pixels: int) -> DecodedImage:
+    # Pillow (about 20 ms to import) only for the formats it decodes: PGM/PPM are parsed here
+    from PIL import Image, UnidentifiedImageError
+
     with warnings.catch_warnings():
         # Our own limit replaces Pillow's; its warning must not reach the caller.
         warnings.simplefilter("ignore", Image.DecompressionBombWarning)

@@ -28,7 +28,6 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
-from PIL import Image
 
 from dronenav.maps.errors import MapError, MapExistsError
 from dronenav.maps.grid import grid_to_array, origin_pose
@@ -114,6 +113,8 @@ def _encode(pixels: npt.NDArray[np.uint8], image_format: str) -> bytes:
         height, width = pixels.shape[:2]
         header = f"P5\n# CREATOR: dronenav\n{width} {height}\n255\n".encode()
         return header + np.ascontiguousarray(pixels).tobytes()
+    from PIL import Image  # Pillow only for the formats it writes here: PGM is ours
+
     mode = "LA" if pixels.ndim == 3 else "L"
     image = Image.fromarray(np.ascontiguousarray(pixels), mode=mode)
     buffer = io.BytesIO()

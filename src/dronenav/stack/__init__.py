@@ -20,6 +20,7 @@ page, signal handling and an orderly shutdown.
 ...     print(stack.bridge_url)
 """
 
+import importlib
 from typing import TYPE_CHECKING, Any
 
 from dronenav.stack.assembly import NodeFactory, Stack, pick_port
@@ -32,21 +33,6 @@ from dronenav.stack.fly import (
     fly_stack,
     map_argument,
 )
-from dronenav.stack.mission import (
-    DEFAULT_ALTITUDE,
-    EXPLORE_BEAMS,
-    NAVIGATOR_BEAMS,
-    NAVIGATORS,
-    GoalReport,
-    MappingReport,
-    MissionConfig,
-    MissionError,
-    MissionProgress,
-    MissionReport,
-    TimedPath,
-    planner_words,
-    run_mission,
-)
 from dronenav.stack.options import (
     DEFAULT_BRIDGE_PORT,
     HOST,
@@ -54,22 +40,61 @@ from dronenav.stack.options import (
     RunOptions,
     StackOptions,
 )
-from dronenav.stack.picture import FlightPicture, flight_frames, flight_image
-from dronenav.stack.play import PlayOptions, play_stack
 from dronenav.stack.running import configure_logging, run_until_stopped
 
 if TYPE_CHECKING:
+    from dronenav.stack.mission import (
+        DEFAULT_ALTITUDE,
+        EXPLORE_BEAMS,
+        NAVIGATOR_BEAMS,
+        NAVIGATORS,
+        GoalReport,
+        MappingReport,
+        MissionConfig,
+        MissionError,
+        MissionProgress,
+        MissionReport,
+        TimedPath,
+        planner_words,
+        run_mission,
+    )
+    from dronenav.stack.picture import FlightPicture, flight_frames, flight_image
+    from dronenav.stack.play import PlayOptions, play_stack
     from dronenav.web.server import DEFAULT_HTTP_PORT
+
+#: What is imported only when asked for, and from where: a command loads what it runs (a
+#: mission neither the page's HTTP server nor the playback, ``dronenav fly`` no mission, and
+#: neither draws with Pillow unless a picture is asked for).
+_LAZY = {
+    **dict.fromkeys(
+        (
+            "DEFAULT_ALTITUDE",
+            "EXPLORE_BEAMS",
+            "NAVIGATOR_BEAMS",
+            "NAVIGATORS",
+            "GoalReport",
+            "MappingReport",
+            "MissionConfig",
+            "MissionError",
+            "MissionProgress",
+            "MissionReport",
+            "TimedPath",
+            "planner_words",
+            "run_mission",
+        ),
+        "dronenav.stack.mission",
+    ),
+    **dict.fromkeys(("FlightPicture", "flight_frames", "flight_image"), "dronenav.stack.picture"),
+    **dict.fromkeys(("PlayOptions", "play_stack"), "dronenav.stack.play"),
+    "DEFAULT_HTTP_PORT": "dronenav.web.server",
+}
 
 
 def __getattr__(name: str) -> Any:
-    # The page's port lives with the page's server, imported only when asked for: a mission
-    # (no page) does not load the HTTP server.
-    if name == "DEFAULT_HTTP_PORT":
-        from dronenav.web.server import DEFAULT_HTTP_PORT
-
-        return DEFAULT_HTTP_PORT
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(module), name)
 
 
 __all__ = [
