@@ -60,6 +60,8 @@ def test_map_info_loads_no_planner_and_no_server() -> None:
     modules = loaded(["map", "info", "medium0"])
     assert not roots(modules) & {"scipy", "numba", "websockets", "asyncio"}
     assert not {m for m in modules if m.startswith(("dronenav.planning", "dronenav.stack"))}
+    # map save's options name the bridge's default port: its constants alone, no graph
+    assert not {m for m in modules if m.startswith(("dronenav.graph", "importlib.metadata"))}
 
 
 @pytest.mark.slow

@@ -18,9 +18,9 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from dronenav.web.bridge.client import BridgeClient
+    from dronenav.web.bridge.defaults import DEFAULT_HOST, DEFAULT_PORT
     from dronenav.web.bridge.errors import BridgeError, NoStackError, ProtocolError, RemoteError
     from dronenav.web.bridge.options import BridgeOptions
-    from dronenav.web.bridge.protocol import DEFAULT_HOST, DEFAULT_PORT
     from dronenav.web.bridge.rosapi import RosapiNode
     from dronenav.web.bridge.server import RosbridgeServer
     from dronenav.web.bridge.transport import BridgeTransport, BridgeTransportOptions
@@ -30,9 +30,9 @@ def __getattr__(name: str) -> Any:
     # Each name is imported from its module when first asked for, so that the bridge's client
     # or its defaults come without the server (asyncio, websockets).
     if name in ("DEFAULT_HOST", "DEFAULT_PORT"):
-        from dronenav.web.bridge import protocol
+        from dronenav.web.bridge import defaults
 
-        return getattr(protocol, name)
+        return getattr(defaults, name)
     if name == "BridgeClient":
         from dronenav.web.bridge import client
 

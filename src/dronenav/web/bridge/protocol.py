@@ -14,11 +14,9 @@ from typing import Any
 from dronenav.graph import resolve
 from dronenav.inputs import quote
 from dronenav.msgs import Message, MessageError
+from dronenav.web.bridge.defaults import DEFAULT_HOST, DEFAULT_PORT
 from dronenav.web.bridge.errors import ProtocolError
 
-#: Where a rosbridge server listens unless told otherwise (rosbridge_server's port).
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 9090
 #: Status levels, least to most severe; a client hears those at or above its ``set_level``.
 LEVELS: Mapping[str, int] = MappingProxyType({"info": 0, "warning": 1, "error": 2, "none": 3})
 #: The ``compression`` a subscription may ask for: JSON text, or binary CBOR frames.
