@@ -15,7 +15,6 @@ fly.launch's own args are taken as ``roslaunch`` takes them, beside the options:
 from __future__ import annotations
 
 import argparse
-import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -123,6 +122,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"recording every topic to {options.record}")
         print(f"open {stack.url}  (Ctrl-C stops)", flush=True)
         if options.open_browser and has_display():
+            import webbrowser  # subprocess, shlex: only when a browser opens
+
             webbrowser.open(stack.url)
 
     run_until_stopped(fly_stack(options), ready=ready)

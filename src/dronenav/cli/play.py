@@ -9,7 +9,6 @@ rosbridge endpoint and the page, which shows the recorded flight. Ctrl-C stops.
 from __future__ import annotations
 
 import argparse
-import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -47,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"rosbridge on {stack.bridge_url}")
         print(f"open {stack.url}  (Ctrl-C stops)", flush=True)
         if not args.no_browser and has_display():
+            import webbrowser  # subprocess, shlex: only when a browser opens
+
             webbrowser.open(stack.url)
 
     def ended() -> None:

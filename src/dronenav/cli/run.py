@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import webbrowser
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -230,6 +229,8 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
         print(f"{what}: running on wall time{speed}; press Ctrl-C to stop", file=sys.stderr)
         sys.stderr.flush()
         if stack.web is not None and not args.no_browser and has_display():
+            import webbrowser  # subprocess, shlex: only when a browser opens
+
             webbrowser.open(stack.url)
 
     reason = run_until_stopped(stack, ready=ready)
