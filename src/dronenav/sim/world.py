@@ -92,6 +92,7 @@ class _NearestObstacles:
         # row -> (the column pass's candidate row per column, its squared distance)
         self._passes: dict[int, tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]] = {}
         self._cells: dict[tuple[int, int], tuple[int, int]] = {}
+        self._around: dict[tuple[int, int], tuple[tuple[int, int], ...]] = {}
 
     def _column_pass(self, row: int) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
         """For every column, the row of its obstacle nearest to ``row`` (the smaller one on a
@@ -115,6 +116,23 @@ class _NearestObstacles:
         squared = np.where(has_above | has_below, (nearest - row) ** 2, _NONE)
         self._passes[row] = (nearest, squared)
         return nearest, squared
+
+    def around(self, row: int, col: int) -> tuple[tuple[int, int], ...]:
+        """The nearest obstacle cells of the (up to) 3 x 3 cells of the grid around cell
+        (row, col), each once, in the order first found."""
+        known = self._around.get((row, col))
+        if known is not None:
+            return known
+        height, width = self._blocked.shape
+        found = tuple(
+            dict.fromkeys(
+                self.cell(r, c)
+                for r in range(max(row - 1, 0), min(row + 1, height - 1) + 1)
+                for c in range(max(col - 1, 0), min(col + 1, width - 1) + 1)
+            )
+        )
+        self._around[(row, col)] = found
+        return found
 
     def cell(self, row: int, col: int) -> tuple[int, int]:
         """(row, col) of the obstacle cell nearest to cell (row, col), which must be on the
@@ -227,11 +245,7 @@ class ObstacleField:
         u, v = self._map_xy(x, y)
         row = min(max(math.floor(v + 0.5), 0), rows - 1)
         col = min(max(math.floor(u + 0.5), 0), cols - 1)
-        best = math.inf
-        for r in range(max(row - 1, 0), min(row + 1, rows - 1) + 1):
-            for c in range(max(col - 1, 0), min(col + 1, cols - 1) + 1):
-                orow, ocol = self._nearest.cell(r, c)
-                best = min(best, _cell_distance(u, v, orow, ocol))
+        best = min(_cell_distance(u, v, r, c) for r, c in self._nearest.around(row, col))
         return best * self.resolution
 
     def nearest_obstacle(self, row: int, col: int) -> tuple[int, int] | None:
