@@ -201,7 +201,7 @@ def summary(
     mark = "" if target is None else (" ok" if med < target else " OVER") + f" (< {target:g} s)"
     used = f"  cpu {statistics.median(cpu):6.3f}" if cpu else ""
     return (
-        f"{name:<56} median {med:6.3f} s  min {min(values):6.3f}  max {max(values):6.3f}"
+        f"{name:<58} median {med:6.3f} s  min {min(values):6.3f}  max {max(values):6.3f}"
         f"{used}{mark}"
     )
 
