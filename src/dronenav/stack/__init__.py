@@ -20,7 +20,6 @@ page, signal handling and an orderly shutdown.
 ...     print(stack.bridge_url)
 """
 
-import importlib
 from typing import TYPE_CHECKING, Any
 
 from dronenav.stack.assembly import NodeFactory, Stack, pick_port
@@ -62,39 +61,48 @@ if TYPE_CHECKING:
     from dronenav.stack.play import PlayOptions, play_stack
     from dronenav.web.server import DEFAULT_HTTP_PORT
 
-#: What is imported only when asked for, and from where: a command loads what it runs (a
-#: mission neither the page's HTTP server nor the playback, ``dronenav fly`` no mission, and
-#: neither draws with Pillow unless a picture is asked for).
-_LAZY = {
-    **dict.fromkeys(
-        (
-            "DEFAULT_ALTITUDE",
-            "EXPLORE_BEAMS",
-            "NAVIGATOR_BEAMS",
-            "NAVIGATORS",
-            "GoalReport",
-            "MappingReport",
-            "MissionConfig",
-            "MissionError",
-            "MissionProgress",
-            "MissionReport",
-            "TimedPath",
-            "planner_words",
-            "run_mission",
-        ),
-        "dronenav.stack.mission",
-    ),
-    **dict.fromkeys(("FlightPicture", "flight_frames", "flight_image"), "dronenav.stack.picture"),
-    **dict.fromkeys(("PlayOptions", "play_stack"), "dronenav.stack.play"),
-    "DEFAULT_HTTP_PORT": "dronenav.web.server",
-}
+#: What is imported only when asked for: a command loads what it runs (a mission neither the
+#: page's HTTP server nor the playback, ``dronenav fly`` no mission, and neither draws with
+#: Pillow unless a picture is asked for).
+_MISSION_NAMES = frozenset(
+    {
+        "DEFAULT_ALTITUDE",
+        "EXPLORE_BEAMS",
+        "NAVIGATOR_BEAMS",
+        "NAVIGATORS",
+        "GoalReport",
+        "MappingReport",
+        "MissionConfig",
+        "MissionError",
+        "MissionProgress",
+        "MissionReport",
+        "TimedPath",
+        "planner_words",
+        "run_mission",
+    }
+)
+_PICTURE_NAMES = frozenset({"FlightPicture", "flight_frames", "flight_image"})
+_PLAY_NAMES = frozenset({"PlayOptions", "play_stack"})
 
 
 def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(module), name)
+    if name in _MISSION_NAMES:
+        from dronenav.stack import mission
+
+        return getattr(mission, name)
+    if name in _PICTURE_NAMES:
+        from dronenav.stack import picture
+
+        return getattr(picture, name)
+    if name in _PLAY_NAMES:
+        from dronenav.stack import play
+
+        return getattr(play, name)
+    if name == "DEFAULT_HTTP_PORT":
+        from dronenav.web.server import DEFAULT_HTTP_PORT
+
+        return DEFAULT_HTTP_PORT
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 __all__ = [
