@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
+from scipy import ndimage
 
 from dronenav.maps.metadata import DEFAULT_OCCUPIED_THRESHOLD
 
@@ -17,15 +18,8 @@ __all__ = ["frontier_cells", "map_accuracy", "map_coverage", "reachable_free"]
 Occupancy = npt.NDArray[np.integer]
 Mask = npt.NDArray[np.bool_]
 
-
-def _four() -> Mask:
-    """The 4-neighbourhood (a cross), as scipy's ``generate_binary_structure(2, 1)``."""
-    return np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=np.bool_)
-
-
-def _eight() -> Mask:
-    """The 8-neighbourhood (a 3 x 3 square), as scipy's ``generate_binary_structure(2, 2)``."""
-    return np.ones((3, 3), dtype=np.bool_)
+_FOUR = ndimage.generate_binary_structure(2, 1)
+_EIGHT = ndimage.generate_binary_structure(2, 2)
 
 
 def _free(occupancy: Occupancy, threshold: int) -> Mask:
@@ -43,17 +37,15 @@ def reachable_free(
     """The free cells connected (8-neighbours) to cell ``start`` (row, col), keeping
     ``clearance`` cells (a square) from every occupied cell; with ``unknown_free`` unknown
     cells count as free. Empty when ``start`` is not such a cell."""
-    from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
-
     occupied = occupancy >= threshold
     free = (occupancy < threshold) if unknown_free else _free(occupancy, threshold)
     if clearance > 0 and occupied.any():
-        free &= ~ndimage.binary_dilation(occupied, _eight(), iterations=clearance)
+        free &= ~ndimage.binary_dilation(occupied, _EIGHT, iterations=clearance)
     rows, cols = occupancy.shape
     r, c = start
     if not (0 <= r < rows and 0 <= c < cols):
         return np.zeros(occupancy.shape, dtype=np.bool_)
-    labels, _ = ndimage.label(free, _eight())
+    labels, _ = ndimage.label(free, _EIGHT)
     # A start within the clearance of an obstacle (a drone that flew up to a wall) reaches
     # what the clear cells around it reach.
     reach = clearance + 1
@@ -71,11 +63,9 @@ def frontier_cells(
     """The frontier cells the drone in cell ``start`` can reach: known free cells, at least
     ``clearance`` cells from every occupied one and connected to ``start`` through such cells,
     that touch an unknown cell (4-neighbours). Returns an ``(n, 2)`` array of (row, col)."""
-    from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
-
     reach = reachable_free(occupancy, start, clearance, threshold=threshold)
     unknown = occupancy < 0
-    touching = ndimage.binary_dilation(unknown, _four())
+    touching = ndimage.binary_dilation(unknown, _FOUR)
     return np.argwhere(reach & touching)
 
 
