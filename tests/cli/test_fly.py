@@ -212,6 +212,21 @@ def test_fly_takes_fly_launchs_args_as_roslaunch_does(tmp_path: Path) -> None:
     assert fly_args().map_file == "medium0.yaml" and fly_args().safe_distance == 1
 
 
+def test_fly_takes_the_map_source_as_fly_launch_does() -> None:
+    assert fly_args().map_source == "file"
+    assert fly_args("--map-source", "sensed").map_source == "sensed"
+    assert fly_args("map_source:=sensed").map_source == "sensed"
+    # the same plan as `dronenav launch fly.launch map_source:=sensed`: slam_mapping owns /map
+    plan = fly_stack(fly_args("map_source:=sensed", "--map", "gap")).plan
+    names = [n.full_name for n in plan.nodes]
+    assert "/slam_mapping" in names and "/range_sensor" in names
+    server = next(n for n in plan.nodes if n.full_name == "/map_server")
+    assert ("/map", "/world") in server.remaps
+    assert plan.params["/slam_mapping/frontier_clearance"] == 1  # the safe distance
+    plain = [n.full_name for n in fly_stack(fly_args("--map", "gap")).plan.nodes]
+    assert "/slam_mapping" not in plain
+
+
 @pytest.mark.parametrize(
     ("words", "message"),
     [
@@ -222,6 +237,8 @@ def test_fly_takes_fly_launchs_args_as_roslaunch_does(tmp_path: Path) -> None:
         ),
         (["safe_distance:=two"], "safe_distance:= must be a whole number of cells >= 0, got 'two'"),
         (["gap.yaml"], "expected NAME:=VALUE for a launch arg, got 'gap.yaml'"),
+        (["map_source:=lidar"], "--map-source must be file or sensed, got 'lidar'"),
+        (["map_source:=sensed", "--map-source", "file"], "map_source:= and --map-source both"),
     ],
 )
 def test_fly_launch_args_mistakes_are_one_line(

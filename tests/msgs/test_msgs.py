@@ -37,6 +37,7 @@ ROS_MD5 = {
     "geometry_msgs/Pose": "e45d45a5a1ce597b249e23fb30fc871f",
     "geometry_msgs/PoseStamped": "d3812c3cbc69362b77dc0b19b345f8f5",
     "geometry_msgs/Twist": "9f195f881246fdfa2798d1d3eebca84a",
+    "nav_msgs/GridCells": "b9e4f5df6d28e272ebde00a3994830f5",
     "nav_msgs/MapMetaData": "10cfc8a2818024d3248802c00c95f11b",
     "nav_msgs/OccupancyGrid": "3381f2d731d4076ec5c71b0759edbe4e",
     "nav_msgs/Path": "6227e2b7e9cce15051f669a5e197bbf7",

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from dronenav.graph import LocalGraph, ParameterError
-from dronenav.maps import grid_to_array
-from dronenav.msgs import LaserScan, MapMetaData, OccupancyGrid
+from dronenav.maps import grid_to_array, world_to_cell
+from dronenav.maps.exploration import frontier_cells
+from dronenav.msgs import GridCells, LaserScan, MapMetaData, OccupancyGrid
 from dronenav.nodes.range_sensor import RangeSensor
 from dronenav.nodes.slam_mapping import SlamMapping, scan_problem
 from tests.nodes.helpers import Probe, grid_from_rows, pose
@@ -106,6 +107,27 @@ def test_slam_mapping_builds_the_map_from_scans_and_publishes_it() -> None:
     assert cells[4, 2] < 50  # on the way north
     assert cells[2, 1] < 50 and cells[2, 3] < 50
     assert cells[3, 8] == -1  # no beam went there
+
+
+def test_slam_mapping_publishes_the_frontiers_the_explorer_would_fly_to() -> None:
+    graph = LocalGraph()
+    graph.set_param("/slam_mapping/frontier_clearance", 1)
+    probe = Probe(graph)
+    maps = probe.record("/map", OccupancyGrid)
+    frontiers = probe.record("/slam_mapping/frontiers", GridCells)
+    _mapper(graph, probe)
+    for _ in range(3):
+        probe.send("/uav/sensors/scan", _scan([1.5, 1.5, 1.5, 2.5]))
+        graph.spin(0.1)
+    graph.spin(1.0)
+    assert frontiers, "no frontiers while a subscriber listens"
+    last, grid = frontiers[-1], maps[-1]
+    assert last.header.frame_id == "map" and last.cell_width == grid.info.resolution
+    col, row = world_to_cell(grid, 2.5, 2.5)
+    expected = frontier_cells(grid_to_array(grid), (row, col), 1)
+    assert len(expected) > 0
+    got = sorted(world_to_cell(grid, p.x, p.y)[::-1] for p in last.cells)
+    assert got == sorted(tuple(map(int, c)) for c in expected)
 
 
 @pytest.mark.parametrize(

@@ -94,7 +94,7 @@ def run_fly_ros1(args: argparse.Namespace) -> int:
         f"planner {options.planner}, over ROS 1",
         flush=True,
     )
-    plan = fly_plan(map_file, options.safe_distance, options.planner)
+    plan = fly_plan(map_file, options.safe_distance, options.planner, map_source=options.map_source)
     return run_ros1(
         plan,
         args,

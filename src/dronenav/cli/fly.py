@@ -9,7 +9,8 @@ browser when there is a display. Ctrl-C (or SIGTERM) stops everything.
 
 fly.launch's own args are taken as ``roslaunch`` takes them, beside the options:
 ``dronenav fly map_file:=gap.yaml safe_distance:=2 planner:=jps`` is ``--map gap.yaml
---safe-distance 2 --planner jps``.
+--safe-distance 2 --planner jps``; ``map_source:=sensed`` is ``--map-source sensed`` (the map
+built in flight by slam_mapping, the map file being the world the range sensor sees).
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ LAUNCH_ARGS = {
     "safe_distance": "safe_distance",
     "planner": "planner",
     "navigator": "navigator",
+    "map_source": "map_source",
 }
 
 
@@ -47,6 +49,13 @@ def _defaults() -> dict[str, Any]:
     return {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar", "navigator": "planner"}
 
 
+def _source_default() -> dict[str, Any]:
+    """The default of fly.launch's ``map_source`` arg: the map file."""
+    from dronenav.stack import MAP_SOURCES
+
+    return {"map_source": MAP_SOURCES[0]}
+
+
 def _flag(dest: str) -> str:
     return "--" + dest.replace("_", "-")
 
@@ -54,8 +63,8 @@ def _flag(dest: str) -> str:
 def launch_args(args: argparse.Namespace) -> dict[str, Any]:
     """The map, safe distance and planner from the options and the ``NAME:=VALUE`` words
     (each given once, either way), with the defaults for the rest."""
-    defaults = _defaults()
-    values = {dest: getattr(args, dest) for dest in defaults}
+    defaults = _defaults() | _source_default()
+    values = {dest: getattr(args, dest, None) for dest in defaults}
     for name, text in parse_assignments(getattr(args, "assignments", [])).items():
         dest = LAUNCH_ARGS.get(name)
         if dest is None:
@@ -84,6 +93,7 @@ def options_from_args(args: argparse.Namespace) -> FlyOptions:
         safe_distance=given["safe_distance"],
         planner=given["planner"],
         navigator=given["navigator"],
+        map_source=given["map_source"],
         bridge_port=args.port,
         http_port=args.http_port,
         maps_dir=args.maps_dir if args.maps_dir is not None else default_maps_dir(),
@@ -106,7 +116,9 @@ def run(args: argparse.Namespace) -> int:
 
     def ready(stack: Stack) -> None:
         print(
-            f"dronenav fly: map {options.map_file}, safe distance {options.safe_distance}, "
+            f"dronenav fly: map {options.map_file}"
+            + (" (the world; /map is built in flight)" if options.map_source == "sensed" else "")
+            + f", safe distance {options.safe_distance}, "
             + (
                 f"planner {options.planner}"
                 if options.navigator == "planner"
@@ -136,7 +148,7 @@ SUMMARY = "Fly the simulated drone from a web page: the stack, a rosbridge endpo
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from dronenav.planning.bugs import BUG_ALGORITHMS
     from dronenav.planning.planners.registry import planner_names
-    from dronenav.stack import DEFAULT_MAP
+    from dronenav.stack import DEFAULT_MAP, MAP_SOURCES
 
     parser = add_command(
         subparsers,
@@ -151,7 +163,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "assignments",
         nargs="*",
         metavar="NAME:=VALUE",
-        help="fly.launch's args instead of the options: map_file:=, safe_distance:=, planner:=",
+        help="fly.launch's args instead of the options: map_file:=, safe_distance:=, planner:=, "
+        "navigator:=, map_source:=",
     )
     parser.add_argument(
         "--map",
@@ -181,6 +194,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         choices=("planner", *BUG_ALGORITHMS),
         help="who flies to the goals: the planner (default), or a Bug algorithm on the "
         "range sensor alone, no map",
+    )
+    parser.add_argument(
+        "--map-source",
+        default=None,
+        choices=MAP_SOURCES,
+        help="where /map comes from: the map file (default), or sensed: built in flight from "
+        "the range sensor (slam_mapping), the map file being the world the sensor sees",
     )
     add_server_ports(parser)
     parser.add_argument(

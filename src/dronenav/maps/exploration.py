@@ -62,11 +62,26 @@ def frontier_cells(
 ) -> npt.NDArray[np.intp]:
     """The frontier cells the drone in cell ``start`` can reach: known free cells, at least
     ``clearance`` cells from every occupied one and connected to ``start`` through such cells,
-    that touch an unknown cell (4-neighbours). Returns an ``(n, 2)`` array of (row, col)."""
-    reach = reachable_free(occupancy, start, clearance, threshold=threshold)
-    unknown = occupancy < 0
-    touching = ndimage.binary_dilation(unknown, _FOUR)
-    return np.argwhere(reach & touching)
+    that touch an unknown cell (4-neighbours). Returns an ``(n, 2)`` array of (row, col).
+
+    Only the box around the known cells is searched (a map being discovered is mostly
+    unknown): the answer is the same as over the whole grid, at the cost of the part known."""
+    rows, cols = occupancy.shape
+    known = occupancy >= 0
+    known_rows = np.flatnonzero(known.any(axis=1))
+    if known_rows.size == 0:
+        return np.zeros((0, 2), dtype=np.intp)
+    known_cols = np.flatnonzero(known.any(axis=0))
+    # Beyond the box every cell is unknown: two cells of it (one for the 4-neighbours that
+    # touch the unknown, one more for a start just outside), and the start's own reach
+    # (``clearance`` + 1, see reachable_free), give the same labels and the same touching.
+    pad = clearance + 2
+    r0, r1 = max(int(known_rows[0]) - pad, 0), min(int(known_rows[-1]) + pad + 1, rows)
+    c0, c1 = max(int(known_cols[0]) - pad, 0), min(int(known_cols[-1]) + pad + 1, cols)
+    box = occupancy[r0:r1, c0:c1]
+    reach = reachable_free(box, (start[0] - r0, start[1] - c0), clearance, threshold=threshold)
+    touching = ndimage.binary_dilation(box < 0, _FOUR)
+    return np.argwhere(reach & touching) + np.array([r0, c0], dtype=np.intp)
 
 
 def map_coverage(sensed: Occupancy, truth_reachable: Mask) -> float:

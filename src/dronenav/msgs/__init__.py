@@ -23,7 +23,7 @@ from dronenav.msgs.geometry_msgs import (
     TwistStamped,
     Vector3,
 )
-from dronenav.msgs.nav_msgs import MapMetaData, OccupancyGrid, Path
+from dronenav.msgs.nav_msgs import GridCells, MapMetaData, OccupancyGrid, Path
 from dronenav.msgs.rosgraph_msgs import Log
 from dronenav.msgs.sensor_msgs import LaserScan
 from dronenav.msgs.srvs import (
@@ -64,6 +64,7 @@ __all__ = [
     "EmptySrv",
     "Float64",
     "GetMap",
+    "GridCells",
     "Header",
     "Int32",
     "Int32MultiArray",

@@ -1,4 +1,4 @@
-"""nav_msgs: occupancy grids, their metadata, and paths."""
+"""nav_msgs: occupancy grids, their metadata, grid cells, and paths."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import field
 import numpy as np
 
 from dronenav.msgs._base import Message, Time, message
-from dronenav.msgs.geometry_msgs import Pose, PoseStamped
+from dronenav.msgs.geometry_msgs import Point, Pose, PoseStamped
 from dronenav.msgs.std_msgs import Header
 
 
@@ -70,3 +70,20 @@ geometry_msgs/PoseStamped[] poses
 class Path(Message):
     header: Header = field(default_factory=Header)
     poses: list[PoseStamped] = field(default_factory=list)
+
+
+@message(
+    "nav_msgs/GridCells",
+    """
+#an array of cells in a 2D grid
+Header header
+float32 cell_width
+float32 cell_height
+geometry_msgs/Point[] cells
+""",
+)
+class GridCells(Message):
+    header: Header = field(default_factory=Header)
+    cell_width: float = 0.0
+    cell_height: float = 0.0
+    cells: list[Point] = field(default_factory=list)

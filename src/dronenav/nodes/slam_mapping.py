@@ -7,6 +7,11 @@ scan is taken from: the latest one) and, unless the grid's geometry is given as 
 cells). Publishes ``/map`` (nav_msgs/OccupancyGrid, latched) every ``~map_update_interval``
 seconds when scans have changed it: 0..100 where beams have been (the probability of occupied,
 percent), -1 elsewhere. The planner, the page and every other ``/map`` reader use it unchanged.
+With each map, while anyone subscribes, ``~frontiers`` (nav_msgs/GridCells, latched, frame of
+the map): the centres of the frontier cells the drone can reach from its cell, by
+:func:`dronenav.maps.exploration.frontier_cells` (the rule ``dronenav mission --explore`` flies
+by), keeping ``~frontier_clearance`` cells from obstacles (fly.launch gives it the planner's
+safe distance).
 
 The grid is log-odds with an inverse sensor model (:class:`dronenav.maps.logodds.LogOddsGrid`):
 cells along each beam free, the cell where it ended occupied, the rest unknown. A scan that
@@ -22,9 +27,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dronenav.maps import DEFAULT_MAX_PIXELS, geometry_problem, world_to_map
+from dronenav.maps import (
+    DEFAULT_MAX_PIXELS,
+    cells_to_world,
+    geometry_problem,
+    world_to_cell,
+    world_to_map,
+)
+from dronenav.maps.exploration import frontier_cells
 from dronenav.maps.logodds import InverseSensorModel, LogOddsGrid
-from dronenav.msgs import LaserScan, MapMetaData, OccupancyGrid, Point, Pose, PoseStamped
+from dronenav.msgs import (
+    GridCells,
+    LaserScan,
+    MapMetaData,
+    OccupancyGrid,
+    Point,
+    Pose,
+    PoseStamped,
+)
 from dronenav.nodes._common import StackNode
 
 
@@ -41,6 +61,8 @@ class SlamMappingParams:
             ended in.
         l_clamp: the log-odds are kept within [-l_clamp, l_clamp].
         frame_id: the frame of the published map.
+        frontier_clearance: cells the frontiers on ``~frontiers`` keep from obstacles (and the
+            drone's way to them), as the planner's safe distance.
     """
 
     map_update_interval: float = 1.0
@@ -53,6 +75,7 @@ class SlamMappingParams:
     l_occ: float = 0.85
     l_clamp: float = 4.0
     frame_id: str = "map"
+    frontier_clearance: int = 0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.map_update_interval) and self.map_update_interval > 0):
@@ -78,6 +101,10 @@ class SlamMappingParams:
         self.model  # noqa: B018 -- checks l_free, l_occ and l_clamp
         if not self.frame_id:
             raise ValueError("frame_id must not be empty")
+        if not 0 <= self.frontier_clearance <= 1000:
+            raise ValueError(
+                f"frontier_clearance must be 0 .. 1000 cells, got {self.frontier_clearance}"
+            )
 
     @property
     def model(self) -> InverseSensorModel:
@@ -137,6 +164,7 @@ class SlamMapping(StackNode):
         self.skipped = 0  # scans refused
         self._dirty = False
         self.map_pub = self.create_publisher("/map", OccupancyGrid, latch=True, queue_size=1)
+        self.frontier_pub = self.create_publisher("~frontiers", GridCells, latch=True, queue_size=1)
         if p.resolution > 0:
             self._start_grid(
                 MapMetaData(
@@ -245,3 +273,21 @@ class SlamMapping(StackNode):
         if grid is not None:
             self._dirty = False
             self.map_pub.publish(grid)
+            if self.frontier_pub.subscriber_count() > 0:
+                self.frontier_pub.publish(self.frontiers(grid))
+
+    def frontiers(self, grid: OccupancyGrid) -> GridCells:
+        """The frontier cells of ``grid`` the drone can reach from where it is (none before a
+        pose, or with the drone off the map), as cell centres in metres."""
+        info = grid.info
+        cells = GridCells(
+            header=grid.header, cell_width=info.resolution, cell_height=info.resolution
+        )
+        if self.pose is None:
+            return cells
+        col, row = world_to_cell(info, self.pose[0], self.pose[1], check=False)
+        occupancy = np.asarray(grid.data).reshape(info.height, info.width)
+        found = frontier_cells(occupancy, (row, col), self.params.frontier_clearance)
+        centres = cells_to_world(info, found[:, ::-1]).tolist()
+        cells.cells = [Point(x=x, y=y) for x, y in centres]
+        return cells

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from dronenav.stack.assembly import NodeFactory, Stack, pick_port
 from dronenav.stack.fly import (
     DEFAULT_MAP,
+    MAP_SOURCES,
     FlyOptions,
     default_maps_dir,
     fly_page,
@@ -79,6 +80,7 @@ __all__ = [
     "DEFAULT_MAP",
     "EXPLORE_BEAMS",
     "HOST",
+    "MAP_SOURCES",
     "NAVIGATORS",
     "NAVIGATOR_BEAMS",
     "FlightPicture",

@@ -57,6 +57,9 @@ class FlyOptions:
             alone (``fly.launch navigator:=bug1``): bug0, bug1, bug2 or tangent.
         service_timeout: seconds a service call waits for its handler (``--service-timeout``).
         record: a ``.bag`` or ``.mcap`` file to record every topic to while flying; None: none.
+        map_source: where ``/map`` comes from, as fly.launch's ``map_source``: "file" (the map
+            file) or "sensed" (slam_mapping builds it in flight from the range sensor; the map
+            file is then the world the sensor sees and the drone can hit).
     """
 
     map_file: str = DEFAULT_MAP
@@ -74,8 +77,13 @@ class FlyOptions:
     navigator: str = "planner"
     service_timeout: float = DEFAULT_SERVICE_TIMEOUT
     record: Path | None = None
+    map_source: str = "file"
 
     def __post_init__(self) -> None:
+        if self.map_source not in MAP_SOURCES:
+            raise DronenavError(
+                f"--map-source must be {' or '.join(MAP_SOURCES)}, got {quote(self.map_source)}"
+            )
         if self.navigator not in ("planner", *BUG_ALGORITHMS):
             raise DronenavError(
                 f"--navigator must be planner, {', '.join(BUG_ALGORITHMS)}; got {self.navigator!r}"
@@ -195,5 +203,11 @@ def fly_stack(options: FlyOptions) -> Stack:
     extra = [] if record is None else [lambda t: Recorder(t, record)]
     # A Bug navigator's boundary following needs a denser scan than the lab's 8 beams.
     bug = {} if options.navigator == "planner" else {"navigator": options.navigator, "beams": "72"}
-    plan = fly_plan(map_file, options.safe_distance, options.planner, extra_args=bug)
+    plan = fly_plan(
+        map_file,
+        options.safe_distance,
+        options.planner,
+        map_source=options.map_source,
+        extra_args=bug,
+    )
     return Stack(plan, stack_options, extra_nodes=extra)

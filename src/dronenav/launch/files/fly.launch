@@ -58,7 +58,10 @@
       <param name="noise" value="$(arg sensor_noise)"/>
       <remap from="/map" to="/world"/>
     </node>
-    <node name="slam_mapping" pkg="dronenav" type="slam_mapping" output="screen"/>
+    <node name="slam_mapping" pkg="dronenav" type="slam_mapping" output="screen">
+      <!-- the frontiers it publishes for the page keep the planner's distance -->
+      <param name="frontier_clearance" value="$(arg safe_distance)"/>
+    </node>
   </group>
 
   <!-- A Bug navigator's range sensor on the map file (the world is /map itself). -->
