@@ -48,7 +48,8 @@ def refusal(body: Any) -> WebError:
         ({"origin": [0, 0, float("nan")]}, "origin"),
         ({"cells": "@@@"}, "base64"),
         ({"cells": base64.b64encode(b"\x00" * 5).decode()}, "expected 8 x 6"),
-        ({"cells": base64.b64encode(b"\x32" * 48).decode()}, "cell (0, 0) is 50"),
+        ({"cells": base64.b64encode(b"\x65" * 48).decode()}, "cell (0, 0) is 101"),
+        ({"cells": base64.b64encode(b"\xfe" * 48).decode()}, "cell (0, 0) is -2"),
         ({"overwrite": "yes"}, "overwrite"),
     ],
 )
@@ -78,10 +79,11 @@ BAD_VALUES = {
     "cells": [
         "@@@",
         base64.b64encode(b"\x00" * 47).decode(),
-        base64.b64encode(b"\x07" * 48).decode(),
+        base64.b64encode(b"\xf0" * 48).decode(),
         48,
     ],
     "overwrite": ["yes", 1, None],
+    "format": ["jpg", "PNG", 1, None],
 }
 
 
@@ -104,7 +106,7 @@ def test_a_bad_value_is_one_line_naming_its_key(key: str, value: Any) -> None:
     assert not [k for k in others if repr(k) in text], text
 
 
-@pytest.mark.parametrize("key", [k for k in UPLOAD_KEYS if k != "overwrite"])
+@pytest.mark.parametrize("key", [k for k in UPLOAD_KEYS if k not in ("overwrite", "format")])
 def test_a_missing_key_is_named(key: str) -> None:
     body = upload_body(sample_cells())
     del body[key]
@@ -222,3 +224,22 @@ def test_map_ids_name_a_folder_then_a_path(tmp_path: Path) -> None:
     with pytest.raises(WebError) as info:
         split_map_id("maps/../x.yaml", roots)
     assert info.value.status == 403
+
+
+def test_the_map_shown_is_saved_as_map_saver_writes_it(tmp_path: Path) -> None:
+    # a sensed map's values (probabilities 0..100, -1 unknown), as the page's Save map sends them
+    cells = sample_cells().copy()
+    cells[2, 2], cells[2, 3], cells[2, 4], cells[3, 2] = 20, 40, 80, -1
+    upload = parse_upload(upload_body(cells, name="sensed") | {"format": "pgm"})
+    assert upload.image_format == "pgm"
+    entry = save_upload(upload, tmp_path)
+    assert Path(entry["image"]) == tmp_path / "sensed.pgm"
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(tmp_path / "sensed.pgm"))[::-1]  # row 0 at the bottom
+    # map_saver's trinary: <= 25 % free (254), >= 65 % occupied (0), between and -1 unknown
+    assert [int(pixels[2, x]) for x in (2, 3, 4)] == [254, 205, 0]
+    assert int(pixels[3, 2]) == 205
+    with pytest.raises(WebError, match="'sensed' already exists"):
+        save_upload(upload, tmp_path)
+    assert parse_upload(upload_body(cells)).image_format == "png"  # the editor's

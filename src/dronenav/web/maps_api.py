@@ -158,8 +158,11 @@ class MapUpload:
         resolution: metres per cell.
         origin: ``(x, y, yaw)`` of cell (0, 0)'s outer corner, metres, metres, radians.
         cells: ``(height, width)`` int8, ``cells[y, x]``, row 0 at the bottom (ROS order):
-            100 obstacle, 0 free, -1 unknown.
+            OccupancyGrid values, 0..100 the probability of occupied (percent), -1 unknown
+            (the editor's are 100, 0 and -1); saved trinary, as map_saver splits them.
         overwrite: replace an existing map of that name.
+        image_format: the image written beside the YAML: "png" (the editor's) or "pgm"
+            (map_saver's, as the page saves the map it shows).
     """
 
     name: str
@@ -169,10 +172,13 @@ class MapUpload:
     origin: tuple[float, float, float]
     cells: npt.NDArray[np.int8]
     overwrite: bool = False
+    image_format: str = "png"
 
 
-#: The keys of an upload's JSON body; all but ``overwrite`` are required.
-UPLOAD_KEYS = ("name", "width", "height", "resolution", "origin", "cells", "overwrite")
+#: The keys of an upload's JSON body; all but ``overwrite`` and ``format`` are required.
+UPLOAD_KEYS = ("name", "width", "height", "resolution", "origin", "cells", "overwrite", "format")
+#: The image formats an upload may be saved in (``format``), the first by default.
+UPLOAD_FORMATS = ("png", "pgm")
 
 
 def _refuse(key: str, problem: str) -> WebError:
@@ -192,7 +198,7 @@ def _field(body: Mapping[str, Any], key: str, kind: type | tuple[type, ...]) -> 
 
 def _name(body: Mapping[str, Any]) -> str:
     name: str = _field(body, "name", str)
-    if not MAP_NAME.fullmatch(name) or name.endswith((*MAP_YAML_SUFFIXES, ".png")):
+    if not MAP_NAME.fullmatch(name) or name.endswith((*MAP_YAML_SUFFIXES, ".png", ".pgm")):
         raise _refuse(
             "name",
             f"{quote(name)} must be 1-64 letters, digits, '_', '-' or '.', "
@@ -244,10 +250,12 @@ def _cells(body: Mapping[str, Any], width: int, height: int) -> npt.NDArray[np.i
             "cells", f"hold {len(raw)} values, expected {width} x {height} = {width * height}"
         )
     cells = np.frombuffer(raw, dtype=np.int8).reshape(height, width)
-    bad = ~np.isin(cells, np.array([-1, 0, 100], dtype=np.int8))
+    bad = (cells < -1) | (cells > 100)
     if bad.any():
         y, x = (int(v) for v in np.argwhere(bad)[0])
-        raise _refuse("cells", f"cell ({x}, {y}) is {int(cells[y, x])}; cells must be 100, 0 or -1")
+        raise _refuse(
+            "cells", f"cell ({x}, {y}) is {int(cells[y, x])}; cells must be 0..100 or -1"
+        )
     return cells
 
 
@@ -272,7 +280,10 @@ def parse_upload(body: Any) -> MapUpload:
     overwrite = body.get("overwrite", False)
     if not isinstance(overwrite, bool):
         raise _refuse("overwrite", f"must be true or false, got {quote(overwrite)}")
-    return MapUpload(name, width, height, resolution, origin, cells, overwrite)
+    image_format = body.get("format", UPLOAD_FORMATS[0])
+    if image_format not in UPLOAD_FORMATS:
+        raise _refuse("format", f"must be {' or '.join(UPLOAD_FORMATS)}, got {quote(image_format)}")
+    return MapUpload(name, width, height, resolution, origin, cells, overwrite, image_format)
 
 
 def map_as_json(yaml_file: Path) -> dict[str, Any]:
@@ -292,7 +303,7 @@ def map_as_json(yaml_file: Path) -> dict[str, Any]:
 
 
 def save_upload(upload: MapUpload, maps_dir: Path) -> dict[str, Any]:
-    """Write ``upload`` as PNG + YAML (trinary, as map_saver) into ``maps_dir``.
+    """Write ``upload`` as PNG (or PGM) + YAML (trinary, as map_saver) into ``maps_dir``.
 
     Raises :class:`WebError` 409 when the map exists and ``upload.overwrite`` is false.
     """
@@ -302,13 +313,15 @@ def save_upload(upload: MapUpload, maps_dir: Path) -> dict[str, Any]:
         raise WebError(500, f"cannot create the maps folder {maps_dir}: {exc}") from None
     stem = maps_dir / upload.name
     # a name may hold dots ("v1.2"): the files are the name plus a suffix, never a replaced one
-    files = (maps_dir / f"{upload.name}.yaml", maps_dir / f"{upload.name}.png")
+    files = (maps_dir / f"{upload.name}.yaml", maps_dir / f"{upload.name}.{upload.image_format}")
     existing = [p for p in files if p.exists()]
     if existing and not upload.overwrite:
         raise WebError(409, f"map {quote(upload.name)} already exists: {existing[0]}")
     grid = make_grid(upload.cells, upload.resolution, upload.origin)
     try:
-        yaml_path, image_path = save_map(grid, stem, "trinary", "png", overwrite=upload.overwrite)
+        yaml_path, image_path = save_map(
+            grid, stem, "trinary", upload.image_format, overwrite=upload.overwrite
+        )
     except MapError as exc:
         # another save may have won the race since the check above
         status = 409 if "already exists" in str(exc) else 400
@@ -322,6 +335,7 @@ __all__ = [
     "MAP_YAML_SUFFIXES",
     "MAX_CELLS",
     "PACKAGED",
+    "UPLOAD_FORMATS",
     "UPLOAD_KEYS",
     "USER",
     "MapUpload",

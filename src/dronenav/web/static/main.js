@@ -1,6 +1,6 @@
 // The page: a rosbridge client that draws the drone's world and acts on it.
 
-import { Ros, yawOf } from "./ros.js";
+import { Ros, bytesToB64, yawOf } from "./ros.js";
 import { MapView, gridBounds } from "./view.js";
 import { Editor } from "./editor.js";
 import { GraphPanel } from "./graph.js";
@@ -98,12 +98,36 @@ async function main() {
   });
   ros.subscribe("/uav/planner/inflated", "nav_msgs/OccupancyGrid", (msg) => view.setInflated(msg));
   ros.subscribe("/uav/planner/search", "std_msgs/Int32MultiArray", (msg) => view.setSearch(msg));
-  ros.subscribe("/uav/path", "nav_msgs/Path", (msg) => view.setPath(msg));
+  const showReplans = () => {
+    $("st-replans").textContent = String(view.replans);
+  };
+  ros.subscribe("/uav/path", "nav_msgs/Path", (msg) => {
+    view.setPath(msg);
+    showReplans();
+  });
+  // The range sensor's beams, when it runs (map_source:=sensed, or a Bug navigator): it scans
+  // at 10 Hz; the page takes at most 10 (throttle_rate is in milliseconds), the latest only.
+  let scanCount = 0;
+  window.dronenav.scanCount = () => scanCount;
+  ros.subscribe(
+    "/uav/sensors/scan",
+    "sensor_msgs/LaserScan",
+    (msg) => {
+      scanCount += 1;
+      view.setScan(msg);
+    },
+    { throttle_rate: 100, queue_length: 1 },
+  );
+  // The frontiers slam_mapping finds with each map it builds (the explorer's rule).
+  ros.subscribe("/slam_mapping/frontiers", "nav_msgs/GridCells", (msg) => view.setFrontiers(msg), {
+    queue_length: 1,
+  });
   ros.subscribe("/uav/input/position_request", "geometry_msgs/Vector3", (v) => view.setWaypoint(v));
   ros.subscribe("/uav/input/goal", "geometry_msgs/Vector3", (v) => {
     view.setGoal(v);
     status.goal = v;
     showStatus();
+    showReplans();
   });
   // the simulator publishes at 100 Hz; the page needs 20 (throttle_rate is in milliseconds)
   ros.subscribe(
@@ -179,6 +203,7 @@ async function main() {
     pendingGoal = null;
     showPlanner(st.state, plannerText(st));
     view.setBugPoints(st.hit_points, st.leave_points);
+    view.keepReplaced = !st.navigator; // a Bug navigator's path is its track: no replans
     const g = Array.isArray(st.goal) ? ` (${st.goal.join(", ")})` : "";
     if (st.state === "failed") say(`no plan to the goal${g}: ${st.reason}`, true);
     else if (st.state === "reached") say(st.reason ? `goal${g} reached: ${st.reason}` : `goal${g} reached`);
@@ -214,6 +239,7 @@ async function main() {
     view.setGoal(goal);
     status.goal = goal;
     showStatus();
+    showReplans();
     pendingGoal = goal;
     showPlanner("planning", "planning...");
     say(`goal (${goal.x}, ${goal.y}, ${goal.z}) sent on /uav/input/goal; planning...`);
@@ -233,6 +259,8 @@ async function main() {
   $("fit").addEventListener("click", () => view.fit());
   $("show-search").addEventListener("change", (e) => { view.showSearch = e.target.checked; view.dirty = true; });
   $("show-inflated").addEventListener("change", (e) => { view.showInflated = e.target.checked; view.dirty = true; });
+  $("show-beams").addEventListener("change", (e) => { view.showBeams = e.target.checked; view.dirty = true; });
+  $("show-frontiers").addEventListener("change", (e) => { view.showFrontiers = e.target.checked; view.dirty = true; });
 
   for (const name of config.planners) {
     const opt = document.createElement("option");
@@ -355,6 +383,59 @@ async function main() {
     return changeMap(entry.map_url);
   };
   window.dronenav.changeMap = changeMap;
+
+  /** Save the map the view shows (the sensed /map when it is built in flight) into the maps
+   * folder as map_saver writes it (trinary PGM + YAML: 205 unknown); the server's save_map
+   * splits the cells' values. Returns the server's answer, or null. */
+  async function saveShownMap(name, overwrite = false) {
+    const m = view.map;
+    if (!m) {
+      say("no map is shown yet", true);
+      return null;
+    }
+    const body = {
+      name,
+      width: m.width,
+      height: m.height,
+      resolution: m.resolution,
+      origin: [m.ox, m.oy, m.yaw || 0],
+      cells: bytesToB64(new Uint8Array(m.data.buffer, m.data.byteOffset, m.data.length)),
+      format: "pgm",
+      overwrite,
+    };
+    const res = await fetch("/api/maps", {
+      method: "POST",
+      headers: { "Content-Type": "application/json" },
+      body: JSON.stringify(body),
+    });
+    const answer = await res.json();
+    if (res.status === 409 && !overwrite) {
+      if (window.confirm(`A map called "${name}" exists in the maps folder. Overwrite it?`)) return saveShownMap(name, true);
+      say(`not saved: ${name} exists`, true);
+      return null;
+    }
+    if (!res.ok) {
+      say(`not saved: ${answer.error}`, true);
+      return null;
+    }
+    await loadMapList($("map-select").value); // listed at once, to fly it
+    say(`saved the map shown as ${answer.yaml} (${m.width} x ${m.height} cells, PGM + YAML as map_saver)`);
+    return answer;
+  }
+  $("save-map").addEventListener("click", async () => {
+    const file = $("map-select").value || config.map_file || "map";
+    const stem = file.split("/").pop().replace(/\.ya?ml$/, "");
+    // frontiers come from slam_mapping only: the map shown is the one built in flight
+    const suggested = `${stem}_${view.frontiers ? "sensed" : "copy"}`;
+    const name = window.prompt("Save the map shown into the maps folder as", suggested);
+    if (name === null) return;
+    try {
+      await saveShownMap(name.trim());
+    } catch (err) {
+      say(`not saved: ${err.message || err}`, true);
+    }
+  });
+  window.dronenav.saveShownMap = saveShownMap;
   window.dronenav.loadMapList = loadMapList;
 
   /** Select the entry of map `file` (packaged "gap" or "gap.yaml", or a path) in the list. */

@@ -9,7 +9,13 @@ import { b64ToBytes } from "./ros.js";
 const OBSTACLE = [30, 80, 200];
 const UNKNOWN = [180, 180, 180];
 const FRONTIER = [40, 170, 255];
+const MAP_FRONTIER = [150, 40, 220];
 const TRAIL_POINTS = 200;
+/** Replaced paths of the same goal drawn faded, the newest first. */
+const REPLACED_PATHS = 3;
+const BEAM = "rgba(235,150,0,0.85)";
+const BEAM_END = "#b34700";
+const BEAM_MISS = "rgba(110,110,110,0.55)";
 
 /** OccupancyGrid.data in rosbridge form (a list, or base64 text) -> Int8Array. */
 export function gridData(data) {
@@ -85,11 +91,22 @@ export class MapView {
     this.canvas = canvas;
     this.ctx = canvas.getContext("2d");
     this.map = null; // {width, height, resolution, ox, oy, data}
-    this.layers = { map: null, inflated: null, search: null };
+    this.layers = { map: null, inflated: null, search: null, frontiers: null };
     this.inflatedInfo = null; // the geometry of the inflation layer
     this.showSearch = true;
     this.showInflated = true;
+    this.showBeams = true;
+    this.showFrontiers = true;
     this.path = [];
+    // Paths the planner replaced while flying to the same goal (replanned on a map that
+    // changed), newest first, and how many were replaced; a Bug navigator's /uav/path is the
+    // track it flew, which grows and replaces nothing (keepReplaced false).
+    this.replaced = [];
+    this.replans = 0;
+    this.keepReplaced = true;
+    this.pathIsForGoal = false;
+    this.scan = null; // the latest sensor_msgs/LaserScan: {angles, ranges, rangeMin, rangeMax}
+    this.frontiers = null; // frontier cell centres [{x, y}] from /slam_mapping/frontiers
     this.bug = { hits: [], leaves: [] }; // a Bug navigator's hit and leave points, metres
     this.waypoint = null;
     this.goal = null;
@@ -154,8 +171,13 @@ export class MapView {
     }
     if (newMap) {
       this.layers.search = null;
+      this.layers.frontiers = null;
+      this.frontiers = null;
       this.search = null;
       this.path = [];
+      this.replaced = [];
+      this.replans = 0;
+      this.pathIsForGoal = false;
       this.trail = [];
       this.waypoint = null;
       this.goal = null;
@@ -249,7 +271,68 @@ export class MapView {
   }
 
   setPath(msg) {
-    this.path = (msg.poses || []).map((p) => ({ x: p.pose.position.x, y: p.pose.position.y }));
+    const path = (msg.poses || []).map((p) => ({ x: p.pose.position.x, y: p.pose.position.y }));
+    // A new plan for the goal already flown is a replan: the path it replaces stays, faded.
+    if (this.keepReplaced && this.pathIsForGoal && this.path.length >= 2 && path.length >= 2) {
+      this.replaced.unshift(this.path);
+      this.replaced.length = Math.min(this.replaced.length, REPLACED_PATHS);
+      this.replans += 1;
+    }
+    this.path = path;
+    this.pathIsForGoal = path.length >= 2;
+    this.dirty = true;
+  }
+
+  /** sensor_msgs/LaserScan in rosbridge form; its beams are drawn from the drone's pose. */
+  setScan(msg) {
+    const n = (msg.ranges || []).length;
+    const angles = [];
+    for (let k = 0; k < n; k++) angles.push(msg.angle_min + k * msg.angle_increment);
+    // null is what rosbridge sends for inf (nothing within range_max) and NaN
+    this.scan = { angles, ranges: msg.ranges, rangeMin: msg.range_min, rangeMax: msg.range_max };
+    this.dirty = true;
+  }
+
+  /** The beams of the latest scan from the drone, metres: [{x0, y0, x1, y1, hit}], a beam
+   * that met nothing (no reading, or one at range_max) drawn to range_max; readings below
+   * range_min are none (LaserScan says to discard them). */
+  beams() {
+    const s = this.scan;
+    const d = this.drone;
+    if (!s || !d) return [];
+    const out = [];
+    s.angles.forEach((a, k) => {
+      const r = s.ranges[k];
+      const reading = typeof r === "number" && Number.isFinite(r);
+      if (reading && r < s.rangeMin) return;
+      const hit = reading && r < s.rangeMax;
+      const len = hit ? r : s.rangeMax;
+      const t = d.yaw + a; // the beams turn with the drone's heading
+      out.push({ x0: d.x, y0: d.y, x1: d.x + len * Math.cos(t), y1: d.y + len * Math.sin(t), hit });
+    });
+    return out;
+  }
+
+  /** nav_msgs/GridCells of frontier cell centres, painted into a layer of the map's cells. */
+  setFrontiers(msg) {
+    const info = this.map;
+    if (!info) return;
+    const cells = (msg.cells || []).map((p) => ({ x: p.x, y: p.y }));
+    const canvas = new OffscreenCanvas(info.width, info.height);
+    const ctx = canvas.getContext("2d");
+    const image = ctx.createImageData(info.width, info.height);
+    const px = image.data;
+    for (const c of cells) {
+      const { gx, gy } = worldToGrid(info, c.x, c.y);
+      const i = Math.floor(gx);
+      const j = Math.floor(gy);
+      if (i < 0 || j < 0 || i >= info.width || j >= info.height) continue;
+      const k = (i + info.width * j) * 4;
+      px[k] = MAP_FRONTIER[0]; px[k + 1] = MAP_FRONTIER[1]; px[k + 2] = MAP_FRONTIER[2]; px[k + 3] = 210;
+    }
+    ctx.putImageData(image, 0, 0);
+    this.frontiers = cells;
+    this.layers.frontiers = canvas;
     this.dirty = true;
   }
 
@@ -266,6 +349,15 @@ export class MapView {
   }
 
   setGoal(v) {
+    const g = this.goal;
+    const near = (a, b) => Math.abs(a - b) < 1e-6;
+    const same = g && v && near(g.x, v.x) && near(g.y, v.y) && near(g.z, v.z);
+    if (!same) {
+      // another goal: the paths replaced for the last one go, and its path is no replan
+      this.replaced = [];
+      this.replans = 0;
+      this.pathIsForGoal = false;
+    }
     this.goal = v ? { x: v.x, y: v.y, z: v.z } : null;
     this.dirty = true;
   }
@@ -432,10 +524,12 @@ export class MapView {
       ctx.drawImage(this.layers.map, 0, 0, ww, wh);
       if (this.showInflated && this.layers.inflated) ctx.drawImage(this.layers.inflated, 0, 0, ww, wh);
       if (this.showSearch && this.layers.search) ctx.drawImage(this.layers.search, 0, 0, ww, wh);
+      if (this.showFrontiers && this.layers.frontiers) ctx.drawImage(this.layers.frontiers, 0, 0, ww, wh);
       ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     }
     this._drawGrid(cw, ch);
     this._drawCage();
+    if (this.showBeams) this._drawBeams();
     this._drawPath();
     this._drawMarkers();
     this._drawDrone();
@@ -515,12 +609,54 @@ export class MapView {
     ctx.stroke();
   }
 
-  _drawPath() {
-    if (this.path.length < 2) return;
+  _drawBeams() {
+    const beams = this.beams();
+    if (!beams.length) return;
     const ctx = this.ctx;
+    ctx.save();
+    ctx.lineWidth = 2;
+    // beams that met an obstacle: solid, with a dot where they ended
+    ctx.strokeStyle = BEAM;
+    ctx.beginPath();
+    for (const b of beams.filter((b) => b.hit)) {
+      ctx.moveTo(...this.toScreen(b.x0, b.y0));
+      ctx.lineTo(...this.toScreen(b.x1, b.y1));
+    }
+    ctx.stroke();
+    // beams that met nothing within range_max: thin and dashed, to where they give up
+    ctx.lineWidth = 1;
+    ctx.setLineDash([4, 4]);
+    ctx.strokeStyle = BEAM_MISS;
+    ctx.beginPath();
+    for (const b of beams.filter((b) => !b.hit)) {
+      ctx.moveTo(...this.toScreen(b.x0, b.y0));
+      ctx.lineTo(...this.toScreen(b.x1, b.y1));
+    }
+    ctx.stroke();
+    ctx.setLineDash([]);
+    ctx.fillStyle = BEAM_END;
+    for (const b of beams.filter((b) => b.hit)) {
+      const [sx, sy] = this.toScreen(b.x1, b.y1);
+      ctx.beginPath(); ctx.arc(sx, sy, 3, 0, 2 * Math.PI); ctx.fill();
+    }
+    ctx.restore();
+  }
+
+  _drawPath() {
+    const ctx = this.ctx;
+    ctx.lineJoin = "round";
+    // the paths replanning replaced, dashed, fainter the older (drawn first, under the newer)
+    for (let k = this.replaced.length - 1; k >= 0; k--) {
+      if (this.replaced[k].length < 2) continue;
+      ctx.lineWidth = 2;
+      ctx.strokeStyle = `rgba(224,33,138,${(0.45 - 0.1 * k).toFixed(2)})`;
+      ctx.setLineDash([6, 4]);
+      this._strokeLine(this.replaced[k]);
+    }
+    ctx.setLineDash([]);
+    if (this.path.length < 2) return;
     ctx.lineWidth = 3;
     ctx.strokeStyle = "#e0218a";
-    ctx.lineJoin = "round";
     this._strokeLine(this.path);
     ctx.fillStyle = "#e0218a";
     for (const p of this.path) {
