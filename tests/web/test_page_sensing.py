@@ -54,6 +54,18 @@ def page_map(put: PageUnderTest) -> tuple[dict[str, Any], np.ndarray]:
     return info, cells
 
 
+def polyline_distance(line: list[tuple[float, float]], point: tuple[float, float]) -> float:
+    """Metres from ``point`` to the polyline through ``line``'s points (one point: to it)."""
+    p = np.asarray(point, dtype=float)
+    pts = np.asarray(line, dtype=float)
+    if len(pts) == 1:
+        return float(np.hypot(*(pts[0] - p)))
+    a, b = pts[:-1], pts[1:]
+    ab = b - a
+    t = np.clip(((p - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
+    return float(np.hypot(*(a + t[:, None] * ab - p).T).min())
+
+
 def grid_of(info: dict[str, Any], cells: np.ndarray) -> OccupancyGrid:
     return make_grid(cells, info["resolution"], (info["ox"], info["oy"], info["yaw"]))
 
@@ -212,20 +224,25 @@ def test_replanned_paths_stay_faded_and_are_counted(fly_page: FlyPage) -> None:
         i, j = world_to_cell(grid, x, y)
         return bool(cells[j, i] <= 25 and not shaded[j, i])
 
+    d = put.js("() => window.dronenav.view.drone")
+    goal_and_drone = [(0.0, 10.0), (d["x"], d["y"])]
     checked = 0
     for k, old in enumerate(view["replaced"]):
-        above = [trail] + [np.array([(q["x"], q["y"]) for q in p]) for p in view["replaced"][:k]]
-        others = np.concatenate(above)
+        # drawn over it: the newer replaced paths, the trail, the goal's cross and the drone
+        above = [[(q["x"], q["y"]) for q in p] for p in view["replaced"][:k]]
+        above += [[tuple(p) for p in trail]] + [[p] for p in goal_and_drone]
         samples = []
         for a, b in itertools.pairwise(old):
-            for f in np.linspace(0.1, 0.9, 9):
+            n = max(2, int(math.dist((a["x"], a["y"]), (b["x"], b["y"])) / 0.25))
+            for f in np.linspace(0, 1, n + 1)[1:-1]:
                 x, y = a["x"] + f * (b["x"] - a["x"]), a["y"] + f * (b["y"] - a["y"])
-                if np.hypot(*(others - (x, y)).T).min() > 1.0 and on_clear_cell(x, y):
+                away = all(polyline_distance(line, (x, y)) > 0.6 for line in above if line)
+                if away and on_clear_cell(x, y):
                     samples.append((x, y))
         seen = [any(pinkish(p) for p in patch(shot, put.to_page(x, y), 3)) for x, y in samples]
         assert sum(seen) >= 0.8 * len(seen), (k, seen)
         checked += len(samples)
-    assert checked >= 3
+    assert checked >= 5
     # a new goal starts the count again
     put.page.fill("#goal-x", "-5")
     put.page.fill("#goal-y", "12")

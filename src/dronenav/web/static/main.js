@@ -98,8 +98,14 @@ async function main() {
   });
   ros.subscribe("/uav/planner/inflated", "nav_msgs/OccupancyGrid", (msg) => view.setInflated(msg));
   ros.subscribe("/uav/planner/search", "std_msgs/Int32MultiArray", (msg) => view.setSearch(msg));
+  // The sensor's layers (and replaced paths) join the legend and the toggles once they are
+  // there: a stack that runs no sensor shows the page as it was.
+  const reveal = (layer) => {
+    for (const el of document.querySelectorAll(`[data-layer="${layer}"]`)) el.hidden = false;
+  };
   const showReplans = () => {
     $("st-replans").textContent = String(view.replans);
+    if (view.replans > 0) reveal("replaced");
   };
   ros.subscribe("/uav/path", "nav_msgs/Path", (msg) => {
     view.setPath(msg);
@@ -115,13 +121,20 @@ async function main() {
     (msg) => {
       scanCount += 1;
       view.setScan(msg);
+      reveal("beams");
     },
     { throttle_rate: 100, queue_length: 1 },
   );
   // The frontiers slam_mapping finds with each map it builds (the explorer's rule).
-  ros.subscribe("/slam_mapping/frontiers", "nav_msgs/GridCells", (msg) => view.setFrontiers(msg), {
-    queue_length: 1,
-  });
+  ros.subscribe(
+    "/slam_mapping/frontiers",
+    "nav_msgs/GridCells",
+    (msg) => {
+      view.setFrontiers(msg);
+      reveal("frontiers");
+    },
+    { queue_length: 1 },
+  );
   ros.subscribe("/uav/input/position_request", "geometry_msgs/Vector3", (v) => view.setWaypoint(v));
   ros.subscribe("/uav/input/goal", "geometry_msgs/Vector3", (v) => {
     view.setGoal(v);
