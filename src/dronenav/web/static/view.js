@@ -153,8 +153,10 @@ export class MapView {
     this.map = { ...info, data, loadTime };
     this.layers.map = this._paintGrid(info, data, (v, px, i) => {
       if (v === 100 || v > 0) {
-        // scale-mode values 1..99 blend towards the obstacle colour
-        const a = v >= 100 ? 255 : Math.round(60 + 195 * (v / 100));
+        // probabilities 1..99 (scale-mode maps, a map built in flight) blend towards the
+        // obstacle colour in proportion, as RViz's map scheme greys them: a cell the sensor
+        // saw free (a few percent) stays nearly white
+        const a = v >= 100 ? 255 : Math.round(255 * (v / 100));
         px[i] = OBSTACLE[0]; px[i + 1] = OBSTACLE[1]; px[i + 2] = OBSTACLE[2]; px[i + 3] = a;
       } else if (v < 0) {
         px[i] = UNKNOWN[0]; px[i + 1] = UNKNOWN[1]; px[i + 2] = UNKNOWN[2]; px[i + 3] = 255;
@@ -614,7 +616,9 @@ export class MapView {
     if (!beams.length) return;
     const ctx = this.ctx;
     ctx.save();
-    ctx.lineWidth = 2;
+    // a lidar's hundreds of beams would paint a solid fan: thinner lines and dots then
+    const dense = beams.length > 64;
+    ctx.lineWidth = dense ? 0.75 : 2;
     // beams that met an obstacle: solid, with a dot where they ended
     ctx.strokeStyle = BEAM;
     ctx.beginPath();
@@ -637,7 +641,7 @@ export class MapView {
     ctx.fillStyle = BEAM_END;
     for (const b of beams.filter((b) => b.hit)) {
       const [sx, sy] = this.toScreen(b.x1, b.y1);
-      ctx.beginPath(); ctx.arc(sx, sy, 3, 0, 2 * Math.PI); ctx.fill();
+      ctx.beginPath(); ctx.arc(sx, sy, dense ? 1.5 : 3, 0, 2 * Math.PI); ctx.fill();
     }
     ctx.restore();
   }
