@@ -253,9 +253,7 @@ def _cells(body: Mapping[str, Any], width: int, height: int) -> npt.NDArray[np.i
     bad = (cells < -1) | (cells > 100)
     if bad.any():
         y, x = (int(v) for v in np.argwhere(bad)[0])
-        raise _refuse(
-            "cells", f"cell ({x}, {y}) is {int(cells[y, x])}; cells must be 0..100 or -1"
-        )
+        raise _refuse("cells", f"cell ({x}, {y}) is {int(cells[y, x])}; cells must be 0..100 or -1")
     return cells
 
 
