@@ -42,9 +42,15 @@ LAUNCH_ARGS = {
 
 def _defaults() -> dict[str, Any]:
     """The defaults of fly.launch's args (the map's is the stack's)."""
+    from dronenav.planning import DEFAULT_PLANNER
     from dronenav.stack import DEFAULT_MAP
 
-    return {"map": DEFAULT_MAP, "safe_distance": 1, "planner": "astar", "navigator": "planner"}
+    return {
+        "map": DEFAULT_MAP,
+        "safe_distance": 1,
+        "planner": DEFAULT_PLANNER,
+        "navigator": "planner",
+    }
 
 
 def _flag(dest: str) -> str:
@@ -134,6 +140,7 @@ SUMMARY = "Fly the simulated drone from a web page: the stack, a rosbridge endpo
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from dronenav.planning import DEFAULT_PLANNER
     from dronenav.planning.bugs import BUG_ALGORITHMS
     from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import DEFAULT_MAP
@@ -171,8 +178,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--planner",
         default=None,
         metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
-        help=f"one of {', '.join(planner_names())} (astar), or your own class: "
-        "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
+        help=f"one of {', '.join(planner_names())} ({DEFAULT_PLANNER}; astar: the lab's A*), "
+        "or your own class: my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner; it runs in a "
         "process of its own and is reloaded when you edit the file)",
     )
     parser.add_argument(

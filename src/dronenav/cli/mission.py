@@ -32,6 +32,7 @@ GIF_SIZE = 480
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav mission``."""
+    from dronenav.planning import DEFAULT_PLANNER
     from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import DEFAULT_ALTITUDE, EXPLORE_BEAMS, NAVIGATOR_BEAMS, NAVIGATORS
 
@@ -58,10 +59,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--planner",
-        default="astar",
+        default=DEFAULT_PLANNER,
         metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
-        help=f"one of {', '.join(planner_names())} (default astar), or your own class: "
-        "my_astar.py:AStarPlanner",
+        help=f"one of {', '.join(planner_names())} (default {DEFAULT_PLANNER}; astar: the "
+        "lab's A*), or your own class: my_astar.py:AStarPlanner",
     )
     parser.add_argument(
         "--navigator",

@@ -39,7 +39,7 @@ SUMMARY = "Plan a path on a map between two world points (metres); print it, dra
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``dronenav plan``."""
-    from dronenav.planning import Inflation, Unknown, planner_names
+    from dronenav.planning import DEFAULT_PLANNER, Inflation, Unknown, planner_names
 
     parser = add_command(
         subparsers,
@@ -73,10 +73,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--planner",
-        default="astar",
+        default=DEFAULT_PLANNER,
         metavar="NAME|FILE.py:CLASS|MODULE:CLASS",
-        help=f"one of {', '.join(planner_names())} (default astar), or your own class: "
-        "my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner)",
+        help=f"one of {', '.join(planner_names())} (default {DEFAULT_PLANNER}; astar: the "
+        "lab's A*), or your own class: my_astar.py:AStarPlanner (the lab's shape or a dronenav Planner)",
     )
     parser.add_argument(
         "--planner-timeout",

@@ -177,6 +177,7 @@ def page_options(plan: LaunchPlan, args: argparse.Namespace) -> PageOptions | No
         if getattr(args, "http_port", None) is not None:
             raise DronenavError("--http-port is the page's port: give --page too")
         return None
+    from dronenav.planning import DEFAULT_PLANNER
     from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import PageOptions, default_maps_dir
 
@@ -189,7 +190,7 @@ def page_options(plan: LaunchPlan, args: argparse.Namespace) -> PageOptions | No
         http_port=args.http_port,
         planners=tuple(planner_names()),
         safe_distance=given("/path_planner/safe_distance", int, 1),
-        planner=given("/path_planner/planner", str, "astar"),
+        planner=given("/path_planner/planner", str, DEFAULT_PLANNER),
         map_file=given("/map_server/map_file", str, ""),
     )
 

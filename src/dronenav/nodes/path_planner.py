@@ -82,6 +82,7 @@ from dronenav.msgs import (
 )
 from dronenav.nodes._common import StackNode, grid_problem, vector_problem
 from dronenav.planning import (
+    DEFAULT_PLANNER,
     FREE,
     SAFE_DISTANCE_RANGE,
     CostGrid,
@@ -149,7 +150,7 @@ class PathPlannerParams:
     """
 
     safe_distance: int = 1
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     planner_timeout: float = 10.0
     planner_parameters: Mapping[str, Any] = field(default_factory=dict)
     simplify: bool = True

@@ -1,8 +1,8 @@
 """Path planning on occupancy grids.
 
 * :func:`plan` plans on an occupancy grid indexed ``grid[i, j]`` with any registered planner
-  (:func:`planner_names`), keeping a safe distance from obstacles, and returns a
-  :class:`PlanResult`.
+  (:func:`planner_names`; :data:`DEFAULT_PLANNER` unless one is named), keeping a safe
+  distance from obstacles, and returns a :class:`PlanResult`.
 * :func:`grid_search` is the fast exact core on a boolean grid (no inflation, no zones); its
   :class:`GridSearch` carries the path and the search counts. :func:`grid_path` is the path
   alone.
@@ -30,6 +30,7 @@ from dronenav.planning.costmap import (
     obstacle_distance,
     occupancy_blocked,
 )
+from dronenav.planning.defaults import DEFAULT_PLANNER
 from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidMapError,
@@ -66,6 +67,7 @@ from dronenav.planning.simplify import drop_collinear, line_of_sight, shortcut_p
 __all__ = [
     "BLOCKED",
     "DEFAULT_OCCUPIED_THRESHOLD",
+    "DEFAULT_PLANNER",
     "FREE",
     "SAFE_DISTANCE_RANGE",
     "ZONE",

@@ -23,6 +23,7 @@ from dronenav.planning.costmap import (
     build_cost_grid,
     inflate_obstacles,
 )
+from dronenav.planning.defaults import DEFAULT_PLANNER
 from dronenav.planning.errors import (
     GoalOccupiedError,
     InvalidPathError,
@@ -86,7 +87,7 @@ def plan_on_cost_grid(
     start: CellLike,
     goal: CellLike,
     *,
-    planner: str | Planner | object = "astar",
+    planner: str | Planner | object = DEFAULT_PLANNER,
     planner_parameters: Mapping[str, object] | None = None,
     corner_cutting: bool = False,
     record_search: bool = False,
@@ -224,7 +225,7 @@ def plan(
     start: CellLike,
     goal: CellLike,
     *,
-    planner: str | Planner | object = "astar",
+    planner: str | Planner | object = DEFAULT_PLANNER,
     planner_parameters: Mapping[str, object] | None = None,
     safe_distance: int = 1,
     inflation: Inflation | str = Inflation.SQUARE,
@@ -243,7 +244,8 @@ def plan(
         goal: goal cell ``(i, j)``.
         planner: a registered planner name (``planner_names()``), ``FILE.py:CLASS``,
             ``MODULE:CLASS`` (a :class:`Planner` subclass or a class of the lab's shape), or
-            an instance of either.
+            an instance of either; default :data:`~dronenav.planning.DEFAULT_PLANNER`
+            (``jps``: A*'s optimal lengths with jump-point pruning).
         planner_parameters: keyword arguments for the planner's :meth:`Planner.configure`
             (for a lab-shape class: its constructor, besides ``safe_distance``).
         safe_distance: inflation radius around obstacles, in cells.

@@ -8,6 +8,7 @@ from typing import TypeVar
 
 from dronenav.inputs import range_problem
 from dronenav.maps import DEFAULT_OCCUPIED_THRESHOLD
+from dronenav.planning.defaults import DEFAULT_PLANNER
 from dronenav.planning.errors import InvalidOptionError
 
 E = TypeVar("E", bound=StrEnum)
@@ -60,7 +61,8 @@ class PlanOptions:
     """Everything but the grid and the end points that decides a plan.
 
     Attributes:
-        planner: name of a registered planner (see :func:`dronenav.planning.planner_names`).
+        planner: name of a registered planner (see :func:`dronenav.planning.planner_names`;
+            default :data:`~dronenav.planning.defaults.DEFAULT_PLANNER`).
         safe_distance: obstacle inflation radius, in cells (0 turns inflation off).
         inflation: shape of the inflation (:class:`Inflation`).
         corner_cutting: ``False`` (default): a diagonal step needs both orthogonal neighbours
@@ -70,7 +72,7 @@ class PlanOptions:
         record_search: keep the expansion order and the final open set in the result.
     """
 
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     safe_distance: int = 1
     inflation: Inflation = Inflation.SQUARE
     corner_cutting: bool = False

@@ -18,7 +18,7 @@ from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
 from dronenav.inputs import quote
 from dronenav.launch import LaunchPlan, load_launch
 from dronenav.maps import data_dir, load_map, resolve_map
-from dronenav.planning import UnknownPlannerError
+from dronenav.planning import DEFAULT_PLANNER, UnknownPlannerError
 from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.planning.planners.registry import check_planner, planner_names
 from dronenav.planning.planners.spec import PlannerSpecError, parse_planner_spec
@@ -61,7 +61,7 @@ class FlyOptions:
 
     map_file: str = DEFAULT_MAP
     safe_distance: int = 1
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     bridge_port: int | None = None
     http_port: int | None = None
     maps_dir: Path = field(default_factory=default_maps_dir)

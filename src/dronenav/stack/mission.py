@@ -40,6 +40,7 @@ from dronenav.maps.exploration import (
 )
 from dronenav.msgs import OccupancyGrid, Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
+from dronenav.planning import DEFAULT_PLANNER
 from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.stack.assembly import Stack
 from dronenav.stack.fly import MAP_SOURCES, fly_plan, planner_argument
@@ -106,7 +107,7 @@ class MissionConfig:
     map_file: str
     goals: Sequence[tuple[float, float, float]]
     safe_distance: int = 1
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     timeout_s: float = 120.0
     simplify: bool = True
     params: Mapping[str, Any] = field(default_factory=dict)

@@ -9,6 +9,7 @@ from pathlib import Path
 from dronenav.errors import DronenavError
 from dronenav.graph import DEFAULT_SERVICE_TIMEOUT, ClockMode
 from dronenav.inputs import range_problem
+from dronenav.planning import DEFAULT_PLANNER
 from dronenav.web.access import Access
 from dronenav.web.bridge import DEFAULT_HOST
 from dronenav.web.bridge import DEFAULT_PORT as DEFAULT_BRIDGE_PORT
@@ -49,9 +50,9 @@ class PageOptions:
 
     maps_dir: Path
     http_port: int | None = None
-    planners: tuple[str, ...] = ("astar",)
+    planners: tuple[str, ...] = (DEFAULT_PLANNER,)
     safe_distance: int = 1
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     map_file: str = ""
 
     def __post_init__(self) -> None:

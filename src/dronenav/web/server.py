@@ -46,6 +46,7 @@ from typing import Any
 
 from dronenav.errors import DronenavError
 from dronenav.inputs import json_depth_problem
+from dronenav.planning import DEFAULT_PLANNER
 from dronenav.web.access import Access, Offered, shown, url_host
 from dronenav.web.bridge.protocol import DEFAULT_HOST
 from dronenav.web.maps_api import (
@@ -128,9 +129,9 @@ class WebConfig:
     host: str = DEFAULT_HOST
     port: int = DEFAULT_HTTP_PORT
     packaged_dir: Path = field(default_factory=packaged_maps_dir)
-    planners: tuple[str, ...] = ("astar",)
+    planners: tuple[str, ...] = (DEFAULT_PLANNER,)
     safe_distance: int = 1
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     altitude: float = 5.0
     map_file: str = ""
     access: Access = field(default_factory=Access)

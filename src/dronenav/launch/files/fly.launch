@@ -6,8 +6,9 @@
   <arg name="map_file" default="medium0.yaml"/>
   <!-- How far (in cells) the planner keeps the path from obstacles. -->
   <arg name="safe_distance" default="1"/>
-  <!-- The search algorithm: astar, dijkstra, greedy, jps, ..., or yours: my_astar.py:AStarPlanner -->
-  <arg name="planner" default="astar"/>
+  <!-- The search algorithm: jps (A*'s optimal paths, jump-point pruned), astar (the lab's A*),
+       dijkstra, greedy, theta_star, ..., or yours: my_astar.py:AStarPlanner -->
+  <arg name="planner" default="jps"/>
   <!-- Where /map comes from: "file" (map_server publishes the map file) or "sensed"
        (slam_mapping builds it in flight from range_sensor's scans; the map file is then the
        world the sensor sees and the drone can hit, on /world). -->

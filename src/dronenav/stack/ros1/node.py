@@ -34,6 +34,7 @@ from dronenav.graph.names import join, normalize
 from dronenav.launch import RunningNode
 from dronenav.launch.rosrun import default_node_name, rosrun_plan
 from dronenav.nodes import get_node_type
+from dronenav.planning import DEFAULT_PLANNER
 from dronenav.stack.options import HOST
 from dronenav.stack.running import configure_logging
 from dronenav.web.access import TOKEN_ENV, Access
@@ -112,9 +113,9 @@ class RosbridgeNode:
                         maps_dir=Path(str(param("maps_dir", "~/dronenav-maps"))).expanduser(),
                         host=host,
                         port=int(param("http_port", 0)),
-                        planners=tuple(str(p) for p in param("planners", ("astar",))),
+                        planners=tuple(str(p) for p in param("planners", (DEFAULT_PLANNER,))),
                         safe_distance=int(param("safe_distance", 1)),
-                        planner=str(param("planner", "astar")),
+                        planner=str(param("planner", DEFAULT_PLANNER)),
                         map_file=str(param("map_file", "")),
                         access=access,
                     )
