@@ -51,7 +51,10 @@ def fly(map_file: str, navigator: str) -> Flight:
     """One goal of :data:`GOALS` flown by ``navigator``."""
     began = time.perf_counter()
     report = run_mission(
-        MissionConfig(map_file, [GOALS[map_file]], navigator=navigator, timeout_s=600.0)
+        # the planner's flight is the lab's A* (a Bug navigator ignores the planner)
+        MissionConfig(
+            map_file, [GOALS[map_file]], navigator=navigator, planner="astar", timeout_s=600.0
+        )
     )
     (goal,) = report.goals
     account = goal.navigator or {}

@@ -68,11 +68,15 @@ def shoot_on_approach(page: Page, out: Path, name: str, x: float, y: float) -> N
     arrive(page, x, y)
 
 
-def started_stack(map_file: str, maps_dir: Path, safe_distance: int = 1) -> Stack:
+def started_stack(
+    map_file: str, maps_dir: Path, safe_distance: int = 1, planner: str | None = None
+) -> Stack:
+    """``dronenav fly`` on ``map_file``, with ``planner`` (None: the default planner)."""
     return fly_stack(
         FlyOptions(
             map_file=map_file,
             safe_distance=safe_distance,
+            **({} if planner is None else {"planner": planner}),
             bridge_port=0,
             http_port=0,
             maps_dir=maps_dir,
@@ -114,7 +118,8 @@ def fly_and_search(browser: Any, out: Path, maps_dir: Path) -> None:
         page.click("#tabs button[data-tab=log]")
         shoot(page, out, "log.png")
 
-    with started_stack("bug_trap.yaml", maps_dir) as s:
+    # the lab's A* flood, as the walkthrough's `dronenav fly --map bug_trap --planner astar`
+    with started_stack("bug_trap.yaml", maps_dir, planner="astar") as s:
         page = open_page(browser, s)
         page.click("#pause")  # the drone waits while the search is looked at
         page.wait_for_function("() => window.dronenav.state.sim.paused")
