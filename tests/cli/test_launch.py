@@ -16,6 +16,7 @@ import yaml
 from dronenav.cli import main
 from dronenav.cli.launch import parse_assignments
 from dronenav.errors import DronenavError
+from dronenav.planning import DEFAULT_PLANNER
 from tests.launch.helpers import FLY_NODES, Command, call_rosapi, write
 
 
@@ -24,7 +25,7 @@ def test_print_shows_args_params_and_nodes(capsys: pytest.CaptureFixture[str]) -
     out = capsys.readouterr().out
     assert " * map_file: gap.yaml" in out
     assert " * /path_planner/safe_distance: 2" in out
-    assert " * /path_planner/planner: astar" in out
+    assert f" * /path_planner/planner: {DEFAULT_PLANNER}" in out
     assert " * /map_server/map_file: gap.yaml" in out
     assert "  /\n    map_server (dronenav/map_server)\n" in out
     assert out.index("map_server (") < out.index("quadrotor_sim (")
@@ -189,8 +190,8 @@ def test_page_options_come_from_the_plan(tmp_path: Path) -> None:
         load_launch("fly.launch", {"map_file": "gap.yaml", "safe_distance": "2"}), args
     )
     assert page is not None
-    assert (page.map_file, page.safe_distance, page.planner) == ("gap.yaml", 2, "astar")
-    assert page.maps_dir == tmp_path and "jps" in page.planners
+    assert (page.map_file, page.safe_distance, page.planner) == ("gap.yaml", 2, DEFAULT_PLANNER)
+    assert page.maps_dir == tmp_path and {"astar", "jps"} <= set(page.planners)
     assert (
         page_options(load_launch("fly.launch", {}), build_parser("launch").parse_args(words[:2]))
         is None

@@ -10,7 +10,7 @@ from PIL import Image
 
 from dronenav.cli import main
 from dronenav.maps import cell_to_world, grid_to_array, load_map, make_grid, save_map
-from dronenav.planning import plan
+from dronenav.planning import DEFAULT_PLANNER, plan
 from dronenav.planning.render import FAR_RGB, GOAL_RGB, NEAR_RGB, OPEN_RGB, PATH_RGB, START_RGB
 
 
@@ -31,7 +31,7 @@ def test_prints_path_length_and_expansions(capsys: pytest.CaptureFixture[str]) -
     grid = load_map("medium0")
     # The same plan through the library, on grid[row = y index, col = x index].
     expected = plan(grid_to_array(grid), (10, 10), (18, 18), safe_distance=1)
-    assert f"planner astar: {len(expected.cells)} cells" in out
+    assert f"planner {DEFAULT_PLANNER}: {len(expected.cells)} cells" in out
     assert f"length {expected.cost:.3f} cells = {expected.cost:.3f} m" in out
     assert f"{expected.expanded} cells expanded" in out
     points = _waypoints(out)

@@ -11,6 +11,7 @@ from dronenav.graph import LocalGraph
 from dronenav.launch import LaunchError, launch
 from dronenav.msgs import OccupancyGrid
 from dronenav.nodes import get_node_type
+from dronenav.planning import DEFAULT_PLANNER
 from tests.launch.helpers import FLY_NODES, write
 
 
@@ -25,7 +26,7 @@ def test_fly_launch_starts_the_lab_system() -> None:
         assert [node.name for node in launched.nodes] == FLY_NODES
         assert sorted(graph.node_names()) == sorted(FLY_NODES)
         assert graph.get_param("/path_planner/safe_distance") == 2
-        assert graph.get_param("/path_planner/planner") == "astar"
+        assert graph.get_param("/path_planner/planner") == DEFAULT_PLANNER
         graph.spin(0.5)
         grid = graph.latched_message("/map")
         assert isinstance(grid, OccupancyGrid)

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from dronenav.launch import LaunchError, LaunchPlan, files_dir, load_launch
+from dronenav.planning import DEFAULT_PLANNER
 from tests.launch.helpers import write
 
 
@@ -628,12 +629,12 @@ def test_fly_launch_defaults() -> None:
     assert plan.params == {
         "/map_server/map_file": "medium0.yaml",
         "/path_planner/safe_distance": 1,
-        "/path_planner/planner": "astar",
+        "/path_planner/planner": DEFAULT_PLANNER,
     }
     assert plan.args == {
         "map_file": "medium0.yaml",
         "safe_distance": "1",
-        "planner": "astar",
+        "planner": DEFAULT_PLANNER,
         "map_source": "file",
         "unknown": "",
         "beams": "8",

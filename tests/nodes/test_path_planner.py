@@ -31,7 +31,7 @@ from dronenav.nodes.path_planner import (
     segment_clearance,
     world_to_cell_coordinates,
 )
-from dronenav.planning import PlanOptions, build_cost_grid
+from dronenav.planning import DEFAULT_PLANNER, PlanOptions, build_cost_grid
 from tests.nodes.helpers import Probe, grid_from_rows, pose
 
 # 8 x 6 cells of 1 m, origin (0, 0): a wall at x = 4 from y = 0 to y = 3 (top row first).
@@ -251,7 +251,7 @@ def test_reconfigure_rereads_the_parameters() -> None:
     response = rig.graph.call_service("/path_planner/reconfigure", Trigger, TriggerRequest())
     assert not response.success  # type: ignore[attr-defined]
     assert "teleport" in response.message  # type: ignore[attr-defined]
-    assert rig.node.params.planner == "astar" and rig.node.params.safe_distance == 2
+    assert rig.node.params.planner == DEFAULT_PLANNER and rig.node.params.safe_distance == 2
 
 
 def test_a_waypoint_refused_by_the_cage_fails_the_goal() -> None:
@@ -426,7 +426,7 @@ def test_a_refused_reconfigure_sets_the_parameters_back() -> None:
     rig.graph.set_param("/path_planner/safe_distance", -1)
     response = rig.graph.call_service("/path_planner/reconfigure", Trigger, TriggerRequest())
     assert not response.success  # type: ignore[attr-defined]
-    assert "kept safe_distance=1 planner=astar" in response.message  # type: ignore[attr-defined]
+    assert f"kept safe_distance=1 planner={DEFAULT_PLANNER}" in response.message  # type: ignore[attr-defined]
     # the parameter server says what the node uses, as fly.launch set it (not -1)
     assert rig.node.params.safe_distance == 1
     assert not rig.graph.has_param("/path_planner/safe_distance")

@@ -12,6 +12,7 @@ import pytest
 from dronenav.graph import Clock, ClockMode, LocalGraph, Node, ParameterError
 from dronenav.msgs import Trigger, TriggerRequest
 from dronenav.nodes.path_planner import PathPlanner
+from dronenav.planning import DEFAULT_PLANNER
 from tests.nodes.test_path_planner import Rig
 from tests.planning.user_planners import (
     HANGING,
@@ -193,7 +194,10 @@ def test_a_bad_planner_parameter_is_refused_naming_it(tmp_path: Path) -> None:
         ({"planner": f"{tmp_path / 'none.py'}:AStarPlanner"}, "there is no file"),
         ({"planner": "my astar:AStarPlanner"}, "is neither a .py file nor a module name"),
         ({"planner_timeout": 0.0}, "planner_timeout must be > 0 s"),
-        ({"planner_parameters": {"weight": 2}}, "planner 'astar' takes no parameters, got weight"),
+        (
+            {"planner_parameters": {"weight": 2}},
+            f"planner '{DEFAULT_PLANNER}' takes no parameters, got weight",
+        ),
         ({"planner_parameters": 3}, "planner_parameters must be a mapping"),
     ]:
         graph = LocalGraph()

@@ -13,6 +13,7 @@ import pytest
 
 from dronenav.maps import MapError, make_grid
 from dronenav.planning import (
+    DEFAULT_PLANNER,
     AStarPlanner,
     InvalidOptionError,
     Planner,
@@ -202,7 +203,8 @@ def test_a_module_planner_gets_its_parameters_and_its_path_is_checked(
 
 
 def test_dronenav_planners_take_parameters_through_configure_and_refuse_unknown_ones() -> None:
-    with pytest.raises(InvalidOptionError, match="planner 'astar' takes no parameters, got weight"):
+    taken = f"planner '{DEFAULT_PLANNER}' takes no parameters, got weight"
+    with pytest.raises(InvalidOptionError, match=taken):
         plan(OCCUPANCY, (0, 0), (6, 10), planner_parameters={"weight": 2})
 
 

@@ -303,7 +303,7 @@ def test_failed_search_keeps_its_record() -> None:
     occupancy, start, goal = parse_map("S.#..\n..#.G\n..#..")
     assert start is not None and goal is not None
     with pytest.raises(NoPathError, match="no path from start") as caught:
-        plan(occupancy, start, goal, safe_distance=0, record_search=True)
+        plan(occupancy, start, goal, planner="astar", safe_distance=0, record_search=True)
     failed = caught.value.result
     assert failed is not None and not failed.found
     assert failed.expanded == 6

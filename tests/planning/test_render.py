@@ -31,7 +31,8 @@ def test_search_picture_and_frames() -> None:
     occupancy = np.zeros((12, 16), dtype=np.int8)
     occupancy[2:10, 8] = 100
     start, goal = (6, 2), (6, 14)
-    result = plan(occupancy, start, goal, safe_distance=1, record_search=True)
+    # the lab's A* flood: every expanded cell, from the start's side to the goal's
+    result = plan(occupancy, start, goal, planner="astar", safe_distance=1, record_search=True)
     cost_grid = build_cost_grid(occupancy, PlanOptions(safe_distance=1))
     image = search_image(cost_grid, result, start, goal)
     assert tuple(image[start]) == START_RGB and tuple(image[goal]) == GOAL_RGB
