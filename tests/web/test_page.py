@@ -122,7 +122,8 @@ def test_a_click_sends_a_goal_and_the_drone_is_seen_arriving(fly_page: FlyPage) 
 
 
 def test_search_colours_near_and_far(fly_page: FlyPage) -> None:
-    put = fly_page("medium0.yaml")
+    # the lab's A* flood, every expanded cell coloured (jps, the default, expands jump points)
+    put = fly_page("medium0.yaml", planner="astar")
     put.page.mouse.click(*put.to_page(8.5, 3.5))  # behind the T's stem: the search spreads
     put.wait_for("() => window.dronenav.view.search && window.dronenav.view.search.done", 30)
     put.js(

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from dronenav.msgs import LoadMap, LoadMapRequest, String
+from dronenav.planning import DEFAULT_PLANNER
 from tests.web.conftest import TEST_SPEED, VIEWPORT, PageUnderTest
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
@@ -73,7 +74,7 @@ def test_a_refused_reconfigure_leaves_the_value_in_use_on_the_server_and_the_pag
         "{name: '/path_planner/planner', value: JSON.stringify('teleport')})"
     )
     put.js("() => window.dronenav.ros.callService('/path_planner/reconfigure', {})")
-    assert graph.get_param("/path_planner/planner") == "astar"
+    assert graph.get_param("/path_planner/planner") == DEFAULT_PLANNER
     put.page.fill("#safe-distance", "-1")
     put.page.click("#apply-planning")
     put.wait_for("() => document.getElementById('message').classList.contains('error')", 10)
@@ -83,7 +84,7 @@ def test_a_refused_reconfigure_leaves_the_value_in_use_on_the_server_and_the_pag
     put.page.click("#apply-planning")
     put.wait_for("() => document.getElementById('message').textContent.startsWith('planner:')", 10)
     config = config_json(put)
-    assert (config["safe_distance"], config["planner"]) == (2, "astar")
+    assert (config["safe_distance"], config["planner"]) == (2, DEFAULT_PLANNER)
 
 
 def test_the_goal_and_the_planner_state_show_at_once_and_the_path_runs_from_the_drone(
@@ -181,7 +182,9 @@ def test_the_labs_two_terminal_flow_with_the_page(chromium: Any, tmp_path: Path)
             assert message(put) == "goal (0, 7, 5) reached"
             # a goal from elsewhere is seen planning too: the planner says so before it plans
             seen = put.js("() => window.seen")
-            assert seen[:2] == ["planning with astar", "following waypoint 1 of 1"], seen
+            assert seen[:2] == [f"planning with {DEFAULT_PLANNER}", "following waypoint 1 of 1"], (
+                seen
+            )
             # and the sim_control node is there for the page's Pause
             page.click("#pause")
             put.wait_for("() => window.dronenav.state.sim && window.dronenav.state.sim.paused", 10)
