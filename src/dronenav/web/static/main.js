@@ -216,7 +216,13 @@ async function main() {
     pendingGoal = null;
     showPlanner(st.state, plannerText(st));
     view.setBugPoints(st.hit_points, st.leave_points);
-    view.keepReplaced = !st.navigator; // a Bug navigator's path is its track: no replans
+    if (st.navigator && view.keepReplaced) {
+      // a Bug navigator's /uav/path is its track, growing: it replaces no plan
+      view.keepReplaced = false;
+      view.replaced = [];
+      view.replans = 0;
+      showReplans();
+    }
     const g = Array.isArray(st.goal) ? ` (${st.goal.join(", ")})` : "";
     if (st.state === "failed") say(`no plan to the goal${g}: ${st.reason}`, true);
     else if (st.state === "reached") say(st.reason ? `goal${g} reached: ${st.reason}` : `goal${g} reached`);
