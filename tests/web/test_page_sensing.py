@@ -308,6 +308,12 @@ def test_a_bug_navigators_mode_and_its_hit_and_leave_points(fly_page: FlyPage) -
     put.page.click("#send-goal")
     text = "() => document.getElementById('st-planner').textContent"
     put.wait_for(f"() => ({text})().startsWith('bug1: motion-to-goal')", 20)
+    # no planner runs: its settings are shown disabled, saying why
+    for field in ("planner", "safe-distance", "apply-planning"):
+        assert put.page.locator(f"#{field}").is_disabled(), field
+    assert put.page.locator("#apply-planning").get_attribute("title") == (
+        "bug1 flies in place of the planner"
+    )
     put.wait_for(f"() => ({text})().startsWith('bug1: boundary-following')", 40)
     put.wait_for("() => window.dronenav.view.bug.hits.length >= 1", 10)
     # Bug 1 leaves the cup's boundary once it has gone round it, at the point nearest the goal

@@ -209,3 +209,31 @@ def test_a_goal_on_an_obstacle_is_said_once_in_metres_and_map_cells(fly_page: Fl
         "which is occupied (100): no path can end there"
     )
     assert put.page.locator("#message").get_attribute("class") == "message error"
+
+
+def test_a_page_opened_during_a_flight_knows_its_goal(fly_page: FlyPage, chromium: Any) -> None:
+    # the goal came from a terminal before this page opened: /uav/input/goal is not latched,
+    # the planner's latched status names it
+    from dronenav.cli import main
+
+    first = fly_page("medium0.yaml", speed=0.5)
+    first.wait_for("() => window.dronenav.state.state === 'HOVERING'", 30)
+    port = str(first.stack.bridge.port) if first.stack.bridge is not None else ""
+    goal = ["/uav/input/goal", "geometry_msgs/Vector3", "{x: 8, y: -1, z: 5}"]
+    assert main(["topic", "pub", "-1", *goal, "--port", port]) == 0
+    first.wait_for("() => window.dronenav.planner.state === 'following'", 30)
+    context = chromium.new_context(viewport=VIEWPORT)
+    try:
+        page = context.new_page()
+        late = PageUnderTest(page, first.stack)
+        page.on("pageerror", lambda e: late.problems.append(f"page error: {e}"))
+        page.goto(first.stack.url)
+        late.wait_for("() => window.dronenav && window.dronenav.ros.connected")
+        late.wait_for("() => window.dronenav.view.goal !== null", 20)
+        assert late.js("() => window.dronenav.view.goal") == {"x": 8, "y": -1, "z": 5}
+        late.wait_for("() => window.dronenav.state.pos !== null", 20)
+        shown = page.locator("#st-goal").inner_text()
+        assert shown.endswith(" m") and float(shown[:-2]) > 0, shown
+        assert late.problems == []
+    finally:
+        context.close()

@@ -193,6 +193,16 @@ async function main() {
     window.dronenav.planner = { state, text };
   };
   window.dronenav.planner = { state: "?", text: "?" };
+  // A Bug navigator flies in place of the planner: the planner's settings do nothing then.
+  const PLANNING_FIELDS = ["planner", "safe-distance", "apply-planning"];
+  const showNavigator = (navigator) => {
+    for (const id of PLANNING_FIELDS) {
+      const el = $(id);
+      if (el.dataset.title === undefined) el.dataset.title = el.title || "";
+      el.disabled = Boolean(navigator);
+      el.title = navigator ? `${navigator} flies in place of the planner` : el.dataset.title;
+    }
+  };
   const plannerText = (st) => {
     // A Bug navigator (navigator:=bug1) flies in place of the planner: its mode and points.
     if (st.navigator && st.state === "following") {
@@ -216,6 +226,13 @@ async function main() {
     pendingGoal = null;
     showPlanner(st.state, plannerText(st));
     view.setBugPoints(st.hit_points, st.leave_points);
+    showNavigator(st.navigator);
+    // a goal sent before this page opened (from a terminal, a bag) is known from the status
+    if (Array.isArray(st.goal) && st.goal.length === 3 && !sameGoal(st.goal, status.goal)) {
+      status.goal = { x: st.goal[0], y: st.goal[1], z: st.goal[2] };
+      view.setGoal(status.goal);
+      showStatus();
+    }
     if (st.navigator && view.keepReplaced) {
       // a Bug navigator's /uav/path is its track, growing: it replaces no plan
       view.keepReplaced = false;
