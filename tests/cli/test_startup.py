@@ -64,6 +64,19 @@ def test_map_info_loads_no_planner_and_no_server() -> None:
     assert not {m for m in modules if m.startswith(("dronenav.graph", "importlib.metadata"))}
 
 
+def test_the_stack_and_every_node_import_no_scipy() -> None:
+    # scipy.ndimage alone takes about 0.3 s to import: what a mission or fly runs (the stack,
+    # every node type, the planners, the maps' measures) leaves it for the functions that use it
+    probe = (
+        "import sys, dronenav.stack, dronenav.stack.mission, dronenav.nodes, dronenav.planning, "
+        "dronenav.maps.exploration; print(sorted(m for m in sys.modules if m.startswith('scipy')))"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=True
+    )
+    assert run.stdout.strip() == "[]"
+
+
 @pytest.mark.slow
 def test_a_mission_loads_neither_scipy_nor_the_servers() -> None:
     modules = loaded(["mission", "--map", "medium0", "--goal", "-2", "-1", "5", "--json"])

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from dronenav.maps.metadata import DEFAULT_OCCUPIED_THRESHOLD
 
@@ -18,8 +17,11 @@ __all__ = ["frontier_cells", "map_accuracy", "map_coverage", "reachable_free"]
 Occupancy = npt.NDArray[np.integer]
 Mask = npt.NDArray[np.bool_]
 
-_FOUR = ndimage.generate_binary_structure(2, 1)
-_EIGHT = ndimage.generate_binary_structure(2, 2)
+#: The 4-neighbourhood (a cross) and the 8-neighbourhood (a 3 x 3 square), as scipy's
+#: ``generate_binary_structure(2, 1)`` and ``(2, 2)`` (read-only).
+_FOUR = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=np.bool_)
+_EIGHT = np.ones((3, 3), dtype=np.bool_)
+_FOUR.flags.writeable = _EIGHT.flags.writeable = False
 
 
 def _free(occupancy: Occupancy, threshold: int) -> Mask:
@@ -37,6 +39,8 @@ def reachable_free(
     """The free cells connected (8-neighbours) to cell ``start`` (row, col), keeping
     ``clearance`` cells (a square) from every occupied cell; with ``unknown_free`` unknown
     cells count as free. Empty when ``start`` is not such a cell."""
+    from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
     occupied = occupancy >= threshold
     free = (occupancy < threshold) if unknown_free else _free(occupancy, threshold)
     if clearance > 0 and occupied.any():
@@ -66,6 +70,8 @@ def frontier_cells(
 
     Only the box around the known cells is searched (a map being discovered is mostly
     unknown): the answer is the same as over the whole grid, at the cost of the part known."""
+    from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
     rows, cols = occupancy.shape
     known = occupancy >= 0
     known_rows = np.flatnonzero(known.any(axis=1))

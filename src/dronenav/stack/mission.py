@@ -31,6 +31,12 @@ from dronenav.maps import (
     save_map,
     world_to_cell,
 )
+from dronenav.maps.exploration import (
+    frontier_cells,
+    map_accuracy,
+    map_coverage,
+    reachable_free,
+)
 from dronenav.msgs import OccupancyGrid, Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
 from dronenav.planning import DEFAULT_PLANNER
@@ -510,9 +516,6 @@ class _Survey:
         return np.asarray(grid_to_array(grid))
 
     def _sample(self) -> None:
-        # The measures of a sensed map (scipy.ndimage, ~0.3 s to import) only for a sensed one
-        from dronenav.maps.exploration import map_coverage
-
         sensed = self._sensed()
         value = 0.0 if sensed is None else map_coverage(sensed, self.reachable)
         self.coverage.append([round(self.graph.now(), 3), round(value, 4)])
@@ -527,8 +530,6 @@ class _Survey:
         return (row, col) if 0 <= row < rows and 0 <= col < cols else None
 
     def _frontiers(self, missed: list[tuple[float, float]]) -> npt.NDArray[np.intp]:
-        from dronenav.maps.exploration import frontier_cells
-
         sensed, here = self._sensed(), self._cell()
         if sensed is None or here is None:
             return np.zeros((0, 2), dtype=np.intp)
@@ -568,8 +569,6 @@ class _Survey:
 
     def finish(self) -> MappingReport:
         """The mapping report; saves the map when asked."""
-        from dronenav.maps.exploration import frontier_cells, map_accuracy
-
         self._sample()
         sensed = self._sensed()
         accuracy = 0.0 if sensed is None else map_accuracy(sensed, self.truth)
@@ -603,12 +602,10 @@ def drone_reachable(
     """The true map's free cells the drone from cell ``start`` can fly to or beside: those it
     reaches keeping ``safe_distance`` cells from obstacles, and the free cells within
     ``safe_distance`` of them (which its sensor sees on the way)."""
-    from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only a sensed map's
-
-    from dronenav.maps.exploration import reachable_free
-
     core = reachable_free(truth, start, safe_distance)
     if safe_distance > 0 and core.any():
+        from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
         eight = np.ones((3, 3), dtype=np.bool_)
         core = ndimage.binary_dilation(core, eight, iterations=safe_distance)
     return np.asarray(core & (truth >= 0) & (truth < DEFAULT_OCCUPIED_THRESHOLD))
