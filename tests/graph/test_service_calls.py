@@ -106,7 +106,7 @@ def test_the_service_timeout_is_positive_finite_seconds(seconds: float) -> None:
 def test_a_serialized_handler_that_hangs_is_named_in_the_log(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
-    # Python cannot stop the thread: the graph waits for the handler, and the log says which.
+    # Python cannot stop the thread: its node waits for the handler, and the log says which.
     graph = LocalGraph(Clock(ClockMode.WALL), service_timeout=0.3)
     release = threading.Event()
     Node("provider", graph).create_service(
@@ -122,7 +122,8 @@ def test_a_serialized_handler_that_hangs_is_named_in_the_log(
             held = [r.getMessage() for r in caplog.records if r.levelname == "ERROR"]
             assert len(held) == 1, held
             assert "/stuck's handler has run for 0.3 s" in held[0]
-            assert "holds the graph" in held[0] and "concurrent" in held[0]
+            assert "holds its node: /provider's callbacks and timers wait" in held[0]
+            assert "the other nodes run on" in held[0] and "concurrent" in held[0]
             release.set()
             deadline = time.monotonic() + 5
             while time.monotonic() < deadline and not any(

@@ -4,15 +4,21 @@ Every callback runs on the executor (the thread that calls :meth:`LocalGraph.spi
 time, in the order messages were published; timers fire in time order. With a simulated clock the
 executor jumps from one timer to the next, so a one-minute flight takes as long as its callbacks
 take to compute, and two runs of the same inputs give the same result. Other threads (a bridge,
-a test) may publish, subscribe and call services at any time: a lock serialises them with the
-executor.
+a test) may publish, subscribe and call services at any time: a lock guards the graph's tables,
+held only while they are read or changed, never while a callback or a handler runs.
 
 A service's handler runs on a thread of its own, and the caller waits at most
 ``service_timeout`` seconds for it: a handler that never answers fails its call, and never
-holds up the executor. A handler runs one at a time with the callbacks (under the lock) unless
-its service was advertised ``concurrent``: then it runs beside them, so one that waits (for a
-bridge client's answer, for a map file to load) stops neither the clock nor the nodes. A call
-made with the lock held (from a callback or a handler) runs its handler at once, in the caller.
+holds up the executor. Serialisation is per node, as ROS executors give it: a node's callbacks
+and its handlers never run at the same time, unless its service was advertised ``concurrent``
+(then the handler runs beside them). While a handler runs, its node's messages wait in their
+queues and its timers wait; the other nodes run on. With a simulated clock, time does not pass
+a busy node's next timer, nor its waiting messages, until the node is free again: a handler
+runs at one instant of simulated time, and the node misses no tick. A handler whose caller has
+given up (it outlasted ``service_timeout``) is hung: it is named in one ERROR line, and from
+then on the graph (and the simulated clock) goes on without its node, whose timer ticks are
+skipped until it returns. A call made from a callback or a handler runs its handler at once,
+in the caller, once the handler's node is free (waiting at most ``service_timeout``).
 """
 
 from __future__ import annotations
@@ -21,10 +27,12 @@ import heapq
 import itertools
 import logging
 import threading
+import time
 import traceback
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 from dronenav.graph.clock import Clock, ClockMode
@@ -59,6 +67,8 @@ _log = logging.getLogger("dronenav.graph")
 DEFAULT_SERVICE_TIMEOUT = 5.0
 #: Service calls whose handlers may run at once; a further call waits for one to end.
 MAX_CALLS_IN_FLIGHT = 32
+#: Wall seconds the executor waits at most before it looks again (a stop, a paused clock).
+_POLL_S = 0.1
 
 
 @dataclass(eq=False)
@@ -124,16 +134,21 @@ class LocalGraph(Transport):
         """Seconds a service call waits for its handler before it fails."""
         self._calls = threading.BoundedSemaphore(MAX_CALLS_IN_FLIGHT)
         self.params = ParameterServer()
-        self._lock = threading.RLock()
+        self._lock = threading.RLock()  # the tables below; never held while user code runs
         self._wake = threading.Condition(self._lock)
         self._topics: dict[str, _Topic] = {}
         self._services: dict[str, _Service] = {}
         self._nodes: dict[str, ErrorReporter | None] = {}
+        self._serials: dict[str, _Serial] = {}
         self._ready: deque[_Subscription] = deque()
         self._timers: list[tuple[float, int, Timer]] = []
         self._seq = itertools.count()
         self._stop = False
         self._thread: threading.Thread | None = None
+        self._running: tuple[threading.Thread, str] | None = None  # the executor's callback
+        self._in_flight: set[_Call] = set()  # calls whose handlers run on threads of their own
+        self._call_state = threading.Lock()  # a call's abandoned / committed, decided once
+        self._here = threading.local()  # per thread: the nodes it serves, the call it answers
 
     # --- nodes ------------------------------------------------------------------------------
 
@@ -150,8 +165,9 @@ class LocalGraph(Transport):
 
     def unregister_node(self, name: str) -> None:
         name = normalize(name)
-        with self._lock:
+        with _Quiet(self, name):
             self._nodes.pop(name, None)
+            self._serials.pop(name, None)
             for topic in list(self._topics.values()):
                 for pub in [p for p in topic.publishers if p.node == name]:
                     self._close_publisher(pub)
@@ -217,8 +233,10 @@ class LocalGraph(Transport):
                 self._enqueue(sub, msg)
 
     def _enqueue(self, sub: _Subscription, msg: Message) -> None:
+        full = sub.queue.maxlen is not None and len(sub.queue) == sub.queue.maxlen
         sub.queue.append(msg)  # a full deque drops its oldest message, as ROS queues do
-        self._ready.append(sub)
+        if not full:  # a full queue has its turns in _ready already: a busy node's stay bounded
+            self._ready.append(sub)
         self._wake.notify_all()
 
     def _close_publisher(self, pub: _Publisher) -> None:
@@ -229,7 +247,7 @@ class LocalGraph(Transport):
             self._forget_unused(pub.topic)
 
     def _close_subscription(self, sub: _Subscription) -> None:
-        with self._lock:
+        with _Quiet(self, sub.node):
             sub.closed = True
             sub.queue.clear()
             if sub in sub.topic.subscriptions:
@@ -266,10 +284,8 @@ class LocalGraph(Transport):
         self, name: str, srv_type: ServiceType | None, request: Message | None = None
     ) -> Message:
         name = normalize(name)
-        # RLock has no public "held by me": Condition asks it the same way.
-        inline = self._lock._is_owned()  # type: ignore[attr-defined]
-        # Read without the lock, which a long callback may hold: the table is changed under
-        # it, and one lookup or copy of a dict is atomic.
+        # Read without the lock: the table is changed under it, and one lookup or copy of a
+        # dict is atomic.
         srv = self._services.get(name)
         if srv is None:
             known = ", ".join(sorted(self._services.copy())) or "none"
@@ -283,9 +299,19 @@ class LocalGraph(Transport):
                 f"service {name} takes a {srv.srv_type.request._type}, "
                 f"not a {type(request).__name__}"
             )
-        if inline:  # a handler on another thread would wait for the lock this caller holds
-            return self._answer(srv, request)
+        if self._serving():  # from a callback or a handler: its node waits for this call
+            return self._answer_here(srv, request)
         return self._answer_in_time(srv, request)
+
+    def caller_waits(self, *, commit: bool = False) -> bool:
+        call: _Call | None = getattr(self._here, "call", None)
+        if call is None:  # a call from a callback or a handler: its caller always waits
+            return True
+        with self._call_state:
+            if call.abandoned:
+                return False
+            call.committed = call.committed or commit
+            return True
 
     def _answer(self, srv: _Service, request: Message) -> Message:
         try:
@@ -293,6 +319,22 @@ class LocalGraph(Transport):
         except HandlerError as exc:
             cause = exc.__cause__
             raise ServiceError(f"service {srv.name} failed: {cause}") from cause
+
+    def _answer_here(self, srv: _Service, request: Message) -> Message:
+        """``srv``'s answer on this thread, once its node is free (for a caller that serves
+        a node itself: a callback or a handler)."""
+        if srv.concurrent:
+            return self._answer(srv, request)
+        serial = self._serial(srv.node)
+        if not self._enter(serial, timeout=self.service_timeout):
+            raise ServiceError(
+                f"service {srv.name} did not answer within {self.service_timeout:g} s "
+                f"(service_timeout): {self._busy_with(srv.node, serial)}"
+            )
+        try:
+            return self._answer(srv, request)
+        finally:
+            self._leave(serial)
 
     def _answer_in_time(self, srv: _Service, request: Message) -> Message:
         """``srv``'s answer from a thread of its own, waited for ``service_timeout`` seconds."""
@@ -302,57 +344,168 @@ class LocalGraph(Transport):
                 f"service {srv.name}: {MAX_CALLS_IN_FLIGHT} calls already wait for their "
                 f"handlers, none ended within {timeout:g} s"
             )
-        call = _Call()
-
-        def run() -> None:
-            try:
-                if srv.concurrent:
-                    call.response = self._answer(srv, request)
-                else:
-                    with self._lock:
-                        if call.abandoned:  # its caller gave up while the executor was busy
-                            return
-                        call.holding = True
-                        call.response = self._answer(srv, request)
-                        call.holding = False
-                    if call.abandoned:
-                        _log.warning(
-                            "[%s] service %s's handler ended after its caller gave up; "
-                            "the graph waited for it meanwhile",
-                            srv.node,
-                            srv.name,
-                        )
-            except BaseException as exc:  # handed to the caller, who raises it
-                call.error = exc
-            finally:
-                self._calls.release()
-                call.done.set()
-
-        worker = threading.Thread(target=run, name=f"dronenav-service {srv.name}", daemon=True)
+        call = _Call(srv.node, srv.name, time.monotonic(), timeout)
+        worker = threading.Thread(
+            target=self._run_handler,
+            args=(srv, request, call),
+            name=f"dronenav-service {srv.name}",
+            daemon=True,
+        )
+        with self._call_state:
+            self._in_flight.add(call)
         try:
             worker.start()
         except BaseException:
+            with self._call_state:
+                self._in_flight.discard(call)
             self._calls.release()
             raise
-        if not call.done.wait(timeout):
-            call.abandoned = True
-            if call.holding:
-                # Python cannot stop a thread: say which handler stops the clock and the nodes.
-                _log.error(
-                    "[%s] service %s's handler has run for %g s (service_timeout) and holds "
-                    "the graph: the clock and every callback wait until it returns (a handler "
-                    "that waits on something outside the graph must be advertised concurrent)",
-                    srv.node,
-                    srv.name,
-                    timeout,
-                )
+        finished = call.done.wait(timeout)
+        if not finished and not self._give_up(call):
+            # its handler had committed to its answer when the time ran out: wait for that
+            finished = call.done.wait(timeout)
+            if not finished:
+                self._give_up(call, whatever=True)
+        if not finished:
+            if srv.concurrent or not call.running:
+                raise self._unanswered(srv)
+            # Python cannot stop a thread: say which handler holds which node.
+            _log.error(
+                "[%s] service %s's handler has run for %g s (service_timeout) and holds "
+                "its node: %s's callbacks and timers wait until it returns, the other "
+                "nodes run on (a handler that waits on something outside the graph must "
+                "be advertised concurrent)",
+                srv.node,
+                srv.name,
+                timeout,
+                srv.node,
+            )
             raise ServiceError(
                 f"service {srv.name} did not answer within {timeout:g} s (service_timeout)"
             )
         if call.error is not None:
             raise call.error
-        assert call.response is not None  # run() set one or the other
+        assert call.response is not None  # _run_handler set one or the other
         return call.response
+
+    def _give_up(self, call: _Call, *, whatever: bool = False) -> bool:
+        """Mark ``call`` abandoned by its caller, unless its handler has committed to its
+        answer (and not ``whatever``); whether it is abandoned now."""
+        with self._call_state:
+            if call.committed and not whatever:
+                return False
+            call.abandoned = True
+        with self._lock:
+            self._wake.notify_all()  # the executor goes on without a hung handler's node
+        return True
+
+    def _run_handler(self, srv: _Service, request: Message, call: _Call) -> None:
+        """The thread of one call: ``srv``'s handler, once its node is free (unless it is
+        ``concurrent``); what it answers or raises is left in ``call``."""
+        self._here.call = call
+        try:
+            if srv.concurrent:
+                with self._call_state:
+                    call.running = True
+                call.response = self._answer(srv, request)
+                return
+            serial = self._serial(srv.node)
+            left = call.started + call.timeout - time.monotonic()
+            if not self._enter(serial, timeout=max(left, 0.0)):
+                self._give_up(call)
+                call.error = self._unanswered(srv)
+                return
+            try:
+                with self._call_state:
+                    if call.abandoned:  # its caller gave up while the node was busy
+                        return
+                    call.running = True
+                call.response = self._answer(srv, request)
+            finally:
+                self._leave(serial)
+            if call.abandoned:
+                _log.warning(
+                    "[%s] service %s's handler ended after its caller gave up; "
+                    "the node's callbacks waited for it meanwhile",
+                    srv.node,
+                    srv.name,
+                )
+        except BaseException as exc:  # handed to the caller, who raises it
+            call.error = exc
+        finally:
+            self._here.call = None
+            with self._call_state:
+                self._in_flight.discard(call)
+            self._calls.release()
+            call.done.set()
+
+    def hung_handlers(self) -> list[tuple[str, str, float]]:
+        """The handlers whose callers gave up and that still run: ``(node, service, wall
+        seconds since the call)`` each; their nodes' callbacks and timers wait for them."""
+        now = time.monotonic()
+        with self._call_state:
+            hung = [c for c in self._in_flight if c.abandoned and c.running]
+        return sorted((c.node, c.service, now - c.started) for c in hung)
+
+    # --- serialisation per node ---------------------------------------------------------------
+
+    def _serial(self, node: str) -> _Serial:
+        serial = self._serials.get(node)
+        if serial is None:
+            with self._lock:
+                serial = self._serials.setdefault(node, _Serial())
+        return serial
+
+    def _held(self) -> list[_Serial]:
+        held: list[_Serial] | None = getattr(self._here, "held", None)
+        if held is None:
+            held = self._here.held = []
+        return held
+
+    def _serving(self) -> bool:
+        """Whether this thread runs a node's callback or handler now."""
+        return bool(getattr(self._here, "held", None))
+
+    def _enter(self, serial: _Serial, *, blocking: bool = True, timeout: float = -1) -> bool:
+        """Take ``serial`` for this thread (its node's callbacks and handlers wait meanwhile);
+        False when it stayed busy for ``timeout`` seconds (or at once, not ``blocking``)."""
+        if not serial.lock.acquire(blocking, timeout if blocking else -1):
+            return False
+        held = self._held()
+        if serial not in held:
+            serial.call = getattr(self._here, "call", None)
+        held.append(serial)
+        return True
+
+    def _leave(self, serial: _Serial, *, wake: bool = True) -> None:
+        held = self._held()
+        held.remove(serial)
+        if serial not in held:
+            serial.call = None
+        serial.lock.release()
+        if wake and serial not in held:
+            with self._lock:
+                self._wake.notify_all()  # the executor may run the node's waiting work now
+
+    @staticmethod
+    def _hung(serial: _Serial) -> bool:
+        call = serial.call
+        return call is not None and call.abandoned
+
+    def _unanswered(self, srv: _Service) -> ServiceError:
+        """The error of a call whose time ran out before ``srv``'s handler could start."""
+        busy = "" if srv.concurrent else f": {self._busy_with(srv.node)}"
+        return ServiceError(
+            f"service {srv.name} did not answer within {self.service_timeout:g} s "
+            f"(service_timeout){busy}"
+        )
+
+    def _busy_with(self, node: str, serial: _Serial | None = None) -> str:
+        """What keeps ``node`` busy, for an error line."""
+        call = (serial or self._serial(node)).call
+        if call is not None:
+            return f"{node} is still in service {call.service}'s handler"
+        return f"{node} was busy all that time"
 
     # --- timers -----------------------------------------------------------------------------
 
@@ -360,8 +513,9 @@ class LocalGraph(Transport):
         self, node: str, period: float, callback: Callable[[], None], *, oneshot: bool = False
     ) -> Handle:
         check_period(period)
+        node = normalize(node)
         with self._lock:
-            timer = Timer(self._lock, normalize(node), period, callback, oneshot)
+            timer = Timer(_Quiet(self, node), node, period, callback, oneshot)
             heapq.heappush(self._timers, (self.now() + period, next(self._seq), timer))
             self._wake.notify_all()
             return timer
@@ -444,36 +598,6 @@ class LocalGraph(Transport):
             except Exception:  # a failing reporter must not take the executor down
                 _log.exception("[%s] could not report an error", node)
 
-    def _deliver_one(self) -> bool:
-        sub = self._ready.popleft()
-        if sub.closed or not sub.queue:
-            return False
-        msg = sub.queue.popleft()
-        try:
-            sub.callback(msg)
-        except Exception as exc:
-            self._report(sub.node, f"callback on {sub.topic.name} raised", exc)
-        return True
-
-    def _fire_next_timer(self) -> None:
-        due, _, timer = heapq.heappop(self._timers)
-        if timer.cancelled:
-            return
-        if not timer.oneshot:
-            following = due + timer.period
-            if self.clock.mode is ClockMode.WALL:
-                following = max(following, self.now())  # after a stall, skip missed ticks
-            heapq.heappush(self._timers, (following, next(self._seq), timer))
-        try:
-            timer.callback()
-        except Exception as exc:
-            self._report(timer.node, "timer callback raised", exc)
-
-    def _next_due(self) -> float | None:
-        while self._timers and self._timers[0][2].cancelled:
-            heapq.heappop(self._timers)
-        return self._timers[0][0] if self._timers else None
-
     def spin(
         self,
         duration: float | None = None,
@@ -485,46 +609,178 @@ class LocalGraph(Transport):
 
         With a simulated clock and nothing left to do (no timer, no message), it returns.
         """
-        with self._lock:
-            end = None if duration is None else self.now() + duration
-            while not self._stop:
-                if until is not None and until():
-                    return
-                if self._ready:
-                    self._deliver_one()
-                    continue
-                due = self._next_due()
-                target = min((t for t in (due, end) if t is not None), default=None)
-                if self.clock.mode is ClockMode.SIM:
-                    if target is None:
-                        return
-                    self.clock.advance_to(target)
-                    if due is not None and due <= target:
-                        self._fire_next_timer()
-                    else:
-                        return
-                    continue
-                wait = 0.1 if target is None else self.clock.wall_seconds_until(target)
-                if wait is None or wait > 0:
-                    self._wake.wait(timeout=min(wait or 0.1, 0.1))
-                    continue
-                if due is not None and due <= self.now():
-                    self._fire_next_timer()
-                elif end is not None and self.now() >= end:
-                    return
+        self._spin(duration, until, idle_returns=True, timers=True)
 
     def spin_until_idle(self) -> None:
         """Deliver every queued message (and what those callbacks publish), firing no timer."""
+        self._spin(None, None, idle_returns=True, timers=False)
+
+    def _spin(
+        self,
+        duration: float | None,
+        until: Callable[[], bool] | None,
+        *,
+        idle_returns: bool,
+        timers: bool,
+    ) -> None:
+        end = None if duration is None else self.now() + duration
+        while True:
+            if until is not None and until():
+                return
+            step = self._next_step(end, idle_returns=idle_returns, timers=timers)
+            if step is _DONE:
+                return
+            if isinstance(step, _Work):
+                self._run(step)
+
+    def _run(self, work: _Work) -> None:
+        """Run one callback, its node taken by this thread (see :meth:`_next_step`)."""
+        try:
+            work.callback()
+        except Exception as exc:
+            self._report(work.node, work.where, exc)
+        finally:
+            self._leave(work.serial, wake=False)
+            with self._lock:
+                self._running = None
+                self._wake.notify_all()  # a close waiting for this callback goes on
+
+    def _next_step(self, end: float | None, *, idle_returns: bool, timers: bool) -> _Step:
+        """The next callback to run (its node taken, and marked running), or :data:`_DONE`,
+        or None once the executor waited a little (then ``until`` is asked again)."""
         with self._lock:
-            while self._ready and not self._stop:
-                self._deliver_one()
+            if self._stop:
+                return _DONE
+            message, blocked = self._take_message()
+            step: _Work | _Wait
+            if message is not None:
+                step = message
+            elif not timers:
+                step = _WAIT if blocked else _DONE
+            elif self.clock.mode is ClockMode.SIM:
+                step = self._sim_timer(end, blocked)
+            else:
+                step = self._wall_timer(end)
+            if isinstance(step, _Work):
+                self._running = (threading.current_thread(), step.node)
+                return step
+            if isinstance(step, _Done) or (isinstance(step, _Idle) and idle_returns):
+                return _DONE
+            self._wake.wait(timeout=step if isinstance(step, float) else _POLL_S)
+            return None
+
+    def _take(self, node: str) -> _Serial | None:
+        """``node``'s serialisation, taken by this thread if the node is free; else None."""
+        serial = self._serial(node)
+        return serial if self._enter(serial, blocking=False) else None
+
+    def _take_message(self) -> tuple[_Work | None, bool]:
+        """The first waiting message whose node is free, as work; and whether a message
+        waits for a busy node that is not hung."""
+        ready, i, blocked = self._ready, 0, False
+        while i < len(ready):
+            sub = ready[i]
+            if sub.closed or not sub.queue:
+                del ready[i]
+                continue
+            serial = self._take(sub.node)
+            if serial is not None:
+                del ready[i]
+                callback = partial(sub.callback, sub.queue.popleft())
+                return _Work(
+                    serial, callback, sub.node, f"callback on {sub.topic.name} raised"
+                ), False
+            blocked = blocked or not self._hung(self._serial(sub.node))
+            i += 1
+        return None, blocked
+
+    def _due_order(self) -> Iterator[tuple[float, int, Timer]]:
+        """The timers in the order they are due: the first at once, the others sorted only
+        when the first cannot fire."""
+        if not self._timers:
+            return
+        first = self._timers[0]
+        yield first
+        for entry in sorted(self._timers):
+            if entry is not first:
+                yield entry
+
+    def _drop_timer(self, entry: tuple[float, int, Timer]) -> None:
+        if self._timers and self._timers[0] is entry:
+            heapq.heappop(self._timers)
+        else:
+            self._timers.remove(entry)
+            heapq.heapify(self._timers)
+
+    def _fire(self, entry: tuple[float, int, Timer], serial: _Serial) -> _Work:
+        """Work that fires the timer of ``entry`` (its node taken), rescheduled first."""
+        self._drop_timer(entry)
+        due, _, timer = entry
+        if not timer.oneshot:  # after a stall, or its node busy, the missed ticks are skipped
+            following = max(due + timer.period, self.now())
+            heapq.heappush(self._timers, (following, next(self._seq), timer))
+        return _Work(serial, timer.callback, timer.node, "timer callback raised")
+
+    def _sim_timer(self, end: float | None, blocked: bool) -> _Work | _Wait:
+        """On the simulated clock: the next timer to fire, the clock advanced to it; a busy
+        node that is not hung holds the clock until it is free (its messages and its next
+        tick come first), a hung one is passed by."""
+        now = self.now()
+        for entry in self._due_order():
+            due, _, timer = entry
+            if timer.cancelled:
+                self._drop_timer(entry)
+                continue
+            if blocked and due > now:
+                return _WAIT
+            if end is not None and due > end:
+                break
+            serial = self._take(timer.node)
+            if serial is not None:
+                self.clock.advance_to(due)
+                return self._fire(entry, serial)
+            if not self._hung(self._serial(timer.node)):
+                return _WAIT
+        if blocked:
+            return _WAIT
+        if end is None:
+            return _IDLE
+        self.clock.advance_to(end)
+        return _DONE
+
+    def _wall_timer(self, end: float | None) -> _Work | _Wait:
+        """On the wall clock: a due timer whose node is free; else how long to wait."""
+        now, following = self.now(), None
+        for entry in self._due_order():
+            due, _, timer = entry
+            if timer.cancelled:
+                self._drop_timer(entry)
+                continue
+            if due > now:
+                following = due
+                break
+            serial = self._take(timer.node)
+            if serial is not None:
+                return self._fire(entry, serial)
+            # its node is busy: the tick waits (and a hung node's ticks are skipped)
+        if end is not None and now >= end:
+            return _DONE
+        target = min((t for t in (following, end) if t is not None), default=None)
+        wait = None if target is None else self.clock.wall_seconds_until(target)
+        return _POLL_S if wait is None else min(max(wait, 0.0), _POLL_S)
 
     def start(self) -> None:
         """Spin in a background thread until :meth:`shutdown`."""
         if self._thread is not None:
             raise GraphError("the graph is already spinning")
         self._stop = False
-        self._thread = threading.Thread(target=self.spin, name="dronenav-executor", daemon=True)
+        self._thread = threading.Thread(
+            target=self._spin,
+            args=(None, None),
+            kwargs={"idle_returns": False, "timers": True},  # an idle graph waits for work
+            name="dronenav-executor",
+            daemon=True,
+        )
         self._thread.start()
 
     def shutdown(self) -> None:
@@ -549,11 +805,70 @@ class LocalGraph(Transport):
 class _Call:
     """One service call whose handler runs on its own thread."""
 
+    node: str
+    service: str
+    started: float  # monotonic seconds
+    timeout: float  # seconds its caller waits
     done: threading.Event = field(default_factory=threading.Event)
     response: Message | None = None
     error: BaseException | None = None
-    abandoned: bool = False
-    holding: bool = False  # its serialized handler runs, under the graph's lock
+    running: bool = False  # its handler runs (a serialized one has taken its node)
+    abandoned: bool = False  # its caller gave up
+    committed: bool = False  # its handler answers for sure: its caller waits for it
+
+
+@dataclass(eq=False)
+class _Serial:
+    """What makes one node's callbacks and serialized handlers run one at a time."""
+
+    lock: threading.RLock = field(default_factory=threading.RLock)
+    call: _Call | None = None  # the call whose handler holds the node, on a thread of its own
+
+
+@dataclass(frozen=True)
+class _Work:
+    """One callback for the executor, with the node's serialisation it has taken."""
+
+    serial: _Serial
+    callback: Callable[[], None]
+    node: str
+    where: str
+
+
+class _Quiet:
+    """Holds the graph's lock at a moment when no callback of ``node`` runs (unless the
+    thread entering is that callback's own): closing a timer or a subscription waits for a
+    callback under way, and no callback follows. A node's handler is not waited for."""
+
+    def __init__(self, graph: LocalGraph, node: str) -> None:
+        self._graph, self._node = graph, node
+
+    def __enter__(self) -> None:
+        graph = self._graph
+        graph._lock.acquire()
+        me = threading.current_thread()
+        while (running := graph._running) is not None and running[1] == self._node:
+            if running[0] is me:
+                break
+            graph._wake.wait(_POLL_S)
+
+    def __exit__(self, *exc: object) -> None:
+        self._graph._lock.release()
+
+
+class _Done:
+    """The executor has nothing more to do in this spin."""
+
+
+class _Idle:
+    """Nothing is due or waiting: a spin returns, a background executor waits."""
+
+
+_DONE = _Done()
+_IDLE = _Idle()
+_WAIT = _POLL_S
+_Wait = float | _Done | _Idle  # seconds to wait, or done, or idle
+_Step = _Work | _Done | None
 
 
 def check_service_timeout(seconds: float) -> None:

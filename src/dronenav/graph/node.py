@@ -145,6 +145,11 @@ class Node:
     ) -> Message:
         return self.transport.call_service(self.resolve(name), srv_type, request)
 
+    def caller_waits(self, *, commit: bool = False) -> bool:
+        """From a service handler: whether its caller still waits for the answer (see
+        :meth:`Transport.caller_waits`)."""
+        return self.transport.caller_waits(commit=commit)
+
     def create_timer(
         self, period: float, callback: Callable[[], None], *, oneshot: bool = False
     ) -> Handle:

@@ -149,6 +149,14 @@ class Transport(abc.ABC):
     def call_service(self, name: str, srv_type: ServiceType | None, request: Message) -> Message:
         """Call a service and return its response; :class:`ServiceError` when it fails."""
 
+    def caller_waits(self, *, commit: bool = False) -> bool:
+        """Whether the caller of the service handler running on this thread still waits for
+        its answer (False: it gave up, its time ran out). With ``commit`` a True answer also
+        promises the caller the answer, even when it comes after the caller's timeout: a
+        handler asks so right before it does what it cannot take back (a caller told that
+        its call failed must not find it done). The default knows no caller that gives up."""
+        return True
+
     @abc.abstractmethod
     def create_timer(
         self, node: str, period: float, callback: Callable[[], None], *, oneshot: bool = False
