@@ -134,3 +134,171 @@ def test_a_serialized_handler_that_hangs_is_named_in_the_log(
     finally:
         release.set()
         graph.shutdown()
+
+
+def _hang_in_a_thread(graph: LocalGraph, service: str) -> tuple[threading.Thread, list[str]]:
+    """Call ``service`` from a thread of its own (as the bridge does); its errors are kept."""
+    failed: list[str] = []
+
+    def call() -> None:
+        try:
+            graph.call_service(service, SetBool, SetBoolRequest())
+        except ServiceError as exc:
+            failed.append(str(exc))
+
+    caller = threading.Thread(target=call, daemon=True)
+    caller.start()
+    return caller, failed
+
+
+def test_a_hung_serialized_handler_stalls_only_its_own_node() -> None:
+    # A handler that never answers holds its node, not the graph: a 20 Hz publisher and its
+    # subscriber on other nodes keep their rate while it hangs for 3 s.
+    graph = LocalGraph(Clock(ClockMode.WALL), service_timeout=0.5)
+    release, entered = threading.Event(), threading.Event()
+
+    def hang(request: SetBoolRequest) -> SetBoolResponse:
+        entered.set()
+        release.wait(3.0)
+        return SetBoolResponse(success=True)
+
+    provider = Node("provider", graph)
+    provider.create_service("/hang", SetBool, hang)
+    own_ticks: list[float] = []
+    provider.create_timer(0.05, lambda: own_ticks.append(time.monotonic()))
+    talker, listener = Node("talker", graph), Node("listener", graph)
+    pub = talker.create_publisher("/chatter", SetBoolRequest)
+    talker.create_timer(0.05, lambda: pub.publish(SetBoolRequest(data=True)))
+    heard: list[float] = []
+    listener.create_subscription(
+        "/chatter", SetBoolRequest, lambda m: heard.append(time.monotonic())
+    )
+    graph.start()
+    try:
+        caller, failed = _hang_in_a_thread(graph, "/hang")
+        assert entered.wait(5), "the handler never ran"
+        began = time.monotonic()
+        caller.join(timeout=5)
+        assert failed and "/hang did not answer within 0.5 s" in failed[0]
+        time.sleep(max(0.0, 3.0 - (time.monotonic() - began)))
+        ended = time.monotonic()
+        during = [t for t in heard if began <= t <= ended]
+        assert len(during) >= 0.9 * 3.0 * 20, f"{len(during)} of 60 messages in 3 s"
+        # its own node waits: none of its ticks ran while its handler did
+        assert not [t for t in own_ticks if began + 0.1 <= t <= ended - 0.2], own_ticks
+        assert graph.hung_handlers() and graph.hung_handlers()[0][:2] == ("/provider", "/hang")
+    finally:
+        release.set()
+    deadline = time.monotonic() + 5
+    while graph.hung_handlers() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    resumed = len(own_ticks)
+    time.sleep(0.3)
+    graph.shutdown()
+    assert len(own_ticks) > resumed, "the node's timer did not come back once its handler ended"
+    assert graph.hung_handlers() == []
+
+
+def test_a_nodes_callbacks_and_its_handlers_never_run_at_once() -> None:
+    graph = LocalGraph(Clock(ClockMode.WALL), service_timeout=2.0)
+    node, other = Node("node", graph), Node("other", graph)
+    inside: list[str] = []
+    overlaps: list[str] = []
+    counts = {"tick": 0, "handler": 0}
+
+    def enter(what: str) -> None:
+        if inside:
+            overlaps.append(f"{what} inside {inside[0]}")
+        inside.append(what)
+        time.sleep(0.002)
+        inside.pop()
+
+    def tick() -> None:
+        counts["tick"] += 1
+        enter("tick")
+
+    def handle(request: SetBoolRequest) -> SetBoolResponse:
+        counts["handler"] += 1
+        enter("handler")
+        return SetBoolResponse(success=True)
+
+    node.create_timer(0.005, tick)
+    node.create_service("/serial", SetBool, handle)
+    other_ticks: list[float] = []
+    other.create_timer(0.005, lambda: other_ticks.append(graph.now()))
+    graph.start()
+    try:
+        until = time.monotonic() + 0.6
+
+        def call_for_a_while() -> None:
+            while time.monotonic() < until:
+                graph.call_service("/serial", SetBool)
+
+        callers = [threading.Thread(target=call_for_a_while) for _ in range(3)]
+        for caller in callers:
+            caller.start()
+        for caller in callers:
+            caller.join(timeout=20)
+        assert not any(c.is_alive() for c in callers)
+    finally:
+        graph.shutdown()
+    assert counts["handler"] >= 10 and counts["tick"] >= 10 and other_ticks, counts
+    assert overlaps == []
+
+
+def test_on_a_simulated_clock_a_busy_node_misses_no_tick() -> None:
+    # A handler runs at one instant of simulated time: the clock does not pass its node's
+    # next tick until it returns (within service_timeout), so the node's ticks stay evenly
+    # spaced, as on a run with no call at all.
+    graph = LocalGraph(Clock(ClockMode.SIM), service_timeout=2.0)
+    node = Node("node", graph)
+    ticks: list[float] = []
+    node.create_timer(0.01, lambda: ticks.append(graph.now()))
+    node.create_service("/slow", SetBool, lambda r: time.sleep(0.3) or SetBoolResponse())
+    graph.start()
+    try:
+        deadline = time.monotonic() + 5
+        while len(ticks) < 5 and time.monotonic() < deadline:
+            time.sleep(0.001)
+        held_at = graph.now()
+        began = time.monotonic()
+        graph.call_service("/slow", SetBool)
+        assert time.monotonic() - began >= 0.3
+        while (
+            len(ticks) < 5 + len([t for t in ticks if t <= held_at]) and time.monotonic() < deadline
+        ):
+            time.sleep(0.001)
+    finally:
+        graph.shutdown()
+    gaps = {round(b - a, 9) for a, b in zip(ticks, ticks[1:])}
+    assert gaps == {0.01}, sorted(gaps)[:5]
+
+
+def test_on_a_simulated_clock_time_goes_on_without_a_hung_node() -> None:
+    graph = LocalGraph(Clock(ClockMode.SIM), service_timeout=0.3)
+    release = threading.Event()
+    hung, other = Node("hung", graph), Node("other", graph)
+    hung_ticks: list[float] = []
+    hung.create_timer(0.01, lambda: hung_ticks.append(graph.now()))
+    hung.create_service("/hang", SetBool, lambda r: release.wait(5) and SetBoolResponse())  # type: ignore[return-value]
+    other_ticks: list[float] = []
+    other.create_timer(0.01, lambda: other_ticks.append(graph.now()))
+    graph.start()
+    try:
+        caller, failed = _hang_in_a_thread(graph, "/hang")
+        caller.join(timeout=5)
+        assert failed and "did not answer within 0.3 s" in failed[0]
+        given_up_at, hung_count = graph.now(), len(hung_ticks)
+        time.sleep(0.2)
+        assert graph.now() > given_up_at + 1.0, "the simulated clock stood still"
+        assert len(hung_ticks) == hung_count, "the hung node ran while its handler hung"
+        assert other_ticks[-1] > given_up_at + 1.0
+    finally:
+        release.set()
+        deadline = time.monotonic() + 5
+        while graph.hung_handlers() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        came_back = len(hung_ticks)
+        time.sleep(0.1)
+        graph.shutdown()
+    assert len(hung_ticks) > came_back, "the node's ticks did not resume"
