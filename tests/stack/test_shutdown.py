@@ -7,16 +7,18 @@ from __future__ import annotations
 import signal
 import threading
 import time
+from collections.abc import Callable
 from contextlib import ExitStack
 from pathlib import Path
 
 import pytest
 
-from dronenav.graph import Node, ServiceError
-from dronenav.msgs import SetBool, SetBoolRequest
+from dronenav.graph import ClockMode, Node, ServiceError, Transport
+from dronenav.msgs import SetBool, SetBoolRequest, SetBoolResponse
+from dronenav.stack import Stack, StackOptions, fly_plan
 from tests.cli.test_fly import start_fly
 from tests.support import free_port
-from tests.web.bridge_stack import RawClient, running_stack, wait_for
+from tests.web.bridge_stack import EMPTY_PLAN, RawClient, running_stack, wait_for
 from tests.web.raw_socket import raw_socket
 
 
@@ -92,3 +94,69 @@ def test_fly_stops_on_sigterm_in_a_couple_of_seconds_whatever_its_clients_do(
     out.rest()
     assert proc.returncode == 0, err.rest()
     assert "Traceback" not in err.rest()
+
+
+def _within(seconds: float, what: str, action: Callable[[], object]) -> float:
+    """Run ``action`` on a thread of its own, waiting ``seconds`` for it: wall seconds it
+    took. One that hangs fails the test instead of hanging it."""
+    failed: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            action()
+        except BaseException as exc:
+            failed.append(exc)
+
+    began = time.monotonic()
+    running = threading.Thread(target=run, daemon=True)
+    running.start()
+    running.join(timeout=seconds)
+    assert not running.is_alive(), f"{what} took longer than {seconds:g} s"
+    assert not failed, failed
+    return time.monotonic() - began
+
+
+def test_a_stack_on_the_simulated_clock_with_the_bridge_starts_serves_and_stops() -> None:
+    # The executor, spinning in the background on a simulated clock, never waits on the wall
+    # clock: it used to keep the graph's lock all along, so the bridge's first node (and the
+    # shutdown after it) waited for it forever.
+    stack = Stack(fly_plan("small0", 1, "astar"), StackOptions(clock=ClockMode.SIM, bridge_port=0))
+    started = False
+    try:
+        _within(30, "the start", stack.start)
+        started = True
+        assert stack.bridge is not None
+        with RawClient(stack.bridge.port) as client:
+            answer = client.call("/rosapi/nodes")
+            assert answer["result"] and "/quadrotor_sim" in answer["values"]["nodes"]
+        began = stack.graph.now()
+        assert wait_for(lambda: stack.graph.now() > began + 1.0), "the simulated clock stood"
+    finally:
+        if started:  # a start that hangs holds what a close would wait for
+            assert _within(10, "the close", stack.close) < 2.0
+
+
+def test_a_stack_closes_around_a_hung_handler_and_names_it(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    release = threading.Event()
+
+    def hanging(transport: Transport) -> Node:
+        node = Node("stuck", transport)
+        node.create_service("~hang", SetBool, lambda r: release.wait(10) and SetBoolResponse())  # type: ignore[return-value]
+        return node
+
+    options = StackOptions(bridge=False, service_timeout=0.3)
+    stack = Stack(EMPTY_PLAN, options, extra_nodes=[hanging]).start()
+    try:
+        with pytest.raises(ServiceError, match=r"/stuck/hang did not answer within 0\.3 s"):
+            stack.graph.call_service("/stuck/hang", SetBool, SetBoolRequest())
+        closing = time.monotonic()
+        with caplog.at_level("ERROR", logger="dronenav.stack"):
+            stack.close()
+        assert time.monotonic() - closing < 2.0
+        lines = [r.getMessage() for r in caplog.records if r.name.startswith("dronenav.stack")]
+        assert any("/stuck is still in service /stuck/hang's handler" in line for line in lines)
+    finally:
+        release.set()
+        stack.close()

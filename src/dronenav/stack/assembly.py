@@ -220,6 +220,9 @@ class Stack:
     def close(self) -> None:
         """Stop the page, the bridge, the executor and the nodes, in that order (idempotent).
 
+        A service handler still hung (its caller gave up) is named in an ERROR line, and not
+        waited for: its node closes around it.
+
         The nodes close in the reverse of their start: sim_control, the extra nodes (last
         first), the plan's nodes (last first). A step that fails is logged and the next ones
         still run; a KeyboardInterrupt in a step is raised once every step has run.
@@ -227,6 +230,15 @@ class Stack:
         if self._closed:
             return
         self._closed = True
+        for node, service, seconds in self._graph.hung_handlers():
+            # Python cannot stop the thread: the stack closes around it, and says so.
+            _log.error(
+                "stack: %s is still in service %s's handler after %.1f s (its caller gave up "
+                "at service_timeout); closing without waiting for it",
+                node,
+                service,
+                seconds,
+            )
         steps: list[tuple[str, Callable[[], None]]] = [
             ("the page", self._stop_web),
             ("the rosbridge endpoint", self._stop_bridge),
