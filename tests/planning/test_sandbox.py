@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -221,3 +222,35 @@ time.sleep(60)
         time.sleep(0.1)
     os.kill(pid, 9)
     pytest.fail(f"worker {pid} outlived its caller")
+
+
+def test_a_worker_whose_caller_goes_without_a_word_ends_quietly(
+    capfd: pytest.CaptureFixture[str],
+) -> None:
+    worker = PlannerWorker("astar")
+    try:
+        assert worker.plan(PROBLEM, 60.0).error is None  # up and planning
+        process = worker._process
+        assert process is not None
+        assert worker._conn is not None
+        worker._conn.close()  # the caller stops reading, and its job's answer finds no one
+        worker.submit(PROBLEM)
+        worker._close_pipe()
+        assert process.wait(timeout=20) == 0
+    finally:
+        worker.close()
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_a_worker_leaves_ctrl_c_to_its_caller(capfd: pytest.CaptureFixture[str]) -> None:
+    # A Ctrl-C in the terminal reaches the whole process group: the caller decides what ends.
+    with PlannerWorker("astar") as worker:
+        assert worker.plan(PROBLEM, 60.0).error is None
+        assert worker.pid is not None
+        os.kill(worker.pid, signal.SIGINT)
+        time.sleep(0.3)
+        answer = worker.plan(PROBLEM, 60.0)
+        assert answer.error is None and answer.result is not None
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err

@@ -22,6 +22,7 @@ from __future__ import annotations
 import inspect
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -178,7 +179,8 @@ def _outcome_cells(
 
 
 def _serve(jobs: Connection, answers: Connection, spec: str) -> None:
-    """The worker's loop: load the planner, then answer plan jobs until told to stop."""
+    """The worker's loop: load the planner, then answer plan jobs until told to stop (or
+    until either pipe closes: the caller has gone, and no one is left to tell)."""
     loaded = _Loaded(spec)
     # Load now, so that the first job does not wait for it, and say how it went (job 0).
     report: dict[str, Any] = {"job": 0, "ok": True}
@@ -191,7 +193,8 @@ def _serve(jobs: Connection, answers: Connection, spec: str) -> None:
         loaded = _Loaded(spec)
         line, text = user_traceback(exc)
         report.update(ok=False, error=line, traceback=text)
-    answers.send_bytes(json.dumps(report).encode())
+    if not _reply(answers, json.dumps(report).encode()):
+        return
     classes: np.ndarray | None = None
     occupancy: np.ndarray | None = None
     while True:
@@ -236,16 +239,30 @@ def _serve(jobs: Connection, answers: Connection, spec: str) -> None:
             line, text = user_traceback(exc)
             reply.update(ok=False, kind="raised", error=line, traceback=text)
         reply["seconds"] = time.perf_counter() - began
-        answers.send_bytes(json.dumps(reply).encode())
-        if payload:
-            answers.send_bytes(payload)
+        if not _reply(answers, json.dumps(reply).encode(), payload):
+            return
+
+
+def _reply(answers: Connection, *chunks: bytes) -> bool:
+    """Send ``chunks`` (the empty ones left out) to the caller; False when its end of the
+    pipe is closed."""
+    try:
+        for chunk in chunks:
+            if chunk:
+                answers.send_bytes(chunk)
+    except OSError:  # BrokenPipeError and its kin: the caller closed its end, or went away
+        return False
+    return True
 
 
 def main(argv: list[str]) -> int:
     """``python -m dronenav.planning.sandbox JOBS_FD ANSWERS_FD SPEC``: the worker process.
 
     What the user's code prints goes to stderr: the pipes carry nothing else than the protocol.
+    The caller alone ends the worker (a stop, a kill, its pipes closed, or its own exit): a
+    Ctrl-C in the terminal reaches the whole process group, and the caller handles it.
     """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     jobs = Connection(int(argv[0]), writable=False)
     answers = Connection(int(argv[1]), readable=False)
     sys.stdout = sys.stderr
