@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import itertools
 import threading
 import time
 
@@ -270,7 +271,7 @@ def test_on_a_simulated_clock_a_busy_node_misses_no_tick() -> None:
             time.sleep(0.001)
     finally:
         graph.shutdown()
-    gaps = {round(b - a, 9) for a, b in zip(ticks, ticks[1:])}
+    gaps = {round(b - a, 9) for a, b in itertools.pairwise(ticks)}
     assert gaps == {0.01}, sorted(gaps)[:5]
 
 
@@ -280,7 +281,9 @@ def test_on_a_simulated_clock_time_goes_on_without_a_hung_node() -> None:
     hung, other = Node("hung", graph), Node("other", graph)
     hung_ticks: list[float] = []
     hung.create_timer(0.01, lambda: hung_ticks.append(graph.now()))
-    hung.create_service("/hang", SetBool, lambda r: release.wait(5) and SetBoolResponse())  # type: ignore[return-value]
+    hung.create_service(
+        "/hang", SetBool, lambda r: release.wait(5) and SetBoolResponse(success=True)
+    )
     other_ticks: list[float] = []
     other.create_timer(0.01, lambda: other_ticks.append(graph.now()))
     graph.start()
@@ -302,3 +305,37 @@ def test_on_a_simulated_clock_time_goes_on_without_a_hung_node() -> None:
         time.sleep(0.1)
         graph.shutdown()
     assert len(hung_ticks) > came_back, "the node's ticks did not resume"
+
+
+def test_a_handler_learns_whether_its_caller_still_waits() -> None:
+    graph = LocalGraph(service_timeout=0.3)
+    node = Node("node", graph)
+    heard: list[bool] = []
+
+    def committing(request: SetBoolRequest) -> SetBoolResponse:
+        heard.append(node.caller_waits(commit=True))
+        time.sleep(0.6)  # past the timeout: the caller was promised the answer
+        return SetBoolResponse(success=True)
+
+    def late(request: SetBoolRequest) -> SetBoolResponse:
+        time.sleep(0.6)
+        heard.append(node.caller_waits(commit=True))
+        return SetBoolResponse(success=True)
+
+    node.create_service("/committing", SetBool, committing)
+    node.create_service("/late", SetBool, late, concurrent=True)
+    answer = graph.call_service("/committing", SetBool)
+    assert isinstance(answer, SetBoolResponse) and answer.success and heard == [True]
+    with pytest.raises(ServiceError, match=r"/late did not answer within 0\.3 s"):
+        graph.call_service("/late", SetBool)
+    deadline = time.monotonic() + 5
+    while len(heard) < 2 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert heard == [True, False]  # told its caller had gone: it can leave undone what it does
+    # a call from a callback has a caller that always waits
+    node.create_service("/asks", SetBool, lambda r: SetBoolResponse(success=node.caller_waits()))
+    node.create_timer(
+        0.1, lambda: heard.append(graph.call_service("/asks", SetBool).success), oneshot=True
+    )
+    graph.spin(0.2)
+    assert heard == [True, False, True]

@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from dronenav.graph import Clock, ClockMode, LocalGraph, ParameterError
+from dronenav.graph import Clock, ClockMode, LocalGraph, ParameterError, ServiceError
 from dronenav.maps import load_map
 from dronenav.msgs import (
     GetMap,
@@ -128,6 +128,63 @@ def test_change_map_loads_beside_the_executor_and_keeps_the_old_map_meanwhile(
         while len(maps) < 2 and time.monotonic() < deadline:
             time.sleep(0.01)
         assert [m.info.width for m in maps] == [20, 10]
+    finally:
+        release.set()
+        graph.shutdown()
+
+
+def test_a_change_whose_caller_gave_up_is_dropped_not_published_late(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The caller was told its call failed (service_timeout): the map must not change later.
+    import dronenav.nodes.map_server as map_server
+
+    reading, release = threading.Event(), threading.Event()
+    reads: list[str] = []
+
+    def slow_load(path: Any, *args: Any, **kwargs: Any) -> OccupancyGrid:
+        reads.append(str(path))
+        reading.set()
+        release.wait(timeout=10)
+        return load_map(path, *args, **kwargs)
+
+    graph = LocalGraph(Clock(ClockMode.WALL), service_timeout=0.3)
+    MapServer(graph, args=("medium0",))
+    probe = Probe(graph)
+    maps = probe.record("/map", OccupancyGrid)
+    monkeypatch.setattr(map_server, "load_map", slow_load)
+    graph.start()
+    try:
+        failed: list[str] = []
+
+        def change(url: str) -> None:
+            try:
+                graph.call_service("/change_map", LoadMap, LoadMapRequest(map_url=url))
+            except ServiceError as exc:
+                failed.append(str(exc))
+
+        first = threading.Thread(target=change, args=("small0",), daemon=True)
+        first.start()
+        assert reading.wait(timeout=5)
+        second = threading.Thread(target=change, args=("gap",), daemon=True)  # queued behind
+        second.start()
+        first.join(timeout=5)
+        second.join(timeout=5)
+        assert len(failed) == 2 and all("did not answer within 0.3 s" in f for f in failed)
+        release.set()
+        deadline = time.monotonic() + 5
+        while "before it was read" not in probe.log_text("/map_server"):
+            assert time.monotonic() < deadline, probe.log_text("/map_server")
+            time.sleep(0.01)
+        graph.spin_until_idle()
+        log = probe.log_text("/map_server")
+        assert "change_map: 'small0' dropped once read: its caller gave up waiting" in log
+        assert "change_map: 'gap' dropped before it was read" in log
+        assert len(reads) == 1  # the queued change was not even read
+        assert [m.info.width for m in maps] == [20]  # the old map, and only it
+        assert not graph.has_param("/map_server/map_file")  # a change would have set it
+        answer = graph.call_service("/static_map", GetMap)
+        assert answer.map.info.width == 20  # type: ignore[attr-defined]
     finally:
         release.set()
         graph.shutdown()

@@ -143,7 +143,9 @@ def test_a_stack_closes_around_a_hung_handler_and_names_it(
 
     def hanging(transport: Transport) -> Node:
         node = Node("stuck", transport)
-        node.create_service("~hang", SetBool, lambda r: release.wait(10) and SetBoolResponse())  # type: ignore[return-value]
+        node.create_service(
+            "~hang", SetBool, lambda r: release.wait(10) and SetBoolResponse(success=True)
+        )
         return node
 
     options = StackOptions(bridge=False, service_timeout=0.3)

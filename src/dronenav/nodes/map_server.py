@@ -12,7 +12,9 @@ result code and logged, and the old map (and the parameter) stays; ``static_map`
 ``change_map`` loads beside the graph's callbacks (a ``concurrent`` service): a big map file
 stops neither the clock, nor the simulator, nor the planner while it is read, and the old map
 stays published until the new one is ready. Changes are applied one at a time, in the order
-asked; a load that outlasts the caller's service timeout is still published once read.
+asked. A change whose caller has given up (its service timeout ran out: it was told the call
+failed) is dropped, never applied later: a map read after that is not published, a change
+still queued behind another is not read, the old map stays, and a warning says so.
 """
 
 from __future__ import annotations
@@ -133,6 +135,8 @@ class MapServer(StackNode):
         # Beside the callbacks: this reads files and publishes, and touches no state a callback
         # changes; the current map is one reference, swapped once the new one is whole.
         with self._changing:
+            if not self.caller_waits():  # queued behind another change past its timeout
+                return self._dropped(request.map_url, "before it was read")
             try:
                 grid = self._read(request.map_url)
             except MapLoadError as exc:
@@ -140,11 +144,22 @@ class MapServer(StackNode):
                     f"change_map: cannot load {request.map_url!r}, keeping the map: {exc}"
                 )
                 return LoadMapResponse(result=exc.code)
+            # The caller was told the call failed once its time ran out: a map it no longer
+            # waits for must not replace the one flown. Past this point it gets the answer.
+            if not self.caller_waits(commit=True):
+                return self._dropped(request.map_url, "once read")
             self.log.info(f"change_map: loading {request.map_url}")
             self.map_file = request.map_url
             self.set_param("~map_file", request.map_url)
             self._publish(grid)
         return LoadMapResponse(map=grid, result=LoadMapResponse.RESULT_SUCCESS)
+
+    def _dropped(self, map_url: str, when: str) -> LoadMapResponse:
+        self.log.warn(
+            f"change_map: {map_url!r} dropped {when}: its caller gave up waiting "
+            "(service_timeout), keeping the map"
+        )
+        return LoadMapResponse(result=LoadMapResponse.RESULT_UNDEFINED_FAILURE)
 
     def _on_static_map(self, request: GetMapRequest) -> GetMapResponse:
         return GetMapResponse(map=self.grid)
