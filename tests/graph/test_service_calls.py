@@ -243,7 +243,8 @@ def test_a_nodes_callbacks_and_its_handlers_never_run_at_once() -> None:
         assert not any(c.is_alive() for c in callers)
     finally:
         graph.shutdown()
-    assert counts["handler"] >= 10 and counts["tick"] >= 10 and other_ticks, counts
+    # calls one after the other do not starve the node: its timer gets its turns between them
+    assert counts["handler"] >= 10 and counts["tick"] >= 20 and other_ticks, counts
     assert overlaps == []
 
 

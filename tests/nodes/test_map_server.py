@@ -176,7 +176,6 @@ def test_a_change_whose_caller_gave_up_is_dropped_not_published_late(
         while "before it was read" not in probe.log_text("/map_server"):
             assert time.monotonic() < deadline, probe.log_text("/map_server")
             time.sleep(0.01)
-        graph.spin_until_idle()
         log = probe.log_text("/map_server")
         assert "change_map: 'small0' dropped once read: its caller gave up waiting" in log
         assert "change_map: 'gap' dropped before it was read" in log

@@ -69,6 +69,8 @@ DEFAULT_SERVICE_TIMEOUT = 5.0
 MAX_CALLS_IN_FLIGHT = 32
 #: Wall seconds the executor waits at most before it looks again (a stop, a paused clock).
 _POLL_S = 0.1
+#: Wall seconds a handler waits at most for the executor to take a node it wants first.
+_TURN_S = 0.05
 
 
 @dataclass(eq=False)
@@ -344,7 +346,7 @@ class LocalGraph(Transport):
                 f"service {srv.name}: {MAX_CALLS_IN_FLIGHT} calls already wait for their "
                 f"handlers, none ended within {timeout:g} s"
             )
-        call = _Call(srv.node, srv.name, time.monotonic(), timeout)
+        call = _Call(srv.node, srv.name, not srv.concurrent, time.monotonic(), timeout)
         worker = threading.Thread(
             target=self._run_handler,
             args=(srv, request, call),
@@ -440,11 +442,12 @@ class LocalGraph(Transport):
             call.done.set()
 
     def hung_handlers(self) -> list[tuple[str, str, float]]:
-        """The handlers whose callers gave up and that still run: ``(node, service, wall
-        seconds since the call)`` each; their nodes' callbacks and timers wait for them."""
+        """The serialized handlers whose callers gave up and that still run: ``(node,
+        service, wall seconds since the call)`` each; their nodes' callbacks and timers wait
+        for them."""
         now = time.monotonic()
         with self._call_state:
-            hung = [c for c in self._in_flight if c.abandoned and c.running]
+            hung = [c for c in self._in_flight if c.abandoned and c.running and c.serialized]
         return sorted((c.node, c.service, now - c.started) for c in hung)
 
     # --- serialisation per node ---------------------------------------------------------------
@@ -469,13 +472,34 @@ class LocalGraph(Transport):
     def _enter(self, serial: _Serial, *, blocking: bool = True, timeout: float = -1) -> bool:
         """Take ``serial`` for this thread (its node's callbacks and handlers wait meanwhile);
         False when it stayed busy for ``timeout`` seconds (or at once, not ``blocking``)."""
-        if not serial.lock.acquire(blocking, timeout if blocking else -1):
-            return False
         held = self._held()
+        if not blocking:
+            if not serial.lock.acquire(False):
+                return False
+        elif not self._enter_in_turn(serial, timeout, again=serial in held):
+            return False
         if serial not in held:
             serial.call = getattr(self._here, "call", None)
         held.append(serial)
         return True
+
+    def _enter_in_turn(self, serial: _Serial, timeout: float, *, again: bool) -> bool:
+        """Take ``serial``'s lock (waiting ``timeout`` seconds at most, -1: no end), letting
+        the executor go first once when it waits for the node: calls coming one after the
+        other would otherwise keep the node's callbacks from ever getting it."""
+        deadline = None if timeout < 0 else time.monotonic() + timeout
+        yielded = again  # a thread that holds it already takes it at once
+        while True:
+            left = -1.0 if deadline is None else max(deadline - time.monotonic(), 0.0)
+            if not serial.lock.acquire(True, left):
+                return False
+            if yielded or not serial.wanted:
+                return True
+            serial.lock.release()
+            yielded, serial.wanted = True, False
+            with self._lock:
+                self._wake.notify_all()
+                self._wake.wait(min(_TURN_S, _POLL_S if left < 0 else left))
 
     def _leave(self, serial: _Serial, *, wake: bool = True) -> None:
         held = self._held()
@@ -505,7 +529,7 @@ class LocalGraph(Transport):
         call = (serial or self._serial(node)).call
         if call is not None:
             return f"{node} is still in service {call.service}'s handler"
-        return f"{node} was busy all that time"
+        return f"{node} was in a callback all that time"
 
     # --- timers -----------------------------------------------------------------------------
 
@@ -670,9 +694,12 @@ class LocalGraph(Transport):
             return None
 
     def _take(self, node: str) -> _Serial | None:
-        """``node``'s serialisation, taken by this thread if the node is free; else None."""
+        """``node``'s serialisation, taken by this thread if the node is free; else None
+        (and the node's next handler lets the executor go first)."""
         serial = self._serial(node)
-        return serial if self._enter(serial, blocking=False) else None
+        taken = self._enter(serial, blocking=False)
+        serial.wanted = not taken
+        return serial if taken else None
 
     def _take_message(self) -> tuple[_Work | None, bool]:
         """The first waiting message whose node is free, as work; and whether a message
@@ -807,6 +834,7 @@ class _Call:
 
     node: str
     service: str
+    serialized: bool  # its handler takes its node
     started: float  # monotonic seconds
     timeout: float  # seconds its caller waits
     done: threading.Event = field(default_factory=threading.Event)
@@ -823,6 +851,7 @@ class _Serial:
 
     lock: threading.RLock = field(default_factory=threading.RLock)
     call: _Call | None = None  # the call whose handler holds the node, on a thread of its own
+    wanted: bool = False  # the executor found the node busy, with work for it
 
 
 @dataclass(frozen=True)
