@@ -30,9 +30,8 @@ import threading
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import partial
 from typing import Any
 
 from dronenav.graph.clock import Clock, ClockMode
@@ -151,6 +150,7 @@ class LocalGraph(Transport):
         self._in_flight: set[_Call] = set()  # calls whose handlers run on threads of their own
         self._call_state = threading.Lock()  # a call's abandoned / committed, decided once
         self._here = threading.local()  # per thread: the nodes it serves, the call it answers
+        self._sleepers = 0  # threads waiting on _wake
 
     # --- nodes ------------------------------------------------------------------------------
 
@@ -239,7 +239,7 @@ class LocalGraph(Transport):
         sub.queue.append(msg)  # a full deque drops its oldest message, as ROS queues do
         if not full:  # a full queue has its turns in _ready already: a busy node's stay bounded
             self._ready.append(sub)
-        self._wake.notify_all()
+        self._notify()
 
     def _close_publisher(self, pub: _Publisher) -> None:
         with self._lock:
@@ -398,7 +398,7 @@ class LocalGraph(Transport):
                 return False
             call.abandoned = True
         with self._lock:
-            self._wake.notify_all()  # the executor goes on without a hung handler's node
+            self._notify()  # the executor goes on without a hung handler's node
         return True
 
     def _run_handler(self, srv: _Service, request: Message, call: _Call) -> None:
@@ -498,8 +498,8 @@ class LocalGraph(Transport):
             serial.lock.release()
             yielded, serial.wanted = True, False
             with self._lock:
-                self._wake.notify_all()
-                self._wake.wait(min(_TURN_S, _POLL_S if left < 0 else left))
+                self._notify()
+                self._sleep(min(_TURN_S, _POLL_S if left < 0 else left))
 
     def _leave(self, serial: _Serial, *, wake: bool = True) -> None:
         held = self._held()
@@ -509,7 +509,7 @@ class LocalGraph(Transport):
         serial.lock.release()
         if wake and serial not in held:
             with self._lock:
-                self._wake.notify_all()  # the executor may run the node's waiting work now
+                self._notify()  # the executor may run the node's waiting work now
 
     @staticmethod
     def _hung(serial: _Serial) -> bool:
@@ -541,7 +541,7 @@ class LocalGraph(Transport):
         with self._lock:
             timer = Timer(_Quiet(self, node), node, period, callback, oneshot)
             heapq.heappush(self._timers, (self.now() + period, next(self._seq), timer))
-            self._wake.notify_all()
+            self._notify()
             return timer
 
     # --- parameters -------------------------------------------------------------------------
@@ -648,60 +648,115 @@ class LocalGraph(Transport):
         timers: bool,
     ) -> None:
         end = None if duration is None else self.now() + duration
-        while True:
-            if until is not None and until():
-                return
-            step = self._next_step(end, idle_returns=idle_returns, timers=timers)
-            if step is _DONE:
-                return
-            if isinstance(step, _Work):
-                self._run(step)
-
-    def _run(self, work: _Work) -> None:
-        """Run one callback, its node taken by this thread (see :meth:`_next_step`)."""
+        me, held = threading.current_thread(), self._held()
+        ran = False  # the last step ran a callback: the next one says it is over
         try:
-            work.callback()
-        except Exception as exc:
-            self._report(work.node, work.where, exc)
+            while True:
+                if until is not None and until():
+                    return
+                work = self._next_step(end, me, held, ran, idle_returns, timers)
+                ran = False
+                if work is _DONE:
+                    return
+                if not isinstance(work, _Work):
+                    continue
+                ran = True
+                try:
+                    if work.arg is _NO_ARG:
+                        work.callback()
+                    else:
+                        work.callback(work.arg)
+                except Exception as exc:
+                    self._report(work.node, work.where(), exc)
+                finally:
+                    held.pop()  # the callback's own takes and leaves balance: this is its node's
+                    work.serial.lock.release()
         finally:
-            self._leave(work.serial, wake=False)
-            with self._lock:
-                self._running = None
-                self._wake.notify_all()  # a close waiting for this callback goes on
+            if ran:
+                with self._lock:
+                    self._running = None
+                    self._notify()
 
-    def _next_step(self, end: float | None, *, idle_returns: bool, timers: bool) -> _Step:
+    def _notify(self) -> None:
+        """Wake whoever waits on the graph (under ``_lock``); nothing to do when no one does."""
+        if self._sleepers:
+            self._wake.notify_all()
+
+    def _sleep(self, seconds: float) -> None:
+        """Wait on the graph for at most ``seconds`` (under ``_lock``, which it lets go)."""
+        self._sleepers += 1
+        try:
+            self._wake.wait(seconds)
+        finally:
+            self._sleepers -= 1
+
+    def _next_step(
+        self,
+        end: float | None,
+        me: threading.Thread,
+        held: list[_Serial],
+        ran: bool,
+        idle_returns: bool,
+        timers: bool,
+    ) -> _Work | _Done | None:
         """The next callback to run (its node taken, and marked running), or :data:`_DONE`,
-        or None once the executor waited a little (then ``until`` is asked again)."""
+        or None once the executor waited a little (then ``until`` is asked again). ``ran``:
+        the executor's previous callback has just ended."""
         with self._lock:
+            if ran:
+                self._running = None
+                if self._sleepers:  # a close waiting for that callback goes on
+                    self._wake.notify_all()
             if self._stop:
                 return _DONE
-            message, blocked = self._take_message()
+            ready = self._ready
+            if ready:  # the usual case first: the first message's node is free
+                sub = ready[0]
+                serial = self._serials.get(sub.node)
+                if (
+                    serial is not None
+                    and not sub.closed
+                    and sub.queue
+                    and serial.lock.acquire(False)
+                ):
+                    serial.wanted = False
+                    held.append(serial)
+                    ready.popleft()
+                    work = _Work(
+                        serial, sub.callback, sub.queue.popleft(), sub.node, sub.topic.name
+                    )
+                    self._running = (me, sub.node)
+                    return work
+            message, blocked = self._take_message(held)
             step: _Work | _Wait
             if message is not None:
                 step = message
             elif not timers:
                 step = _WAIT if blocked else _DONE
             elif self.clock.mode is ClockMode.SIM:
-                step = self._sim_timer(end, blocked)
+                step = self._sim_timer(end, blocked, held)
             else:
-                step = self._wall_timer(end)
+                step = self._wall_timer(end, held)
             if isinstance(step, _Work):
-                self._running = (threading.current_thread(), step.node)
+                self._running = (me, step.node)
                 return step
-            if isinstance(step, _Done) or (isinstance(step, _Idle) and idle_returns):
+            if step is _DONE or (step is _IDLE and idle_returns):
                 return _DONE
-            self._wake.wait(timeout=step if isinstance(step, float) else _POLL_S)
+            self._sleep(step if isinstance(step, float) else _POLL_S)
             return None
 
-    def _take(self, node: str) -> _Serial | None:
-        """``node``'s serialisation, taken by this thread if the node is free; else None
-        (and the node's next handler lets the executor go first)."""
-        serial = self._serial(node)
-        taken = self._enter(serial, blocking=False)
-        serial.wanted = not taken
-        return serial if taken else None
+    def _take(self, node: str, held: list[_Serial]) -> _Serial | None:
+        """``node``'s serialisation, taken by the executor if the node is free (``held`` is
+        the executor's list); else None, and the node's next handler lets it go first."""
+        serial = self._serials.get(node) or self._serial(node)
+        if serial.lock.acquire(False):
+            serial.wanted = False
+            held.append(serial)
+            return serial
+        serial.wanted = True
+        return None
 
-    def _take_message(self) -> tuple[_Work | None, bool]:
+    def _take_message(self, held: list[_Serial]) -> tuple[_Work | None, bool]:
         """The first waiting message whose node is free, as work; and whether a message
         waits for a busy node that is not hung."""
         ready, i, blocked = self._ready, 0, False
@@ -710,27 +765,18 @@ class LocalGraph(Transport):
             if sub.closed or not sub.queue:
                 del ready[i]
                 continue
-            serial = self._take(sub.node)
+            serial = self._take(sub.node, held)
             if serial is not None:
                 del ready[i]
-                callback = partial(sub.callback, sub.queue.popleft())
-                return _Work(
-                    serial, callback, sub.node, f"callback on {sub.topic.name} raised"
-                ), False
+                msg = sub.queue.popleft()
+                return _Work(serial, sub.callback, msg, sub.node, sub.topic.name), False
             blocked = blocked or not self._hung(self._serial(sub.node))
             i += 1
         return None, blocked
 
-    def _due_order(self) -> Iterator[tuple[float, int, Timer]]:
-        """The timers in the order they are due: the first at once, the others sorted only
-        when the first cannot fire."""
-        if not self._timers:
-            return
-        first = self._timers[0]
-        yield first
-        for entry in sorted(self._timers):
-            if entry is not first:
-                yield entry
+    def _due_order(self) -> list[tuple[float, int, Timer]]:
+        """The timers in the order they are due (when the first one cannot fire)."""
+        return sorted(self._timers)
 
     def _drop_timer(self, entry: tuple[float, int, Timer]) -> None:
         if self._timers and self._timers[0] is entry:
@@ -739,20 +785,30 @@ class LocalGraph(Transport):
             self._timers.remove(entry)
             heapq.heapify(self._timers)
 
-    def _fire(self, entry: tuple[float, int, Timer], serial: _Serial) -> _Work:
-        """Work that fires the timer of ``entry`` (its node taken), rescheduled first."""
+    def _fire(self, entry: tuple[float, int, Timer], serial: _Serial, now: float) -> _Work:
+        """Work that fires the timer of ``entry`` (its node taken) at ``now``, rescheduled
+        first."""
         self._drop_timer(entry)
         due, _, timer = entry
         if not timer.oneshot:  # after a stall, or its node busy, the missed ticks are skipped
-            following = max(due + timer.period, self.now())
+            following = max(due + timer.period, now)
             heapq.heappush(self._timers, (following, next(self._seq), timer))
-        return _Work(serial, timer.callback, timer.node, "timer callback raised")
+        return _Work(serial, timer.callback, _NO_ARG, timer.node, None)
 
-    def _sim_timer(self, end: float | None, blocked: bool) -> _Work | _Wait:
+    def _sim_timer(self, end: float | None, blocked: bool, held: list[_Serial]) -> _Work | _Wait:
         """On the simulated clock: the next timer to fire, the clock advanced to it; a busy
         node that is not hung holds the clock until it is free (its messages and its next
         tick come first), a hung one is passed by."""
-        now = self.now()
+        now = self.clock.now()
+        timers = self._timers
+        if timers and not blocked:  # the usual case: the first timer fires
+            entry = timers[0]
+            due, _, timer = entry
+            if not timer.cancelled and (end is None or due <= end):
+                serial = self._take(timer.node, held)
+                if serial is not None:
+                    self.clock.advance_to(due)
+                    return self._fire(entry, serial, max(now, due))
         for entry in self._due_order():
             due, _, timer = entry
             if timer.cancelled:
@@ -762,10 +818,10 @@ class LocalGraph(Transport):
                 return _WAIT
             if end is not None and due > end:
                 break
-            serial = self._take(timer.node)
+            serial = self._take(timer.node, held)
             if serial is not None:
                 self.clock.advance_to(due)
-                return self._fire(entry, serial)
+                return self._fire(entry, serial, max(now, due))
             if not self._hung(self._serial(timer.node)):
                 return _WAIT
         if blocked:
@@ -775,10 +831,15 @@ class LocalGraph(Transport):
         self.clock.advance_to(end)
         return _DONE
 
-    def _wall_timer(self, end: float | None) -> _Work | _Wait:
+    def _wall_timer(self, end: float | None, held: list[_Serial]) -> _Work | _Wait:
         """On the wall clock: a due timer whose node is free; else how long to wait."""
-        now, following = self.now(), None
-        for entry in self._due_order():
+        now, following = self.clock.now(), None
+        timers = self._timers
+        if timers and timers[0][0] <= now and not timers[0][2].cancelled:  # the usual case
+            serial = self._take(timers[0][2].node, held)
+            if serial is not None:
+                return self._fire(timers[0], serial, now)
+        for entry in self._due_order() if timers else ():
             due, _, timer = entry
             if timer.cancelled:
                 self._drop_timer(entry)
@@ -786,9 +847,9 @@ class LocalGraph(Transport):
             if due > now:
                 following = due
                 break
-            serial = self._take(timer.node)
+            serial = self._take(timer.node, held)
             if serial is not None:
-                return self._fire(entry, serial)
+                return self._fire(entry, serial, now)
             # its node is busy: the tick waits (and a hung node's ticks are skipped)
         if end is not None and now >= end:
             return _DONE
@@ -814,7 +875,7 @@ class LocalGraph(Transport):
         """Stop the executor (and its thread, if started)."""
         with self._lock:
             self._stop = True
-            self._wake.notify_all()
+            self._notify()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=5)
         self._thread = None
@@ -854,14 +915,34 @@ class _Serial:
     wanted: bool = False  # the executor found the node busy, with work for it
 
 
-@dataclass(frozen=True)
 class _Work:
-    """One callback for the executor, with the node's serialisation it has taken."""
+    """One callback for the executor, with the node's serialisation it has taken: a
+    subscription's (``arg`` its message, on ``topic``) or a timer's (``_NO_ARG``, no topic)."""
 
-    serial: _Serial
-    callback: Callable[[], None]
-    node: str
-    where: str
+    __slots__ = ("arg", "callback", "node", "serial", "topic")
+
+    def __init__(
+        self,
+        serial: _Serial,
+        callback: Callable[..., None],
+        arg: Any,
+        node: str,
+        topic: str | None,
+    ) -> None:
+        self.serial, self.callback, self.arg, self.node, self.topic = (
+            serial,
+            callback,
+            arg,
+            node,
+            topic,
+        )
+
+    def where(self) -> str:
+        """Where it raised, for the error line."""
+        return "timer callback raised" if self.topic is None else f"callback on {self.topic} raised"
+
+
+_NO_ARG: Any = object()
 
 
 class _Quiet:
@@ -879,7 +960,7 @@ class _Quiet:
         while (running := graph._running) is not None and running[1] == self._node:
             if running[0] is me:
                 break
-            graph._wake.wait(_POLL_S)
+            graph._sleep(_POLL_S)
 
     def __exit__(self, *exc: object) -> None:
         self._graph._lock.release()
@@ -897,7 +978,6 @@ _DONE = _Done()
 _IDLE = _Idle()
 _WAIT = _POLL_S
 _Wait = float | _Done | _Idle  # seconds to wait, or done, or idle
-_Step = _Work | _Done | None
 
 
 def check_service_timeout(seconds: float) -> None:
