@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import errno
 import socket
-import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -44,74 +45,31 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
                 item.add_marker(pytest.mark.timeout(LONG_PROFILE_TIMEOUT))
 
 
-class DefaultPortGuard:
-    """Listens on 127.0.0.1:9090 and :8080 while they are free, so that a test listening on a
-    default port fails at once (and a bare ``dronenav fly`` under test moves to free ports); a
-    client that connects there is hung up on at once. A port some other program (a ``dronenav
-    fly`` of one's own) holds is left to it, and taken over as soon as it is free again; either
-    way no test can have it."""
+def refuse_default_ports(bind: Callable[..., None]) -> Callable[..., None]:
+    """``socket.socket.bind`` that fails at once, as for a port in use, on a default port."""
 
-    def __init__(self) -> None:
-        self._sockets: dict[int, socket.socket] = {}
-        self._closing = threading.Event()
+    def guarded_bind(sock: socket.socket, address: Any) -> None:
+        inet = sock.family in (socket.AF_INET, socket.AF_INET6)
+        if inet and isinstance(address, tuple) and address[1:2] and address[1] in DEFAULT_PORTS:
+            raise OSError(
+                errno.EADDRINUSE,
+                f"port {address[1]} is a default port of dronenav fly: no test binds it",
+            )
+        bind(sock, address)
 
-    @property
-    def held(self) -> tuple[int, ...]:
-        """The default ports held here (the others are some other program's)."""
-        return tuple(sorted(self._sockets))
-
-    def hold_free_ones(self) -> None:
-        for port in DEFAULT_PORTS:
-            if port in self._sockets:
-                continue
-            # listening, as the project's servers bind (SO_REUSEADDR, so that connections left
-            # in TIME_WAIT do not keep it out): only a listening socket keeps them from binding
-            sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            try:
-                sock.bind(("127.0.0.1", port))
-                sock.listen()
-            except OSError:
-                sock.close()  # another program's for now
-                continue
-            sock.settimeout(0.2)
-            self._sockets[port] = sock
-            threading.Thread(
-                target=self._hang_up, args=(sock,), name=f"guard-{port}", daemon=True
-            ).start()
-
-    def _hang_up(self, sock: socket.socket) -> None:
-        while not self._closing.is_set():
-            try:
-                client, _ = sock.accept()
-            except TimeoutError:
-                continue
-            except OSError:
-                return  # closed
-            client.close()
-
-    def release(self) -> None:
-        self._closing.set()
-        for sock in self._sockets.values():
-            sock.close()
-        self._sockets.clear()
+    return guarded_bind
 
 
-@pytest.fixture(scope="session")
-def default_port_guard() -> Iterator[DefaultPortGuard]:
-    guard = DefaultPortGuard()
-    try:
-        yield guard
-    finally:
-        guard.release()
-
-
-@pytest.fixture(autouse=True)
-def default_ports_held(default_port_guard: DefaultPortGuard) -> tuple[int, ...]:
-    """Before every test, the default ports that are free are taken (see DefaultPortGuard);
-    the ports held here."""
-    default_port_guard.hold_free_ones()
-    return default_port_guard.held
+@pytest.fixture(scope="session", autouse=True)
+def default_ports_refused() -> Iterator[None]:
+    """For the whole run, a bind of 9090 or 8080 in this process fails at once (EADDRINUSE), so
+    that a test listening on a default port fails and an in-process server asked for none moves
+    to free ports, while the machine's default ports stay free for the user's own ``dronenav
+    fly``: the suite never listens on them. A child process gives its servers free ports, or
+    runs in a network namespace of its own (tests/cli/test_fly.py)."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(socket.socket, "bind", refuse_default_ports(socket.socket.bind))
+        yield
 
 
 @pytest.fixture

@@ -6,10 +6,12 @@ from __future__ import annotations
 import os
 import queue
 import socket
+import subprocess
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import IO
+from typing import IO, Any, TypeVar
 
 import pytest
 
@@ -20,6 +22,8 @@ MOVINGAI = SHARED / "benchmarks" / "movingai"
 
 #: The ports a bare ``dronenav fly`` takes (rosbridge, page): no test may listen on them.
 DEFAULT_PORTS = (9090, 8080)
+
+T = TypeVar("T")
 
 
 def require(condition: bool, reason: str) -> None:
@@ -116,3 +120,69 @@ class Lines:
     def text(self) -> str:
         """The lines taken so far, as one string."""
         return "".join(self.seen)
+
+
+#: setns(2)'s flag for a network namespace.
+CLONE_NEWNET = 0x40000000
+
+
+class NetworkNamespace:
+    """A network namespace of its own (loopback up), kept by a ``sleep`` child: its ports,
+    8080 and 9090 among them, are private to the processes started in it, so that a test can
+    run a bare ``dronenav fly`` that finds the default ports free, or held, without touching the
+    machine's. Needs root and util-linux's ``unshare``/``nsenter`` (a skip, or a failure in CI,
+    without them)."""
+
+    def __init__(self) -> None:
+        import shutil
+
+        found = all(shutil.which(tool) for tool in ("unshare", "nsenter", "ip"))
+        require(found and os.geteuid() == 0, "unshare, nsenter and ip, run as root")
+        self._keeper = subprocess.Popen(
+            ["unshare", "-n", "sh", "-c", "ip link set lo up && echo up && exec sleep 3600"],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        assert self._keeper.stdout is not None
+        if self._keeper.stdout.readline() != "up\n":
+            self.close()
+            pytest.fail("could not make a network namespace with loopback up")
+
+    @property
+    def path(self) -> str:
+        return f"/proc/{self._keeper.pid}/ns/net"
+
+    def command(self, *argv: str) -> list[str]:
+        """``argv`` as a command run in this namespace."""
+        return ["nsenter", f"--net={self.path}", *argv]
+
+    def call(self, function: Callable[[], T]) -> T:
+        """``function()`` run in a thread that joined this namespace (so its sockets are here)."""
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        outcome: list[Any] = []
+
+        def joined() -> None:
+            try:
+                with open(self.path) as handle:
+                    if libc.setns(handle.fileno(), CLONE_NEWNET) != 0:
+                        raise OSError(ctypes.get_errno(), "setns into the test's namespace")
+                outcome.append(("value", function()))
+            except BaseException as exc:
+                outcome.append(("error", exc))
+
+        thread = threading.Thread(target=joined, name="in-namespace", daemon=True)
+        thread.start()
+        thread.join(timeout=120)
+        assert outcome, "the call in the namespace did not end within 120 s"
+        kind, value = outcome[0]
+        if kind == "error":
+            raise value
+        return value  # type: ignore[no-any-return]
+
+    def close(self) -> None:
+        self._keeper.kill()
+        self._keeper.wait(timeout=10)
+        if self._keeper.stdout is not None:
+            self._keeper.stdout.close()

@@ -1,12 +1,16 @@
-"""The suite's own rules: a missing external part fails in CI, the default ports stay held,
+"""The suite's own rules: a missing external part fails in CI, no test binds a default port,
 a child's output is read with a deadline."""
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import os
 import re
 import socket
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -50,18 +54,43 @@ def test_no_test_skips_by_another_way() -> None:
 
 
 @pytest.mark.parametrize("port", DEFAULT_PORTS)
-def test_the_default_ports_are_held_for_the_whole_run(port: int) -> None:
-    # by the suite's guard, or by a program of one's own that held them first
-    assert not can_listen(port)
+def test_no_test_can_bind_a_default_port(port: int) -> None:
     for host in ("127.0.0.1", "0.0.0.0"):
-        with socket.socket() as sock, pytest.raises(OSError):
+        with socket.socket() as sock, pytest.raises(OSError) as info:
             sock.bind((host, port))
+        assert info.value.errno == errno.EADDRINUSE
+    with socket.socket() as sock:  # any other port binds as usual
+        sock.bind(("127.0.0.1", 0))
 
 
-def test_the_guard_hangs_up_on_clients(default_ports_held: tuple[int, ...]) -> None:
-    for port in default_ports_held:  # a client of a default port fails at once, never waits
-        with socket.create_connection(("127.0.0.1", port), timeout=5) as client:
-            assert client.recv(1) == b""  # closed by the guard
+def listening_ports_of_this_process() -> set[int]:
+    """The TCP ports this process listens on (its socket inodes matched in /proc/net/tcp*)."""
+    fds = Path("/proc/self/fd")
+    inodes = set()
+    for fd in fds.iterdir():
+        with contextlib.suppress(OSError):
+            target = os.readlink(fd)
+            if target.startswith("socket:["):
+                inodes.add(target[len("socket:[") : -1])
+    ports = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with contextlib.suppress(FileNotFoundError), open(table) as rows:
+            for row in list(rows)[1:]:
+                fields = row.split()
+                if fields[3] == "0A" and fields[9] in inodes:  # 0A: LISTEN
+                    ports.add(int(fields[1].rsplit(":", 1)[1], 16))
+    return ports
+
+
+def test_the_suite_leaves_the_default_ports_to_the_user() -> None:
+    # a `dronenav fly` or `dronenav topic pub` of the user's, on the default ports, while the
+    # suite runs, must never reach a socket of the tests
+    with socket.socket() as mine:
+        mine.bind(("127.0.0.1", 0))
+        mine.listen()
+        ports = listening_ports_of_this_process()
+        assert mine.getsockname()[1] in ports  # the reading sees this process's listeners
+    assert not ports & set(DEFAULT_PORTS)
 
 
 def test_a_free_port_is_free_and_not_a_default() -> None:

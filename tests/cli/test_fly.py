@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import _socket
 import json
 import os
 import shutil
@@ -12,6 +13,7 @@ import sys
 import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from websockets.sync.client import connect
@@ -21,7 +23,7 @@ from dronenav.cli.fly import has_display
 from dronenav.errors import DronenavError
 from dronenav.maps import data_dir
 from dronenav.stack import FlyOptions, fly_stack, map_argument, pick_port
-from tests.support import ROOT, Lines, can_listen, free_port
+from tests.support import DEFAULT_PORTS, ROOT, Lines, NetworkNamespace, free_port
 
 
 @pytest.fixture
@@ -103,14 +105,17 @@ def test_display_detection(monkeypatch: pytest.MonkeyPatch) -> None:
     assert has_display()
 
 
-def start_fly(home: Path, *args: str) -> tuple[subprocess.Popen[str], Lines, Lines]:
-    """``dronenav fly ARGS`` as a fresh install runs it: ``home`` as its home folder, no display;
-    its output read with deadlines."""
+def start_fly(
+    home: Path, *args: str, namespace: NetworkNamespace | None = None
+) -> tuple[subprocess.Popen[str], Lines, Lines]:
+    """``dronenav fly ARGS`` as a fresh install runs it: ``home`` as its home folder, no display
+    (in ``namespace`` when given); its output read with deadlines."""
     env = dict(os.environ, HOME=str(home), PYTHONUNBUFFERED="1")
     env.pop("DISPLAY", None)
     env.pop("WAYLAND_DISPLAY", None)
+    argv = [sys.executable, "-m", "dronenav", "fly", *args]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "dronenav", "fly", *args],
+        argv if namespace is None else namespace.command(*argv),
         cwd=ROOT,
         env=env,
         stdout=subprocess.PIPE,
@@ -120,36 +125,62 @@ def start_fly(home: Path, *args: str) -> tuple[subprocess.Popen[str], Lines, Lin
     return proc, Lines(proc.stdout, "stdout"), Lines(proc.stderr, "stderr")
 
 
-@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["int", "term"])
-@pytest.mark.slow
-def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
-    tmp_path: Path, stop_signal: signal.Signals
+@pytest.fixture
+def namespace() -> Iterator[NetworkNamespace]:
+    """A network namespace of the test's own, where 8080 and 9090 are free (the machine's are
+    never touched: a bare ``dronenav fly`` runs in here)."""
+    made = NetworkNamespace()
+    try:
+        yield made
+    finally:
+        made.close()
+
+
+def holding(ports: tuple[int, ...]) -> list[socket.socket]:
+    """Listening sockets on ``ports`` of 127.0.0.1, as another program holds them."""
+    held = []
+    for port in ports:
+        sock = socket.socket()
+        _socket.socket.bind(sock, ("127.0.0.1", port))  # past the suite's refusal: in a namespace
+        sock.listen()
+        held.append(sock)
+    return held
+
+
+def check_a_bare_fly(
+    namespace: NetworkNamespace, home: Path, stop_signal: signal.Signals, taken: bool
 ) -> None:
-    # a fresh install: nothing in the home folder, no display, no options at all; 9090 and 8080
-    # are held (by the suite's guard, or by a `dronenav fly` of one's own), so it moves to free
-    # ports and says which
-    assert not can_listen(9090) and not can_listen(8080)
-    proc, out, err = start_fly(tmp_path)
+    proc, out, err = start_fly(home, namespace=namespace)
     try:
         bridge_line = out.wait_for("rosbridge on ", timeout_s=60)
         url = out.wait_for("open http://", timeout_s=10).split()[1]
-        assert url.startswith("http://127.0.0.1:") and not url.startswith("http://127.0.0.1:8080/")
-        with urllib.request.urlopen(url + "config.json", timeout=10) as resp:
-            config = json.load(resp)
-        assert config["maps_dir"] == str(tmp_path / "dronenav-maps")
+        assert url.startswith("http://127.0.0.1:")
+        assert url.startswith("http://127.0.0.1:8080/") is not taken
+
+        def ask() -> tuple[dict[str, Any], bytes, dict[str, Any]]:
+            with urllib.request.urlopen(url + "config.json", timeout=10) as resp:
+                config = json.load(resp)
+            with urllib.request.urlopen(url, timeout=10) as resp:
+                page = resp.read()
+            # the bridge the page is told about serves the stack's latched map
+            with connect(f"ws://127.0.0.1:{config['bridge_port']}", open_timeout=10) as ws:
+                ws.send(json.dumps({"op": "subscribe", "topic": "/map_metadata"}))
+                reply = json.loads(ws.recv(timeout=10))
+            return config, page, reply
+
+        config, page, reply = namespace.call(ask)
+        assert config["maps_dir"] == str(home / "dronenav-maps")
         assert config["map_file"] == "medium0.yaml"
         bridge_port = config["bridge_port"]
-        assert bridge_port != 9090
-        assert bridge_line == (
-            f"rosbridge on ws://127.0.0.1:{bridge_port}  (9090 was taken: "
-            f"give --port {bridge_port} to dronenav topic, param, ...)\n"
-        )
-        with urllib.request.urlopen(url, timeout=10) as resp:
-            assert b"dronenav" in resp.read()
-        # the bridge the page is told about serves the stack's latched map
-        with connect(f"ws://127.0.0.1:{bridge_port}", open_timeout=10) as ws:
-            ws.send(json.dumps({"op": "subscribe", "topic": "/map_metadata"}))
-            reply = json.loads(ws.recv(timeout=10))
+        if taken:
+            assert bridge_port != 9090
+            assert bridge_line == (
+                f"rosbridge on ws://127.0.0.1:{bridge_port}  (9090 was taken: "
+                f"give --port {bridge_port} to dronenav topic, param, ...)\n"
+            )
+        else:
+            assert bridge_line == "rosbridge on ws://127.0.0.1:9090\n"
+        assert b"dronenav" in page
         assert reply["op"] == "publish" and reply["topic"] == "/map_metadata"
         assert reply["msg"]["width"] > 0
         proc.send_signal(stop_signal)
@@ -162,6 +193,30 @@ def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
     assert proc.returncode == 0, stderr
     assert "dronenav fly: stopped" in stdout
     assert "Traceback" not in stderr
+
+
+@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM], ids=["int", "term"])
+@pytest.mark.slow
+def test_a_bare_fly_serves_the_page_and_the_bridge_until_stopped(
+    tmp_path: Path, stop_signal: signal.Signals, namespace: NetworkNamespace
+) -> None:
+    # a fresh install: nothing in the home folder, no display, no options at all; 9090 and 8080
+    # free (in a network namespace of the test's own), so it takes them
+    check_a_bare_fly(namespace, tmp_path, stop_signal, taken=False)
+
+
+@pytest.mark.slow
+def test_a_bare_fly_moves_to_free_ports_when_the_defaults_are_taken(
+    tmp_path: Path, namespace: NetworkNamespace
+) -> None:
+    # 9090 and 8080 held by another program (a `dronenav fly` of one's own): it moves to free
+    # ports and says which
+    held = namespace.call(lambda: holding(DEFAULT_PORTS))
+    try:
+        check_a_bare_fly(namespace, tmp_path, signal.SIGINT, taken=True)
+    finally:
+        for sock in held:
+            sock.close()
 
 
 @pytest.mark.slow

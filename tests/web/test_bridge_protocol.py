@@ -389,41 +389,52 @@ def test_stop_closes_clients_and_leaves_the_graph_running(stack: Stack) -> None:
     assert wait_for(lambda: stack.gps.count > count)
 
 
-class SlowToBind(RosbridgeServer):
-    """A server whose loop thread takes a while before it binds, and says when it is there."""
+class BindsAfterTheInterrupt(RosbridgeServer):
+    """A server whose loop thread says when it runs, then binds only once ``interrupted`` is
+    set: a Ctrl-C lands while it binds, however late the threads get to run."""
 
     def __init__(self, graph: Any, port: int) -> None:
         super().__init__(graph, port=port, node_name="slow_bridge", rosapi_name="slow_rosapi")
         self.in_loop = threading.Event()
+        self.interrupted = threading.Event()
 
     async def _serve(self) -> None:
         self.in_loop.set()
-        await asyncio.sleep(0.5)
+        while not self.interrupted.is_set():
+            await asyncio.sleep(0.01)
         await super()._serve()
 
 
 def test_ctrl_c_while_it_binds_leaves_nothing_serving(stack: Stack) -> None:
     free = free_port()
-    server = SlowToBind(stack.graph, free)
+    server = BindsAfterTheInterrupt(stack.graph, free)
     loops_before = sum(t.name == "rosbridge" for t in threading.enumerate())
 
+    def ctrl_c(signum: int, frame: object) -> None:
+        server.interrupted.set()  # the loop binds only now: start() is still waiting for it
+        raise KeyboardInterrupt
+
     def ctrl_c_once_the_loop_runs() -> None:
-        server.in_loop.wait(timeout=10)
+        assert server.in_loop.wait(timeout=30)
         os.kill(os.getpid(), signal.SIGINT)
 
+    previous = signal.signal(signal.SIGINT, ctrl_c)
     interrupter = threading.Thread(target=ctrl_c_once_the_loop_runs)
-    interrupter.start()
     began = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        server.start()
-    server.stop()  # as the stack's close does: nothing left to stop
-    interrupter.join()
+    try:
+        interrupter.start()
+        with pytest.raises(KeyboardInterrupt):
+            server.start()
+        server.stop()  # as the stack's close does: nothing left to stop
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        interrupter.join()
+    assert server.interrupted.is_set()
     assert time.monotonic() - began < 5  # the stop was not lost while the thread bound
     assert not server.running
     assert sum(t.name == "rosbridge" for t in threading.enumerate()) == loops_before
     assert "/slow_bridge" not in stack.graph.node_names()
-    time.sleep(0.6)  # past the loop's delay: a loop left running would be listening by now
-    assert port_is_free("127.0.0.1", free)
+    assert port_is_free("127.0.0.1", free)  # the loop bound, then stopped: nothing listens
 
 
 def test_bool_topic_round_trip(raw: RawClient, node: Node) -> None:
