@@ -17,15 +17,30 @@ import pytest
 
 from tests.support import free_port, require
 
+#: What to install when Debian's ROS 1 is missing.
+APT_ROS1 = (
+    "apt-get install ros-core python3-std-msgs python3-geometry-msgs python3-nav-msgs "
+    "python3-rosgraph-msgs python3-std-srvs python3-sensor-msgs"
+)
+
+
+def ros1_missing(roscore: str | None, rospy_found: bool) -> str | None:
+    """Why the ros1 tests cannot run, given where ``roscore`` is (None: not on PATH) and whether
+    this Python imports rospy: the one step still to take; None when nothing is missing."""
+    if roscore is not None and rospy_found:
+        return None
+    if roscore is not None:  # installed, not yet exposed to this environment
+        return (
+            "ROS 1 is installed but this venv cannot import rospy: run once, in the venv, "
+            "python -m dronenav.ros1.setup_venv"
+        )
+    return f"Debian's ROS 1 ({APT_ROS1}; then python -m dronenav.ros1.setup_venv)"
+
 
 def require_ros1() -> None:
     """Debian's roscore and a rospy this Python can import (``.ci/run`` installs both)."""
-    require(
-        shutil.which("roscore") is not None and importlib.util.find_spec("rospy") is not None,
-        "Debian's ROS 1 (apt-get install ros-core python3-std-msgs python3-geometry-msgs "
-        "python3-nav-msgs python3-rosgraph-msgs python3-std-srvs python3-sensor-msgs; then "
-        "python -m dronenav.ros1.setup_venv)",
-    )
+    reason = ros1_missing(shutil.which("roscore"), importlib.util.find_spec("rospy") is not None)
+    require(reason is None, reason or "")
 
 
 def _answers(uri: str) -> bool:

@@ -8,7 +8,7 @@ import pytest
 
 from dronenav.graph import TransportError, TransportOptionError, open_transport
 from dronenav.ros1 import setup_venv
-from tests.ros1.roscore import require_ros1
+from tests.ros1.roscore import require_ros1, ros1_missing
 
 
 def test_missing_rospy_is_one_line_saying_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -21,6 +21,17 @@ def test_missing_rospy_is_one_line_saying_what_to_install(monkeypatch: pytest.Mo
     assert "apt-get install ros-core python3-std-msgs" in text
     assert "python -m dronenav.ros1.setup_venv" in text
     assert caught.value.__cause__ is None and caught.value.__suppress_context__
+
+
+def test_the_ros1_tests_name_the_one_step_still_missing() -> None:
+    # ROS installed but not yet exposed to the venv: the step is setup_venv, not apt-get
+    installed = ros1_missing("/usr/bin/roscore", rospy_found=False)
+    assert installed is not None and "apt-get" not in installed
+    assert installed.endswith("python -m dronenav.ros1.setup_venv")
+    absent = ros1_missing(None, rospy_found=False)
+    assert absent is not None and "apt-get install ros-core" in absent
+    assert "python -m dronenav.ros1.setup_venv" in absent
+    assert ros1_missing("/usr/bin/roscore", rospy_found=True) is None
 
 
 def test_options_are_validated_once() -> None:
