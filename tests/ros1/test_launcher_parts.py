@@ -13,7 +13,14 @@ import pytest
 from dronenav.cli._ros1 import run_ros1
 from dronenav.errors import DronenavError
 from dronenav.launch import load_launch
-from dronenav.ros1 import DEFAULT_MASTER_URI, find_executable, ros_packages, roscore_port_for
+from dronenav.ros1 import (
+    DEFAULT_MASTER_URI,
+    Roscore,
+    find_executable,
+    ros_packages,
+    roscore_port_for,
+    roscore_started_line,
+)
 from dronenav.stack.ros1.launcher import Ros1Launch, Ros1LaunchOptions
 from dronenav.stack.ros1.node import BRIDGE_TYPE, RosbridgeNode, _split_rospy_words, node_class
 from dronenav.stack.ros1.package import executables, export_line, write_package
@@ -60,11 +67,28 @@ def test_the_export_line_puts_the_folder_first_once() -> None:
 
 
 def test_a_roscore_goes_on_the_local_uris_port_else_a_free_one() -> None:
-    assert roscore_port_for("http://127.0.0.1:23456") == 23456
-    assert roscore_port_for("http://localhost:23457/") == 23457
-    for uri in (DEFAULT_MASTER_URI, "http://10.1.2.3:23458"):
-        port = roscore_port_for(uri)
+    free, taken = (lambda port: True), (lambda port: False)
+    assert roscore_port_for("http://127.0.0.1:23456", free) == 23456
+    assert roscore_port_for("http://localhost:23457/", free) == 23457
+    # ROS's own default, where rostopic & co look when ROS_MASTER_URI is unset
+    assert roscore_port_for(DEFAULT_MASTER_URI, free) == 11311
+    for uri, is_free in ((DEFAULT_MASTER_URI, taken), ("http://10.1.2.3:23458", free)):
+        port = roscore_port_for(uri, is_free)
         assert port not in (11311, 23458) and port > 1024
+
+
+def test_a_roscore_elsewhere_than_asked_says_what_to_export(tmp_path: Path) -> None:
+    where_asked = Roscore(11311, log=tmp_path / "roscore.log")  # made, never started
+    assert roscore_started_line(DEFAULT_MASTER_URI, where_asked) == (
+        "no ROS master answered at http://localhost:11311; started roscore at "
+        "http://127.0.0.1:11311"
+    )
+    elsewhere = Roscore(40123, log=tmp_path / "roscore.log")
+    for asked in (DEFAULT_MASTER_URI, "http://10.1.2.3:11311"):
+        assert roscore_started_line(asked, elsewhere) == (
+            f"no ROS master answered at {asked}; started roscore at http://127.0.0.1:40123; "
+            "for the ROS tools in other terminals: export ROS_MASTER_URI=http://127.0.0.1:40123"
+        )
 
 
 def test_options_are_checked_once() -> None:

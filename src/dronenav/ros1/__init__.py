@@ -18,6 +18,7 @@ from dronenav.ros1._roscore import (
     master_answers,
     node_registered,
     roscore_port_for,
+    roscore_started_line,
     set_master_params,
 )
 
@@ -34,6 +35,7 @@ __all__ = [
     "node_registered",
     "ros_packages",
     "roscore_port_for",
+    "roscore_started_line",
     "set_master_params",
 ]
 

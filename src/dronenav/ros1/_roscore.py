@@ -12,7 +12,7 @@ import subprocess
 import tempfile
 import time
 import urllib.parse
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -135,11 +135,31 @@ class Roscore:
         self.stop()
 
 
-def roscore_port_for(uri: str) -> int:
-    """The port to start a roscore on when nothing answers at ``uri``: the URI's own port when
-    it names this machine (so the ROS tools pointed at it find the new master), else a free
-    one."""
+def _can_listen(port: int) -> bool:
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+        return True
+
+
+def roscore_port_for(uri: str, is_free: Callable[[int], bool] = _can_listen) -> int:
+    """The port to start a roscore on when nothing answers at ``uri``: the URI's own port
+    (11311 for ROS's default URI) when it names this machine and ``is_free`` says it is free, so
+    that the ROS tools pointed at it find the new master; else a free one."""
     parts = urllib.parse.urlsplit(uri)
-    if parts.hostname in _LOCAL_HOSTS and parts.port and uri != DEFAULT_MASTER_URI:
+    if parts.hostname in _LOCAL_HOSTS and parts.port and is_free(parts.port):
         return parts.port
     return _free_port()
+
+
+def roscore_started_line(asked: str, started: Roscore) -> str:
+    """What to say on starting ``started`` because nothing answered at ``asked``: where it
+    runs, and, when that is not where the ROS tools look, the line to export for them."""
+    line = f"no ROS master answered at {asked}; started roscore at {started.uri}"
+    parts = urllib.parse.urlsplit(asked)
+    if parts.hostname in _LOCAL_HOSTS and parts.port == started.port:
+        return line
+    return f"{line}; for the ROS tools in other terminals: export ROS_MASTER_URI={started.uri}"

@@ -39,6 +39,7 @@ from dronenav.ros1 import (
     node_registered,
     ros_packages,
     roscore_port_for,
+    roscore_started_line,
     set_master_params,
 )
 from dronenav.stack.assembly import pick_port
@@ -208,9 +209,7 @@ class Ros1Launch:
             raise DronenavError(f"no ROS master answers at {self.master_uri}")
         self.roscore = Roscore(roscore_port_for(self.master_uri), log=self._folder / "roscore.log")
         self.roscore.start()
-        self.say(
-            f"no ROS master answered at {self.master_uri}; started roscore at {self.roscore.uri}"
-        )
+        self.say(roscore_started_line(self.master_uri, self.roscore))
         self.master_uri = self.roscore.uri
 
     def _with_bridge(self) -> tuple[list[NodeSpec], dict[str, Any]]:
