@@ -11,6 +11,7 @@ import pytest
 
 from dronenav.bags import RecordingError, RecordingWriter, load_recording, read_recording
 from dronenav.bags.files import Channel
+from dronenav.cli import main
 from dronenav.msgs import OccupancyGrid, PoseStamped, Vector3
 from dronenav.msgs.wire import deserialize, serialize
 
@@ -156,3 +157,33 @@ def test_unknown_types_and_damaged_messages(tmp_path: Path, suffix: str) -> None
     with pytest.raises(RecordingError, match=r"/uav/input/goal at 0\.000 s is damaged"):
         load_recording(damaged)
     _one_line_error(_cli("play", str(damaged), "--no-browser"), "damaged")
+
+
+@pytest.mark.parametrize("command", ["mission", "fly"])
+def test_record_refuses_a_file_that_exists_as_png_does(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    kept = tmp_path / "keep.bag"
+    kept.write_bytes(b"an earlier flight")
+    words = (
+        ["mission", "--map", "small0", "--goal", "-4", "0", "5"]
+        if command == "mission"
+        else ["fly", "--no-browser", "--port", "0", "--http-port", "0"]
+    )
+    assert main([*words, "--record", str(kept)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        err == f"dronenav {command}: error: --record {kept}: exists; pass --force to replace it\n"
+    )
+    assert kept.read_bytes() == b"an earlier flight"
+
+
+def test_record_with_force_replaces_it_and_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    kept = tmp_path / "keep.bag"
+    kept.write_bytes(b"an earlier flight")
+    words = ["mission", "--map", "small0", "--goal", "-4", "0", "5", "--record", str(kept)]
+    assert main([*words, "--force"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == f"wrote {kept}"
+    assert "/uav/sensors/gps" in {entry.channel.topic for entry in read_recording(kept)}

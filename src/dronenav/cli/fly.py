@@ -19,7 +19,13 @@ import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dronenav.cli._util import IntermixedParser, add_command, has_display, parse_assignments
+from dronenav.cli._util import (
+    IntermixedParser,
+    add_command,
+    check_output,
+    has_display,
+    parse_assignments,
+)
 from dronenav.cli.run import (
     access_arguments,
     add_access_options,
@@ -102,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
         return run_fly_ros1(args)
     from dronenav.stack import DEFAULT_BRIDGE_PORT, fly_stack, run_until_stopped
 
+    check_output(None if args.record is None else str(args.record), args.force, "--record")
     options = options_from_args(args)
 
     def ready(stack: Stack) -> None:
@@ -127,6 +134,8 @@ def run(args: argparse.Namespace) -> int:
 
     run_until_stopped(fly_stack(options), ready=ready)
     print("dronenav fly: stopped", flush=True)
+    if options.record is not None:
+        print(f"wrote {options.record}", flush=True)
     return 0
 
 
@@ -200,6 +209,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="FILE.bag|FILE.mcap",
         help="record every topic to a ROS 1 bag or an MCAP file until stopped",
     )
+    parser.add_argument("--force", action="store_true", help="replace a --record file that exists")
     parser.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     add_service_timeout_option(parser)
     add_access_options(parser)

@@ -230,6 +230,7 @@ def run(args: argparse.Namespace) -> int:
     )
     png = check_output(args.png, args.force, "--png")
     gif = check_output(args.gif, args.force, "--gif")
+    record = check_output(None if args.record is None else str(args.record), args.force, "--record")
     if not 1 <= args.frames <= 300:
         raise MissionError(f"--frames must be 1..300, got {args.frames}")
     grid = load_map(args.map)  # a bad map: one line here, not a node failing to start
@@ -273,6 +274,8 @@ def run(args: argparse.Namespace) -> int:
         with line:  # a few seconds of drawing: say so on a terminal
             written = _write_gif(grid, report, gif, args.frames, line)
         print(written, file=told)
+    if record is not None:
+        print(f"wrote {record}", file=told)
     return 0 if report.success else 1
 
 
