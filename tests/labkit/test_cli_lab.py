@@ -69,6 +69,33 @@ def test_a_long_case_with_its_own_time_limit(
     assert "FAIL  long_path          -  timed out after 1 s" in out
 
 
+def test_a_planner_that_hangs_stops_the_run_after_three_timeouts_in_a_row(
+    here: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 4 published cases + 5 more: without the stop, 9 x 0.5 s and a fresh process for each
+    planners.write(here, planners.HANGING)
+    argv = ["test", "my_astar.py", "-k", "published", "-k", "validation", "--random", "0"]
+    status, out, _ = _run(capsys, *argv, "--timeout", "0.5")
+    assert status == 1
+    marked = ("  FAIL ", "  pass ", "  ---- ")
+    rows = [line.split(None, 2) for line in out.splitlines() if line.startswith(marked)]
+    marks = [row[0] for row in rows]
+    assert marks[:3] == ["FAIL"] * 3 and set(marks[3:]) == {"----"} and len(marks) > 4
+    assert all(row[2].strip().endswith("timed out after 0.5 s") for row in rows[:3])
+    why = "not run (the planner timed out in 3 cases in a row)"
+    assert all(row[2].strip() == why for row in rows[3:])
+    not_run = len(marks) - 3
+    assert f"-k {rows[3][1]} --timeout 2" in out
+    assert out.splitlines()[-1].startswith(
+        f"FAILED: 0 passed, 3 failed, {not_run} not run of {len(marks)} cases in "
+    )
+    status, out, _ = _run(capsys, *argv, "--timeout", "0.5", "--json")
+    document = json.loads(out)
+    assert status == 1 and document["passed"] is False
+    assert document["cases_run"] == 3 and len(document["cases_not_run"]) == not_run
+    assert document["stopped"] == "the planner timed out in 3 cases in a row"
+
+
 @pytest.mark.parametrize(
     ("argv", "words"),
     [

@@ -151,6 +151,9 @@ def run_test(args: argparse.Namespace) -> int:
         with line:
             running()
             report = run_cases(args.planner, cases, limits, show)
+        not_run = rows.not_run(report)
+        if not_run:
+            print("\n".join(not_run))
         print(report_tail(report))
     return 0 if report.passed else 1
 

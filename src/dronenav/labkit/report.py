@@ -70,6 +70,16 @@ class TableRows:
         )
         return lines
 
+    def not_run(self, report: LabReport) -> list[str]:
+        """The lines of the cases ``report`` left out, after those that ran."""
+        lines = []
+        for case in report.not_run:
+            if case.group is not self.group:
+                self.group = case.group
+                lines += ["", f"{self.group.value}:"]
+            lines.append(f"  ----  {case.name:<{self.width}}  {'':>9}  not run ({report.stopped})")
+        return lines
+
 
 def report_head(spec: str) -> str:
     """The report's first line."""
@@ -79,10 +89,11 @@ def report_head(spec: str) -> str:
 def report_text(report: LabReport) -> str:
     """The table of cases (result, name, time, detail) by group, then each failure with its
     map, paths, traceback and printed output, then the counts."""
-    rows = TableRows([r.case.name for r in report.results])
+    rows = TableRows([r.case.name for r in report.results] + [c.name for c in report.not_run])
     lines = [report_head(report.spec)]
     for result in report.results:
         lines += rows.lines(result)
+    lines += rows.not_run(report)
     return "\n".join([*lines, report_tail(report)])
 
 
@@ -109,9 +120,21 @@ def report_tail(report: LabReport) -> str:
             shown[key] = result.case.name
         lines += ["", *_failure(result)]
     passed = len(report.results) - len(failures)
+    if report.not_run:
+        first = report.not_run[0].name
+        lines += [
+            "",
+            f"stopped: {report.stopped}; {len(report.not_run)} case(s) did not run",
+            "hint: a planner that hangs waits out --timeout in each case: fix the loop, then "
+            f"try a few cases first, e.g. dronenav lab test {report.spec} -k {first} --timeout 2",
+        ]
     lines.append("")
-    summary = f"{passed} passed, {len(failures)} failed of {len(report.results)} cases"
-    lines.append(f"{'FAILED' if failures else 'PASSED'}: {summary} in {report.seconds:.1f} s")
+    summary = f"{passed} passed, {len(failures)} failed"
+    if report.not_run:
+        summary += f", {len(report.not_run)} not run"
+    summary += f" of {len(report.results) + len(report.not_run)} cases"
+    ok = not failures and not report.not_run
+    lines.append(f"{'PASSED' if ok else 'FAILED'}: {summary} in {report.seconds:.1f} s")
     return "\n".join(lines)
 
 
@@ -183,5 +206,7 @@ def report_json(report: LabReport) -> str:
             "traceback": error.traceback,
         },
         "cases": [_case_json(r) for r in report.results],
+        "cases_not_run": [case.name for case in report.not_run],
+        "stopped": report.stopped,
     }
     return json.dumps(document, indent=2)

@@ -29,6 +29,9 @@ DEFAULT_LONG_TIMEOUT_S = 60.0
 #: Seconds a fresh child process may take to start Python and dronenav, before the user's
 #: file is imported (that import has the per-case limit).
 START_TIMEOUT_S = 60.0
+#: Cases in a row the planner may time out in before the rest are not run: a planner that
+#: hangs would otherwise cost every case its whole time limit.
+TIMEOUTS_IN_A_ROW = 3
 
 
 @dataclass(frozen=True)
@@ -71,17 +74,23 @@ class LabReport:
         results: one per case run, in order.
         load_error: why the planner could not be loaded (then no case ran), else None.
         seconds: wall time of the whole run, in seconds.
+        not_run: the cases left out once the run stopped early, in order.
+        stopped: why the run stopped early (``the planner timed out in 3 cases in a row``),
+            else None.
     """
 
     spec: str
     results: list[CaseResult] = field(default_factory=list)
     load_error: PlannerError | None = None
     seconds: float = 0.0
+    not_run: tuple[LabCase, ...] = ()
+    stopped: str | None = None
 
     @property
     def passed(self) -> bool:
-        """Whether the planner loaded and passed every case."""
-        return self.load_error is None and all(r.verdict.passed for r in self.results)
+        """Whether the planner loaded, every case ran and passed."""
+        ran_all = self.load_error is None and not self.not_run
+        return ran_all and all(r.verdict.passed for r in self.results)
 
     @property
     def failed_count(self) -> int:
@@ -209,7 +218,8 @@ def run_cases(
     on_result: Callable[[CaseResult], None] | None = None,
 ) -> LabReport:
     """Run ``cases`` against the planner class of ``spec`` and judge each answer; each
-    result is also handed to ``on_result`` as soon as it is known.
+    result is also handed to ``on_result`` as soon as it is known. Once the planner has timed
+    out in :data:`TIMEOUTS_IN_A_ROW` cases in a row, the rest are not run (``not_run``).
 
     Raises:
         LabSpecError: ``spec`` names no file or module (:func:`~dronenav.labkit.spec.lab_spec`).
@@ -219,8 +229,10 @@ def run_cases(
     begin = time.perf_counter()
     results: list[CaseResult] = []
     child: _Child | None = None
+    pending = iter(cases)
+    timeouts = 0  # cases in a row the planner timed out in
     try:
-        for case in cases:
+        for case in pending:
             if child is None:
                 child, load_error = _start(target, limits)
                 if load_error is not None:
@@ -245,6 +257,13 @@ def run_cases(
             results.append(result)
             if on_result is not None:
                 on_result(result)
+            timeouts = timeouts + 1 if run.timed_out_s is not None else 0
+            if timeouts == TIMEOUTS_IN_A_ROW:
+                rest = tuple(pending)
+                if rest:
+                    why = f"the planner timed out in {TIMEOUTS_IN_A_ROW} cases in a row"
+                    seconds = time.perf_counter() - begin
+                    return LabReport(spec, results, None, seconds, rest, why)
     finally:
         if child is not None:
             child.close()
