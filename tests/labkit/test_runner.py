@@ -90,6 +90,18 @@ def test_a_planner_that_ends_its_process_fails_that_case_only(here: Path) -> Non
     assert y.verdict.passed
 
 
+def test_what_a_planner_printed_before_its_process_died_is_shown(here: Path) -> None:
+    dying = planners.source(
+        "        import os\n\n        print('about to die')\n        os._exit(3)\n"
+    )
+    planners.write(here, dying)
+    report = run_cases("my_astar.py", _cases("straight_x"))
+    (result,) = report.results
+    assert result.verdict.detail == "the planner's process ended during the case (exit status 3)"
+    assert result.run.output == "about to die\n"
+    assert "what the planner printed (last lines):\n  about to die" in report_text(report)
+
+
 def test_what_the_planner_prints_is_kept_and_shown_on_failure(here: Path) -> None:
     noisy = planners.source(
         "        import os, sys\n\n"

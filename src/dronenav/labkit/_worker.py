@@ -5,7 +5,9 @@ The planner is untrusted code: it may raise, print, loop for ever or end the pro
 here, apart from the judge, which can then abandon it at a time limit. The protocol is JSON,
 one object a line: this process says ``{"ready": true}``, then ``{"loaded": ...}`` or
 ``{"load_error": ...}``; then for each request read from stdin (a case's inputs) it answers
-with the call's outcome (see :func:`dronenav.labkit.judge.run_from_reply`). Requests and
+with the call's outcome (see :func:`dronenav.labkit.judge.run_from_reply`), after a
+``{"printed": TEXT}`` for each write the planner made during the call (kept by the judge when
+this process dies before it answers). Requests and
 replies use copies of the original stdin and stdout: the planner reads an empty stdin, and its
 own output (``print``, or C code writing to file descriptor 1) goes to stderr, or into the
 reply's ``output`` while a case runs.
@@ -23,6 +25,7 @@ import threading
 import time
 import traceback
 import tracemalloc
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import Any, TextIO
@@ -39,16 +42,20 @@ OUTPUT_TAIL = 2000
 
 
 class _Tail(io.TextIOBase):
-    """A text stream keeping only its last OUTPUT_TAIL characters (bounded memory)."""
+    """A text stream keeping only its last OUTPUT_TAIL characters (bounded memory), each write
+    also handed to ``passed_on`` (to the judge, which keeps it when this process dies)."""
 
-    def __init__(self) -> None:
+    def __init__(self, passed_on: Callable[[str], None]) -> None:
         self.text = ""
+        self._passed_on = passed_on
 
     def writable(self) -> bool:
         return True
 
     def write(self, s: str) -> int:
         self.text = (self.text + s)[-OUTPUT_TAIL:]
+        if s:
+            self._passed_on(s)
         return len(s)
 
 
@@ -99,11 +106,16 @@ def _error(exc: BaseException, planner_file: Path | None) -> dict[str, Any]:
     }
 
 
-def _run_case(planner_class: type, request: dict[str, Any], planner_file: Path | None) -> dict:
+def _run_case(
+    planner_class: type,
+    request: dict[str, Any],
+    planner_file: Path | None,
+    say: Callable[[dict[str, Any]], None],
+) -> dict:
     map_data = np.array(request["map"], dtype=np.float64)
     drone, goal = request["drone"], request["goal"]
     measure = bool(request.get("measure"))
-    output = _Tail()
+    output = _Tail(lambda text: say({"printed": text}))
     reply: dict[str, Any] = {}
     with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
         try:
@@ -151,9 +163,12 @@ def main(argv: list[str]) -> int:
     with open(os.devnull, "rb") as nothing:
         os.dup2(nothing.fileno(), 0)
 
+    saying = threading.Lock()  # the planner's own threads may print too
+
     def say(message: dict[str, Any]) -> None:
-        replies.write(json.dumps(message) + "\n")
-        replies.flush()
+        with saying:
+            replies.write(json.dumps(message) + "\n")
+            replies.flush()
 
     say({"ready": True})
     planner_file: Path | None = None
@@ -171,7 +186,7 @@ def main(argv: list[str]) -> int:
         return 0
     say({"loaded": {"class": planner_class.__qualname__}})
     for line in requests:
-        say(_run_case(planner_class, json.loads(line), planner_file))
+        say(_run_case(planner_class, json.loads(line), planner_file, say))
     return 0
 
 

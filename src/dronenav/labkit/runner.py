@@ -18,6 +18,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from dronenav.labkit._worker import OUTPUT_TAIL
 from dronenav.labkit.cases import LabCase
 from dronenav.labkit.judge import PlannerError, Run, Verdict, judge, run_from_reply
 from dronenav.labkit.spec import lab_spec
@@ -273,9 +274,16 @@ def run_cases(
 def _run_one(child: _Child, case: LabCase, limit_s: float, measure: bool) -> Run:
     if not child.send(_request(case, measure)):
         return Run(ended=child.ended())
-    reply = child.next_reply(limit_s)
+    deadline = time.monotonic() + limit_s
+    printed = ""  # what the planner printed so far, kept for a call that never answers
+    while True:
+        reply = child.next_reply(max(0.0, deadline - time.monotonic()))
+        if isinstance(reply, dict) and "printed" in reply:
+            printed = (printed + str(reply["printed"]))[-OUTPUT_TAIL:]
+            continue
+        break
     if reply == "timeout":
-        return Run(timed_out_s=limit_s)
+        return Run(timed_out_s=limit_s, output=printed)
     if isinstance(reply, str):
-        return Run(ended=child.ended())
+        return Run(ended=child.ended(), output=printed)
     return run_from_reply(reply)
