@@ -88,7 +88,9 @@ def test_a_process_that_dies_is_reported_and_replaced(tmp_path: Path) -> None:
     with PlannerWorker(f"{path}:AStarPlanner") as worker:
         answer = worker.plan(PROBLEM, 60.0)
         assert isinstance(answer.error, PlannerFailure)
-        assert str(answer.error) == "the planner's process ended while planning (exit code 3)"
+        assert str(answer.error) == (
+            "my_astar.py:AStarPlanner's process ended while planning (exit code 3)"
+        )
         touch(path, TEXTBOOK_ASTAR)
         assert worker.plan(PROBLEM, 60.0).result is not None
 

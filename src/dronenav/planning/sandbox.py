@@ -431,7 +431,7 @@ class PlannerWorker:
         self._process = None
         self._close_pipe()
         reason = f"exit code {code}" if code is not None else "no exit code"
-        error = PlannerFailure(f"the planner's process ended while planning ({reason})")
+        error = PlannerFailure(f"{self.label}'s process ended while planning ({reason})")
         return WorkerAnswer(job, None, error)
 
     def _answer(
