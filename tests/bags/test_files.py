@@ -187,3 +187,18 @@ def test_record_with_force_replaces_it_and_says_so(
     assert main([*words, "--force"]) == 0
     assert capsys.readouterr().out.splitlines()[-1] == f"wrote {kept}"
     assert "/uav/sensors/gps" in {entry.channel.topic for entry in read_recording(kept)}
+
+
+@pytest.mark.parametrize(("module", "suffix"), [("rosbags", ".bag"), ("mcap", ".mcap")])
+def test_a_missing_extra_names_both_ways_to_install_it(
+    module: str, suffix: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    for name in [m for m in sys.modules if m == module or m.startswith(f"{module}.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, module, None)  # import raises ImportError
+    with pytest.raises(RecordingError) as caught:
+        RecordingWriter(tmp_path / f"w{suffix}")
+    assert str(caught.value) == (
+        f'recordings need the {module} package: pip install "dronenav[bags]", '
+        'or pip install -e ".[bags]" in a clone'
+    )

@@ -20,7 +20,9 @@ from dronenav.msgs import Message
 
 #: The file endings this module writes and reads, and the format each one is.
 FORMATS = {".bag": "ROS 1 bag", ".mcap": "MCAP"}
-_INSTALL = "pip install 'dronenav[bags]'"
+#: How to install the bags extra: from the package index, or into a clone's editable install.
+_INSTALL = 'pip install "dronenav[bags]", or pip install -e ".[bags]" in a clone'
+
 
 
 class RecordingError(DronenavError):
