@@ -9,6 +9,7 @@ import pytest
 from PIL import Image
 
 from dronenav.cli import main
+from dronenav.maps import data_dir
 
 
 def test_json_report_and_success(capsys: pytest.CaptureFixture[str]) -> None:
@@ -159,3 +160,24 @@ def test_an_output_that_cannot_be_made_is_one_line_and_leaves_nothing(
     out = tmp_path / "f.gif"
     assert main(["mission", "--map", "nowhere", "--goal", "0", "7", "--gif", str(out)]) == 2
     assert not out.exists()
+
+
+def test_a_map_saved_in_the_maps_folder_is_found_by_name(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # as the editor of `dronenav fly --maps-dir DIR` saves it: DIR/my_trap.yaml beside its image
+    maps = tmp_path / "maps"
+    maps.mkdir()
+    (maps / "small0.pgm").write_bytes((data_dir() / "small0.pgm").read_bytes())
+    (maps / "my_trap.yaml").write_text((data_dir() / "small0.yaml").read_text())
+    goal = ["--goal", "-4", "0", "5", "--json"]
+    assert main(["mission", "--map", "my_trap", "--maps-dir", str(maps), *goal]) == 0
+    assert json.loads(capsys.readouterr().out)["goals"][0]["reached"]
+    # the default folder is fly's: ~/dronenav-maps
+    monkeypatch.setenv("HOME", str(tmp_path))
+    maps.rename(tmp_path / "dronenav-maps")
+    assert main(["mission", "--map", "my_trap", *goal]) == 0
+    capsys.readouterr()
+    assert main(["mission", "--map", "not_saved", "--maps-dir", str(tmp_path), *goal]) == 2
+    err = capsys.readouterr().err
+    assert f"none saved as not_saved.yaml in {tmp_path}" in err and err.count("\n") == 1

@@ -24,7 +24,6 @@ FORMATS = {".bag": "ROS 1 bag", ".mcap": "MCAP"}
 _INSTALL = 'pip install "dronenav[bags]", or pip install -e ".[bags]" in a clone'
 
 
-
 class RecordingError(DronenavError):
     """A recording that cannot be written or read: one line naming the file and what is wrong."""
 

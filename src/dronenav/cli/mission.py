@@ -42,7 +42,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --png flight.png",
     )
     parser.add_argument(
-        "--map", required=True, help="map YAML file, or a packaged map's name (medium0)"
+        "--map",
+        required=True,
+        help="map YAML file, a packaged map's name (medium0), or a map saved in --maps-dir",
+    )
+    parser.add_argument(
+        "--maps-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="where a map given by name is looked for, as dronenav fly's map editor saves "
+        "them (default ~/dronenav-maps)",
     )
     parser.add_argument(
         "--goal",
@@ -222,7 +232,13 @@ def format_report(report: MissionReport) -> str:
 def run(args: argparse.Namespace) -> int:
     """Fly the mission; 0 when every goal was reached with no collision or cage violation."""
     from dronenav.maps import load_map
-    from dronenav.stack import MissionConfig, MissionError, run_mission
+    from dronenav.stack import (
+        MissionConfig,
+        MissionError,
+        default_maps_dir,
+        map_argument,
+        run_mission,
+    )
 
     # Warnings (refused requests, collisions) always show; the info log only when asked.
     logging.basicConfig(
@@ -233,9 +249,13 @@ def run(args: argparse.Namespace) -> int:
     record = check_output(None if args.record is None else str(args.record), args.force, "--record")
     if not 1 <= args.frames <= 300:
         raise MissionError(f"--frames must be 1..300, got {args.frames}")
-    grid = load_map(args.map)  # a bad map: one line here, not a node failing to start
+    # a map saved by name in the maps folder is found as fly finds it; a bad map is one line
+    # here, not a node failing to start
+    maps_dir = args.maps_dir if args.maps_dir is not None else default_maps_dir()
+    map_file = args.map if Path(args.map).is_file() else map_argument(args.map, maps_dir)
+    grid = load_map(map_file)
     config = MissionConfig(
-        map_file=args.map,
+        map_file=map_file,
         goals=_goals(args.goal or []),
         safe_distance=args.safe_distance,
         planner=args.planner,
