@@ -87,6 +87,9 @@ def test_a_manylinux_wheel_installs_and_flies_without_a_compiler(tmp_path: Path)
     run([auditwheel, "repair", "-w", tmp_path / "wheelhouse", wheels[0]])
     (repaired,) = (tmp_path / "wheelhouse").glob("*.whl")
     assert tag.group(1) in repaired.name
+    if repaired.name.startswith("dronenav-0.1.0-cp311-cp311-") and "x86_64" in repaired.name:
+        for doc in (ROOT / "README.md", ROOT / "docs" / "install.md"):  # the name they give
+            assert f"pip install {repaired.name}\n" in doc.read_text(), doc
 
     bin_dir = fresh_venv(tmp_path / "venv")
     run([bin_dir / "python", "-m", "pip", "install", "-q", repaired], env=no_compiler_env(bin_dir))
