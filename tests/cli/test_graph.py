@@ -49,7 +49,8 @@ def test_text(capsys: pytest.CaptureFixture[str], stack: Stack) -> None:
 
 def test_dot(capsys: pytest.CaptureFixture[str], stack: Stack, tmp_path: Path) -> None:
     out = tmp_path / "stack.dot"
-    assert graph(capsys, stack, "-o", str(out)).status == 0
+    result = graph(capsys, stack, "-o", str(out))
+    assert result.status == 0 and result.out == f"wrote {out}\n"
     text = out.read_text()
     assert text.startswith("digraph rosgraph {\n") and text.endswith("}\n")
     assert '"n:/fake_gps" -> "t:/uav/sensors/gps";' in text

@@ -56,6 +56,13 @@ def test_a_missed_goal_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
     assert "virtual cage" in doc["goals"][0]["reason"]
 
 
+def test_a_refused_goal_has_no_path(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["mission", "--map", "medium0", "--goal", "0", "0", "15"]) == 1
+    out = capsys.readouterr().out
+    line = next(line for line in out.splitlines() if "min clearance" in line)
+    assert line.endswith(", path none"), line
+
+
 def test_a_timeout_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["mission", "--map", "medium0", "--goal", "-2", "-1", "--timeout", "1"]) == 1
     assert "NOT reached: not reached within 1 s" in capsys.readouterr().out

@@ -177,4 +177,5 @@ def run(args: argparse.Namespace) -> int:
             args.output.write_bytes(data)
         except OSError as exc:
             raise InputError(f"cannot write {args.output}: {exc.strerror}") from None
+        print(f"wrote {args.output}")
     return 0

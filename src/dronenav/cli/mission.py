@@ -193,6 +193,8 @@ def _goal_line(index: int, g: GoalReport) -> str:
         outcome = f"NOT reached: {g.reason}"
     clearance = "inf" if math.isinf(g.min_clearance_m) else f"{g.min_clearance_m:.2f} m"
     path = " -> ".join(f"({_fmt(x)}, {_fmt(y)})" for x, y in g.path) or "none"
+    if not g.reached and len({tuple(point) for point in g.path}) <= 1:
+        path = "none"  # a refused goal: no plan, only where the drone stood
     if g.navigator is not None:  # a Bug navigator's path is its whole track: its points say more
         points = ", ".join(
             f"{kind} " + (" ".join(f"({x:.1f}, {y:.1f})" for x, y in g.navigator[key]) or "none")
