@@ -15,6 +15,8 @@ from dronenav.cli import main
 from dronenav.msgs import OccupancyGrid, PoseStamped, Vector3
 from dronenav.msgs.wire import deserialize, serialize
 
+#: A play child's ports: any free ones, never the machine's defaults (should it get to serving).
+FREE_PORTS = ("--port", "0", "--http-port", "0")
 LAB_TOPICS = ("/map", "/map_metadata", "/uav/sensors/gps", "/uav/path", "/uav/input/goal")
 
 
@@ -94,7 +96,7 @@ def test_a_truncated_bag_is_one_line(flight_bag: Path, tmp_path: Path) -> None:
     cut.write_bytes(data[: len(data) // 2])
     with pytest.raises(RecordingError, match=r"cut\.bag: not a readable ROS 1 bag.*reindex"):
         read_recording(cut)
-    _one_line_error(_cli("play", str(cut), "--no-browser"), "cut.bag", "reindex")
+    _one_line_error(_cli("play", str(cut), "--no-browser", *FREE_PORTS), "cut.bag", "reindex")
 
 
 def test_a_truncated_mcap_and_files_that_are_no_recording_are_one_line(
@@ -117,7 +119,7 @@ def test_a_truncated_mcap_and_files_that_are_no_recording_are_one_line(
         read_recording(tmp_path / "flight.csv")
     with pytest.raises(RecordingError, match=r"nothing\.bag: no such recording"):
         read_recording(tmp_path / "nothing.bag")
-    _one_line_error(_cli("play", str(text), "--no-browser"), "notes.bag")
+    _one_line_error(_cli("play", str(text), "--no-browser", *FREE_PORTS), "notes.bag")
     _one_line_error(
         _cli("mission", "--map", "small0", "--goal", "1", "1", "--record", "out.txt"), "out.txt"
     )
@@ -156,7 +158,7 @@ def test_unknown_types_and_damaged_messages(tmp_path: Path, suffix: str) -> None
     writer.close()
     with pytest.raises(RecordingError, match=r"/uav/input/goal at 0\.000 s is damaged"):
         load_recording(damaged)
-    _one_line_error(_cli("play", str(damaged), "--no-browser"), "damaged")
+    _one_line_error(_cli("play", str(damaged), "--no-browser", *FREE_PORTS), "damaged")
 
 
 @pytest.mark.parametrize("command", ["mission", "fly"])
