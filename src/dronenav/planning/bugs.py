@@ -9,11 +9,21 @@ the same positions and scans give the same setpoints, hit points and leave point
 Two behaviours make up every algorithm:
 
 * **motion to goal**: straight toward the goal while the corridor ahead (as wide as the
-  boundary distance) is clear; Tangent Bug heads instead for the endpoint of the local tangent
-  graph (a discontinuity of the scan) that minimises the heuristic distance to the goal;
-* **boundary following**: along the obstacle at ``follow_distance`` metres, keeping it on the
-  right (a left turn at the hit point), steered by the nearest reading: the tangent to it,
-  plus a pull toward (or push away from) the obstacle in proportion to the distance error.
+  boundary distance) is clear. Tangent Bug instead reads the scan's discontinuities (the
+  endpoints of the local tangent graph): it heads for the goal while the scan shows the way to
+  it free, else for the endpoint ``O`` that minimises the heuristic distance
+  ``d(x, O) + d(O, goal)``, and starts following the boundary when that distance starts to grow;
+* **boundary following**: along the obstacle at ``follow_distance`` metres, steered by the
+  nearest reading: the tangent to it, plus a pull toward (or push away from) the obstacle in
+  proportion to the distance error.
+
+The side the obstacle is followed on (the turning rule, :func:`turning_side`): Bug 0 and Bug 1
+always keep it on the right (a left turn at the hit point). Bug 2 takes the shorter way round
+as the scan shows it at the hit point: the visible boundary of the blocking obstacle is walked
+from the goal's direction to its two ends (where the scan jumps or stops), and the drone turns
+toward the end with the smaller ``d(x, O) + d(O, goal)``; left on a tie or when the obstacle
+closes all round within the sensor's range. Tangent Bug keeps going the way it was heading: the
+side of the endpoint it was flying for, or the rule above when it was flying for the goal.
 
 They differ in when boundary following ends (the leave point):
 
@@ -23,8 +33,12 @@ They differ in when boundary following ends (the leave point):
   better than the hit point, or the goal is blocked from it, the goal is unreachable.
 * Bug 2: on the m-line (start to goal) at a point closer to the goal than the hit point, with
   the way toward the goal clear. Back at the hit point without one: unreachable.
-* Tangent Bug: when the reachable distance (what the scan shows toward the goal) drops below
-  the smallest distance to the goal seen while following. Back at the hit point: unreachable.
+* Tangent Bug: keeps ``d_followed``, the least distance to the goal of the followed obstacle's
+  boundary seen since following began, and ``d_reach``, the least distance to the goal of the
+  free space the scan shows within reach (each beam's free stretch, up to its reading or the
+  sensor's range, less ``follow_distance``). It leaves when ``d_reach < d_followed``: it flies
+  straight to that nearest free point (until it is nearer the goal than ``d_followed``), then
+  resumes motion to goal. Back where it began following (the loop closed): unreachable.
 """
 
 from __future__ import annotations
@@ -40,7 +54,11 @@ __all__ = [
     "BugNavigator",
     "BugParams",
     "BugStep",
+    "TangentEndpoint",
     "fence_ranges",
+    "reach_distance",
+    "tangent_endpoints",
+    "turning_side",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -68,7 +86,7 @@ class BugParams:
         point_tolerance: the drone is back at a hit point (or at Bug 1's leave point, or on
             Bug 2's m-line) within this distance, metres.
         sensor_range: how far the range sensor sees, metres (Tangent Bug counts what lies
-            beyond it as unseen, not as free).
+            beyond it as unseen, not as free: its range function ends there).
         max_travel: metres the navigator may fly for one goal before it reports no progress.
     """
 
@@ -115,6 +133,25 @@ class BugStep:
     reason: str = ""
 
 
+@dataclass(frozen=True)
+class TangentEndpoint:
+    """An endpoint of the local tangent graph: where the range function is discontinuous.
+
+    Attributes:
+        edge: the reading next to the jump, the obstacle's visible edge (x, y), metres.
+        aim: the edge moved ``clearance`` metres across the beam to its open side: the point
+            motion to goal flies for, so as to pass the edge, not touch it.
+        side: +1 when the open side is counter-clockwise of the edge (passing it keeps the
+            obstacle on the right), -1 when clockwise.
+        heuristic: ``d(x, aim) + d(aim, goal)``, metres.
+    """
+
+    edge: Point
+    aim: Point
+    side: float
+    heuristic: float
+
+
 @dataclass
 class _Encounter:
     """One obstacle being followed: where it was hit and what was seen along it."""
@@ -128,7 +165,7 @@ class _Encounter:
     closest_distance: float = math.inf
     circled: float | None = None  # Bug 1: the boundary's length once circumnavigated
     returning: bool = False  # Bug 1: on the way back to the closest point
-    followed_min: float = math.inf  # Tangent Bug: d_followed
+    followed_min: float = math.inf  # Tangent Bug: d_followed, metres
 
 
 @dataclass
@@ -146,7 +183,12 @@ class BugNavigator:
     _encounter: _Encounter | None = None
     _outcome: str = ""
     _reason: str = ""
-    _heuristic: float = math.inf  # Tangent Bug: the last heuristic distance in motion to goal
+    _heuristic: float = math.inf  # Tangent Bug: the least heuristic distance in motion to goal
+    _tangent_side: float = 0.0  # Tangent Bug: the side of the endpoint flown for (0: the goal)
+    _aim: Point | None = None  # Tangent Bug: the point last flown for in motion to goal
+    _rising: float = 0.0  # Tangent Bug: metres flown with the heuristic above its minimum
+    _at: Point | None = None  # Tangent Bug: the position at the last motion-to-goal step
+    _transit: tuple[Point, float] | None = None  # Tangent Bug: (d_reach's point, d_followed)
     _heading: Point | None = None  # the boundary's direction at the last following step
 
     @property
@@ -193,21 +235,56 @@ class BugNavigator:
         self, here: Point, points: FloatArray, theta: FloatArray, r: FloatArray
     ) -> BugStep:
         p = self.params
+        if p.algorithm == "tangent":
+            return self._tangent_motion(here, points, theta, r)
         gx, gy = self.goal[0] - here[0], self.goal[1] - here[1]
         distance = math.hypot(gx, gy)
-        if self.params.algorithm == "tangent":
-            target = self._tangent_target(here, theta, r)
-            heuristic = math.dist(here, target) + math.dist(target, self.goal)
-            stuck = heuristic > self._heuristic + 0.05 and not _clear(
-                here, (gx / distance, gy / distance), distance, points, p.follow_distance
-            )
-            self._heuristic = min(self._heuristic, heuristic)
-            if stuck:
-                return self._hit(here, points)
-            return BugStep(self._toward(here, target, points), MOTION_TO_GOAL)
         if not _clear(here, (gx / distance, gy / distance), distance, points, p.follow_distance):
-            return self._hit(here, points)
+            side = turning_side(here, theta, r, self.goal, p.follow_distance)
+            return self._hit(here, points, side if p.algorithm == "bug2" else 1.0)
         return BugStep(self._toward(here, self.goal, points), MOTION_TO_GOAL)
+
+    def _tangent_motion(
+        self, here: Point, points: FloatArray, theta: FloatArray, r: FloatArray
+    ) -> BugStep:
+        """Tangent Bug's motion to goal (see the module)."""
+        p = self.params
+        if self._transit is not None:
+            # Just off a boundary: straight for the free point that was nearer the goal than
+            # the boundary, until the drone is itself nearer than the boundary was.
+            point, followed = self._transit
+            if (
+                math.dist(here, self.goal) < followed
+                or math.dist(here, point) <= p.point_tolerance
+            ):
+                self._transit = None
+            else:
+                return BugStep(self._toward(here, point, points), MOTION_TO_GOAL)
+        # As the beams sweep an obstacle's edge the endpoint moves by up to a beam's spacing:
+        # a difference within that is the scan's grain, not a better endpoint or a minimum
+        # of the heuristic passed.
+        grain = 0.5 * p.follow_distance + _spacing(theta) * p.sensor_range
+        target, heuristic, side = _tangent_subgoal(
+            here, theta, r, self.goal, p.follow_distance, p.sensor_range, self._aim, grain
+        )
+        toward = _unit(here, target)
+        blocked = toward is not None and not _clear(
+            here, toward, math.dist(here, target), points, p.follow_distance
+        )
+        if heuristic > self._heuristic + grain and self._at is not None:
+            # metres flown since the last scan while the heuristic stood above its minimum:
+            # counted, not reset when it dips back (an endpoint at the sensor's range edge
+            # comes and goes as the drone moves to and fro)
+            self._rising += math.dist(here, self._at)
+        self._at = here
+        if self._rising > p.follow_distance or blocked or not math.isfinite(heuristic):
+            follow = self._tangent_side
+            if follow == 0.0:  # it was flying for the goal: the blocking obstacle decides
+                follow = turning_side(here, theta, r, self.goal, p.follow_distance)
+            return self._hit(here, points, follow, theta, r)
+        self._heuristic = min(self._heuristic, heuristic)
+        self._tangent_side, self._aim = side, target
+        return BugStep(self._toward(here, target, points), MOTION_TO_GOAL)
 
     def _toward(self, here: Point, target: Point, points: FloatArray) -> Point:
         """A setpoint ``step`` toward ``target``, pushed away from a reading nearer than
@@ -232,57 +309,16 @@ class BugNavigator:
         reach = min(p.step, norm)
         return (here[0] + reach * ux, here[1] + reach * uy)
 
-    def _tangent_target(self, here: Point, theta: FloatArray, r: FloatArray) -> Point:
-        """Tangent Bug's subgoal: the goal when the scan shows the way to it clear, else the
-        endpoint of the local tangent graph with the least heuristic distance, moved
-        ``follow_distance`` to its open side."""
-        p = self.params
-        goal_distance = math.dist(here, self.goal)
-        finite = np.isfinite(r) & (r > 0)
-        n = r.size
-        if n == 0:
-            return self.goal
-        best, best_h = self.goal, math.inf
-        horizon = np.where(finite, r, np.inf)
-        for i in range(n):
-            j = (i + 1) % n
-            a, b = horizon[i], horizon[j]
-            if not (math.isfinite(a) or math.isfinite(b)):
-                continue
-            if math.isfinite(a) and math.isfinite(b) and abs(a - b) < 2 * p.follow_distance:
-                continue
-            # the nearer reading is the obstacle's edge; the open side is the other beam
-            k, other = (i, j) if a < b else (j, i)
-            rk = float(horizon[k])
-            turn = math.asin(min(1.0, p.follow_distance / max(rk, 1e-6)))
-            sign = 1.0 if other == j else -1.0
-            if n > 1 and abs(((theta[j] - theta[i]) + math.pi) % (2 * math.pi) - math.pi) < 1e-12:
-                continue
-            direction = float(theta[k]) + sign * turn
-            edge = (here[0] + rk * math.cos(direction), here[1] + rk * math.sin(direction))
-            h = rk + math.dist(edge, self.goal)
-            if h < best_h:
-                best, best_h = edge, h
-        gx, gy = self.goal[0] - here[0], self.goal[1] - here[1]
-        points = np.stack(
-            [
-                here[0] + r[finite] * np.cos(theta[finite]),
-                here[1] + r[finite] * np.sin(theta[finite]),
-            ]
-        )
-        if goal_distance < 1e-9 or _clear(
-            here,
-            (gx / goal_distance, gy / goal_distance),
-            goal_distance,
-            points,
-            p.follow_distance,
-        ):
-            return self.goal
-        return best
-
     # --- boundary following --------------------------------------------------------------------
 
-    def _hit(self, here: Point, points: FloatArray) -> BugStep:
+    def _hit(
+        self,
+        here: Point,
+        points: FloatArray,
+        side: float,
+        theta: FloatArray | None = None,
+        r: FloatArray | None = None,
+    ) -> BugStep:
         p = self.params
         # A hit point met again means the navigator goes round in circles (Bug 0's known
         # failure; for the others a guard that keeps every goal finite).
@@ -296,16 +332,25 @@ class BugNavigator:
                 )
         self.hit_points.append(here)
         d = math.dist(here, self.goal)
-        self._encounter = _Encounter(hit=here, closest=here, closest_distance=d, followed_min=d)
+        self._encounter = _Encounter(hit=here, side=side, closest=here, closest_distance=d)
+        if theta is not None and r is not None:
+            self._encounter.followed_min = _followed_distance(
+                here, theta, r, self.goal, side, p.follow_distance, None
+            )
         self.mode = BOUNDARY_FOLLOWING
-        return BugStep(self._along(here, points, 1.0), BOUNDARY_FOLLOWING)
+        self._heading = None
+        return BugStep(self._along(here, points, side), BOUNDARY_FOLLOWING)
 
-    def _leave(self, here: Point) -> BugStep:
+    def _leave(self, here: Point, points: FloatArray | None = None) -> BugStep:
         self.leave_points.append(here)
         self._encounter = None
         self._heading = None
         self.mode = MOTION_TO_GOAL
         self._heuristic = math.inf
+        self._tangent_side, self._aim = 0.0, None
+        self._rising, self._at = 0.0, None
+        if self._transit is not None and points is not None:
+            return BugStep(self._toward(here, self._transit[0], points), MOTION_TO_GOAL)
         return BugStep(self._toward(here, self.goal, np.zeros((2, 0))), MOTION_TO_GOAL)
 
     def _follow(self, here: Point, points: FloatArray, theta: FloatArray, r: FloatArray) -> BugStep:
@@ -360,18 +405,25 @@ class BugNavigator:
             if on_line and nearer and clear:
                 return self._leave(here)
         else:  # tangent
-            e.followed_min = min(e.followed_min, to_goal)
+            e.followed_min = min(
+                e.followed_min,
+                _followed_distance(
+                    here, theta, r, self.goal, e.side, p.follow_distance, self._heading
+                ),
+            )
             if back:
                 return self._finish(
                     "unreachable",
-                    "Tangent Bug went round the obstacle back to where it began following it",
+                    "Tangent Bug went round the obstacle back to where it began following it "
+                    f"({e.travelled:.1f} m of boundary) without seeing free space nearer the "
+                    "goal than the boundary",
                 )
-            ahead = _free_toward(
-                here, (gx / to_goal, gy / to_goal), to_goal, points, p.follow_distance
+            reach, point = reach_distance(
+                here, theta, r, self.goal, p.follow_distance, p.sensor_range
             )
-            reach = to_goal - min(ahead, p.sensor_range)
-            if reach < e.followed_min - p.point_tolerance and ahead > p.follow_distance:
-                return self._leave(here)
+            if e.travelled > p.follow_distance and reach < e.followed_min - 0.25 * p.follow_distance:
+                self._transit = (point, e.followed_min)
+                return self._leave(here, points)
         return BugStep(self._along(here, points, e.side), BOUNDARY_FOLLOWING)
 
     def _along(self, here: Point, points: FloatArray, side: float) -> Point:
@@ -433,6 +485,307 @@ def _free_toward(
     if not block.any():
         return distance
     return max(0.0, float(along[block].min()) - width)
+
+
+def _unit(a: Point, b: Point) -> Point | None:
+    """The unit vector from ``a`` to ``b`` (None when they coincide)."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    norm = math.hypot(dx, dy)
+    return None if norm < 1e-9 else (dx / norm, dy / norm)
+
+
+def _spacing(theta: FloatArray) -> float:
+    """The angle between neighbouring beams, radians (0 for a single beam)."""
+    if theta.size < 2:
+        return 0.0
+    steps = np.abs((np.diff(theta) + math.pi) % (2 * math.pi) - math.pi)
+    return float(np.median(steps))
+
+
+def _wraps(theta: FloatArray) -> bool:
+    """Whether the beams cover the full circle, the last one next to the first."""
+    if theta.size < 3:
+        return False
+    spacing = _spacing(theta)
+    gap = abs((float(theta[0]) - float(theta[-1]) + math.pi) % (2 * math.pi) - math.pi)
+    return abs(gap - spacing) < 0.5 * spacing
+
+
+def _neighbours(n: int, full: bool) -> list[tuple[int, int]]:
+    """The pairs of neighbouring beams (i, i + 1), counter-clockwise, the wrap included."""
+    pairs = [(i, i + 1) for i in range(n - 1)]
+    if full:
+        pairs.append((n - 1, 0))
+    return pairs
+
+
+def _continuous(a: float, b: float, jump: float) -> bool:
+    """Whether two neighbouring readings lie on one boundary (both returns, no jump)."""
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= jump
+
+
+def _ranges(r: npt.ArrayLike) -> FloatArray:
+    """Readings with every non-return (inf, NaN, zero or negative) as ``inf``."""
+    ranges = np.asarray(r, dtype=np.float64).ravel()
+    return np.where(np.isfinite(ranges) & (ranges > 0), ranges, np.inf)
+
+
+def _endpoint(
+    here: Point,
+    theta: FloatArray,
+    r: FloatArray,
+    k: int,
+    side: float,
+    goal: Point,
+    clearance: float,
+) -> TangentEndpoint:
+    """The endpoint at beam ``k``'s reading whose open side is ``side`` (+1: the next beam
+    counter-clockwise)."""
+    c, s = math.cos(float(theta[k])), math.sin(float(theta[k]))
+    rk = float(r[k])
+    edge = (here[0] + rk * c, here[1] + rk * s)
+    aim = (edge[0] - side * clearance * s, edge[1] + side * clearance * c)
+    return TangentEndpoint(edge, aim, side, math.dist(here, aim) + math.dist(aim, goal))
+
+
+def tangent_endpoints(
+    position: Point,
+    angles: npt.ArrayLike,
+    ranges: npt.ArrayLike,
+    goal: Point,
+    clearance: float,
+) -> list[TangentEndpoint]:
+    """The endpoints of the local tangent graph seen from ``position`` (x, y metres): one at
+    each discontinuity of the range function, where a beam returns and its neighbour does
+    not, or both return with readings more than ``2 clearance`` metres apart (the nearer one
+    is the edge), in the beams' order.
+
+    ``angles`` are the beams' directions in the world frame (radians, counter-clockwise);
+    ``ranges`` their readings (metres; ``inf``, NaN or <= 0: no return within the sensor's
+    range). Beams covering the full circle wrap round; a narrower fan does not.
+    """
+    theta = np.asarray(angles, dtype=np.float64).ravel()
+    r = _ranges(ranges)
+    if theta.size != r.size:
+        raise ValueError(f"{r.size} ranges for {theta.size} angles")
+    jump = 2 * clearance
+    found = []
+    for i, j in _neighbours(r.size, _wraps(theta)):
+        a, b = float(r[i]), float(r[j])
+        if _continuous(a, b, jump) or not (math.isfinite(a) or math.isfinite(b)):
+            continue
+        if a < b:  # the open side is counter-clockwise of beam i
+            found.append(_endpoint(position, theta, r, i, 1.0, goal, clearance))
+        else:
+            found.append(_endpoint(position, theta, r, j, -1.0, goal, clearance))
+    return found
+
+
+def _boundary_ends(r: FloatArray, k: int, jump: float, full: bool) -> tuple[int, int] | None:
+    """The last beams clockwise and counter-clockwise of beam ``k`` (a return) that stay on
+    its boundary; None when the boundary closes all round."""
+    n = r.size
+    ccw = k
+    for _ in range(n):
+        nxt = ccw + 1
+        if nxt == n:
+            if not full:
+                break
+            nxt = 0
+        if nxt == k:
+            return None
+        if not _continuous(float(r[ccw]), float(r[nxt]), jump):
+            break
+        ccw = nxt
+    cw = k
+    for _ in range(n):
+        nxt = cw - 1
+        if nxt < 0:
+            if not full:
+                break
+            nxt = n - 1
+        if not _continuous(float(r[cw]), float(r[nxt]), jump):
+            break
+        cw = nxt
+    return cw, ccw
+
+
+def _toward_goal_beam(here: Point, theta: FloatArray, r: FloatArray, goal: Point) -> int | None:
+    """The returning beam nearest in direction to the goal (None: no beam returns)."""
+    finite = np.isfinite(r)
+    if not finite.any():
+        return None
+    bearing = math.atan2(goal[1] - here[1], goal[0] - here[0])
+    off = np.abs((theta - bearing + math.pi) % (2 * math.pi) - math.pi)
+    return int(np.argmin(np.where(finite, off, np.inf)))
+
+
+def turning_side(
+    position: Point,
+    angles: npt.ArrayLike,
+    ranges: npt.ArrayLike,
+    goal: Point,
+    clearance: float,
+) -> float:
+    """The side to follow the obstacle that blocks the way to ``goal`` on: +1 (a left turn,
+    the obstacle on the right) or -1.
+
+    The blocking obstacle's visible boundary is walked from the returning beam nearest the
+    goal's direction to its two ends, where the range function jumps or stops
+    (:func:`tangent_endpoints`' rule); the drone turns toward the end whose endpoint has the
+    smaller ``d(x, O) + d(O, goal)``: the shorter way round as far as the scan shows. Left
+    when the two differ by less than ``clearance`` metres, when the boundary closes all round
+    within the sensor's range, or when no beam returns.
+    """
+    theta = np.asarray(angles, dtype=np.float64).ravel()
+    r = _ranges(ranges)
+    k = _toward_goal_beam(position, theta, r, goal)
+    if k is None:
+        return 1.0
+    ends = _boundary_ends(r, k, 2 * clearance, _wraps(theta))
+    if ends is None:
+        return 1.0
+    cw, ccw = ends
+    left = _endpoint(position, theta, r, ccw, 1.0, goal, clearance)
+    right = _endpoint(position, theta, r, cw, -1.0, goal, clearance)
+    return -1.0 if right.heuristic < left.heuristic - clearance else 1.0
+
+
+def _tangent_subgoal(
+    here: Point,
+    theta: FloatArray,
+    r: FloatArray,
+    goal: Point,
+    clearance: float,
+    range_max: float,
+    aim: Point | None,
+    grain: float,
+) -> tuple[Point, float, float]:
+    """Tangent Bug's subgoal: (the point to fly for, its heuristic distance in metres, the
+    side of its endpoint or 0 for the goal). The goal (or the point ``range_max`` toward it)
+    while no reading lies in the corridor to it; else the endpoint of the least heuristic
+    distance, or the one where the drone was flying (its ``aim`` within ``grain`` metres)
+    while that is within ``grain`` metres of the least (between two endpoints about as good,
+    turning back and forth would hold the drone in place); ``inf`` when there is none (the
+    scan closes all round)."""
+    distance = math.dist(here, goal)
+    if distance < 1e-9:
+        return goal, 0.0, 0.0
+    u = ((goal[0] - here[0]) / distance, (goal[1] - here[1]) / distance)
+    seen = np.isfinite(r)
+    rel = np.stack([r[seen] * np.cos(theta[seen]), r[seen] * np.sin(theta[seen])])
+    along = rel[0] * u[0] + rel[1] * u[1]
+    across = np.abs(rel[0] * u[1] - rel[1] * u[0])
+    if not bool(((along > -0.1) & (along < distance) & (across < 0.8 * clearance)).any()):
+        if distance <= range_max:
+            return goal, distance, 0.0
+        return (here[0] + range_max * u[0], here[1] + range_max * u[1]), distance, 0.0
+    ends = tangent_endpoints(here, theta, r, goal, clearance)
+    if not ends:
+        return goal, math.inf, 0.0
+    best = min(ends, key=lambda e: e.heuristic)
+    kept = [
+        e
+        for e in ends
+        if aim is not None
+        and math.dist(e.aim, aim) <= grain
+        and e.heuristic <= best.heuristic + grain
+    ]
+    if kept:
+        best = min(kept, key=lambda e: e.heuristic)
+    return best.aim, best.heuristic, best.side
+
+
+def reach_distance(
+    position: Point,
+    angles: npt.ArrayLike,
+    ranges: npt.ArrayLike,
+    goal: Point,
+    clearance: float,
+    range_max: float,
+) -> tuple[float, Point]:
+    """Tangent Bug's ``d_reach``: the least distance to ``goal`` of the free space the scan
+    shows within reach, metres, and that point (x, y).
+
+    Within reach are the drone's own position and the points along each beam, short of its
+    reading (or of ``range_max`` with no return), whose disc of radius ``clearance`` the scan
+    shows free (every beam crossing it passes through): where the drone can fly keeping its
+    distance from what it sees. Each beam is sampled every ``clearance / 2`` metres, and at
+    its point nearest the goal.
+    """
+    theta = np.asarray(angles, dtype=np.float64).ravel()
+    r = _ranges(ranges)
+    own = math.dist(position, goal)
+    if theta.size == 0:
+        return own, position
+    stretch = np.minimum(r, range_max)
+    c, s = np.cos(theta), np.sin(theta)
+    gx, gy = goal[0] - position[0], goal[1] - position[1]
+    spacing = 0.5 * clearance
+    samples = np.arange(1, int(range_max / spacing) + 1) * spacing
+    t = np.concatenate(
+        [
+            np.broadcast_to(samples, (theta.size, samples.size)),
+            np.clip(gx * c + gy * s, 0.0, stretch)[:, None],
+        ],
+        axis=1,
+    )
+    t = np.where(t < stretch[:, None], t, np.nan)
+    # A point is within reach when every beam that crosses the disc of radius ``clearance``
+    # round it passes right through it: no reading inside the disc, nor short of it
+    # (a wall seen at a grazing angle has its readings far apart, but it cuts the beams).
+    delta = theta[None, :] - theta[:, None]  # [i, j]: beam j's angle from beam i's
+    along = t[:, :, None] * np.cos(delta)[:, None, :]
+    across = t[:, :, None] * np.sin(delta)[:, None, :]
+    chord = np.sqrt(np.maximum(clearance**2 - across**2, 0.0))
+    crosses = (np.abs(across) < clearance) & (along + chord > 0)
+    cut = crosses & (r[None, None, :] < along + chord)
+    t = np.where(cut.any(axis=2), np.nan, t)
+    px, py = t * c[:, None], t * s[:, None]  # relative to the drone
+    d = np.hypot(gx - px, gy - py)
+    if not np.isfinite(d).any():
+        return own, position
+    k = int(np.nanargmin(d))
+    best = float(d.flat[k])
+    if own <= best:
+        return own, position
+    return best, (position[0] + float(px.flat[k]), position[1] + float(py.flat[k]))
+
+
+def _followed_distance(
+    here: Point,
+    theta: FloatArray,
+    r: FloatArray,
+    goal: Point,
+    side: float,
+    clearance: float,
+    heading: Point | None,
+) -> float:
+    """The least distance to ``goal`` of the followed obstacle's boundary in this scan,
+    metres: the readings continuous with the nearest one on the followed side (``inf``
+    when nothing returns)."""
+    finite = np.isfinite(r)
+    if not finite.any():
+        return math.inf
+    dist = np.where(finite, r, np.inf)
+    if heading is not None:
+        c, s = np.cos(theta), np.sin(theta)
+        ahead = c * heading[0] + s * heading[1] > 0.7
+        followed = side * (heading[0] * s - heading[1] * c) <= 0
+        narrowed = np.where(ahead | followed, dist, np.inf)
+        if np.isfinite(narrowed).any():
+            dist = narrowed
+    k = int(np.argmin(dist))
+    ends = _boundary_ends(r, k, 2 * clearance, _wraps(theta))
+    n = r.size
+    if ends is None:
+        members = np.arange(n)
+    else:
+        cw, ccw = ends
+        members = np.arange(cw, ccw + 1) if cw <= ccw else np.r_[np.arange(cw, n), np.arange(ccw + 1)]
+    px = here[0] + r[members] * np.cos(theta[members])
+    py = here[1] + r[members] * np.sin(theta[members])
+    return float(np.min(np.hypot(px - goal[0], py - goal[1])))
 
 
 def _line_distance(a: Point, b: Point, p: Point) -> float:
