@@ -268,9 +268,7 @@ class BugNavigator:
             here, theta, r, self.goal, p.follow_distance, p.sensor_range, self._aim, grain
         )
         toward = _unit(here, target)
-        blocked = toward is not None and not _clear(
-            here, toward, math.dist(here, target), points, p.follow_distance
-        )
+        blocked = toward is not None and _in_the_way(here, toward, points, p.follow_distance)
         if heuristic > self._heuristic + grain and self._at is not None:
             # metres flown since the last scan while the heuristic stood above its minimum:
             # counted, not reset when it dips back (an endpoint at the sensor's range edge
@@ -471,6 +469,18 @@ def _clear(
     return not bool(block.any())
 
 
+def _in_the_way(here: Point, direction: Point, points: FloatArray, width: float) -> bool:
+    """Whether a reading lies ahead of ``here`` along ``direction``, between a quarter of
+    ``width`` and ``width`` metres ahead, within ``0.8 width`` to either side: in the way,
+    not beside the drone."""
+    if points.shape[1] == 0:
+        return False
+    rel = points - np.array([[here[0]], [here[1]]])
+    along = rel[0] * direction[0] + rel[1] * direction[1]
+    across = np.abs(rel[0] * direction[1] - rel[1] * direction[0])
+    return bool(((along > 0.25 * width) & (along < width) & (across < 0.8 * width)).any())
+
+
 def _free_toward(
     here: Point, direction: Point, distance: float, points: FloatArray, width: float
 ) -> float:
@@ -663,8 +673,8 @@ def _tangent_subgoal(
 ) -> tuple[Point, float, float]:
     """Tangent Bug's subgoal: (the point to fly for, its heuristic distance in metres, the
     side of its endpoint or 0 for the goal). The goal (or the point ``range_max`` toward it)
-    while no reading lies in the corridor to it; else the endpoint of the least heuristic
-    distance, or the one where the drone was flying (its ``aim`` within ``grain`` metres)
+    while no reading lies in the corridor to it; else, of the endpoints nearer the goal than
+    the drone, the one of the least heuristic distance, or the one where the drone was flying (its ``aim`` within ``grain`` metres)
     while that is within ``grain`` metres of the least (between two endpoints about as good,
     turning back and forth would hold the drone in place); ``inf`` when there is none (the
     scan closes all round)."""
@@ -676,11 +686,20 @@ def _tangent_subgoal(
     rel = np.stack([r[seen] * np.cos(theta[seen]), r[seen] * np.sin(theta[seen])])
     along = rel[0] * u[0] + rel[1] * u[1]
     across = np.abs(rel[0] * u[1] - rel[1] * u[0])
-    if not bool(((along > -0.1) & (along < distance) & (across < 0.8 * clearance)).any()):
+    # A reading less than a quarter clearance ahead is beside the drone (an edge it is
+    # passing), not in its way.
+    ahead = (along > 0.25 * clearance) & (along < distance) & (across < 0.8 * clearance)
+    if not bool(ahead.any()):
         if distance <= range_max:
             return goal, distance, 0.0
         return (here[0] + range_max * u[0], here[1] + range_max * u[1]), distance, 0.0
-    ends = tangent_endpoints(here, theta, r, goal, clearance)
+    # Only an endpoint nearer the goal than the drone is progress (Kamon, Rimon and Rivlin):
+    # one farther away would lead off round the obstacle, and back to it.
+    ends = [
+        e
+        for e in tangent_endpoints(here, theta, r, goal, clearance)
+        if math.dist(e.edge, goal) < distance
+    ]
     if not ends:
         return goal, math.inf, 0.0
     best = min(ends, key=lambda e: e.heuristic)
