@@ -160,6 +160,8 @@ class _Encounter:
     side: float = 1.0  # +1: the obstacle on the right; -1: on the left
     travelled: float = 0.0  # metres along the boundary since the hit point
     left_hit: bool = False  # has the drone been away from the hit point yet
+    loop: Point | None = None  # where the drone first came within reach of the boundary
+    loop_at: float = 0.0  # metres along the boundary there
     closest: Point = (0.0, 0.0)  # Bug 1: the boundary point closest to the goal
     closest_at: float = 0.0  # Bug 1: metres along the boundary to it
     closest_distance: float = math.inf
@@ -253,10 +255,7 @@ class BugNavigator:
             # Just off a boundary: straight for the free point that was nearer the goal than
             # the boundary, until the drone is itself nearer than the boundary was.
             point, followed = self._transit
-            if (
-                math.dist(here, self.goal) < followed
-                or math.dist(here, point) <= p.point_tolerance
-            ):
+            if math.dist(here, self.goal) < followed or math.dist(here, point) <= p.point_tolerance:
                 self._transit = None
             else:
                 return BugStep(self._toward(here, point, points), MOTION_TO_GOAL)
@@ -358,10 +357,18 @@ class BugNavigator:
         to_goal = math.dist(here, self.goal)
         gx, gy = self.goal[0] - here[0], self.goal[1] - here[1]
         clear = _clear(here, (gx / to_goal, gy / to_goal), to_goal, points, p.follow_distance)
-        at_hit = math.dist(here, e.hit) <= p.point_tolerance
-        if not at_hit and e.travelled > 2 * p.point_tolerance:
+        if e.loop is None and points.shape[1]:
+            # Tangent Bug may begin following metres off the boundary (where its heuristic
+            # passed a minimum): its loop closes where it first came to the boundary.
+            near = np.hypot(points[0] - here[0], points[1] - here[1]).min()
+            if near <= 1.5 * p.follow_distance:
+                e.loop, e.loop_at = here, e.travelled
+        start = e.hit if p.algorithm != "tangent" or e.loop is None else e.loop
+        around = e.travelled - (e.loop_at if p.algorithm == "tangent" else 0.0)
+        at_hit = math.dist(here, start) <= p.point_tolerance
+        if not at_hit and around > 2 * p.point_tolerance:
             e.left_hit = True
-        back = e.left_hit and at_hit and e.travelled > 4 * p.follow_distance
+        back = e.left_hit and at_hit and around > 4 * p.follow_distance
         algorithm = p.algorithm
         if algorithm == "bug0":
             if clear and e.travelled > p.point_tolerance:
@@ -416,10 +423,11 @@ class BugNavigator:
                     f"({e.travelled:.1f} m of boundary) without seeing free space nearer the "
                     "goal than the boundary",
                 )
+            leave_below = e.followed_min - 0.25 * p.follow_distance
             reach, point = reach_distance(
-                here, theta, r, self.goal, p.follow_distance, p.sensor_range
+                here, theta, r, self.goal, p.follow_distance, p.sensor_range, leave_below
             )
-            if e.travelled > p.follow_distance and reach < e.followed_min - 0.25 * p.follow_distance:
+            if e.travelled > p.follow_distance and reach < leave_below:
                 self._transit = (point, e.followed_min)
                 return self._leave(here, points)
         return BugStep(self._along(here, points, e.side), BOUNDARY_FOLLOWING)
@@ -722,22 +730,26 @@ def reach_distance(
     goal: Point,
     clearance: float,
     range_max: float,
+    within: float = math.inf,
 ) -> tuple[float, Point]:
     """Tangent Bug's ``d_reach``: the least distance to ``goal`` of the free space the scan
     shows within reach, metres, and that point (x, y).
 
     Within reach are the drone's own position and the points along each beam, short of its
-    reading (or of ``range_max`` with no return), whose disc of radius ``clearance`` the scan
+    reading (and ``clearance`` short of ``range_max``), whose disc of radius ``clearance`` the scan
     shows free (every beam crossing it passes through): where the drone can fly keeping its
     distance from what it sees. Each beam is sampled every ``clearance / 2`` metres, and at
-    its point nearest the goal.
+    its point nearest the goal. Only points nearer the goal than ``within`` metres are
+    looked at (the others cannot matter to the caller, and cost time): with none, the
+    drone's own position and distance.
     """
     theta = np.asarray(angles, dtype=np.float64).ravel()
     r = _ranges(ranges)
     own = math.dist(position, goal)
     if theta.size == 0:
         return own, position
-    stretch = np.minimum(r, range_max)
+    # what lies past range_max is unseen: a point's disc must end within it
+    stretch = np.minimum(r, range_max - clearance)
     c, s = np.cos(theta), np.sin(theta)
     gx, gy = goal[0] - position[0], goal[1] - position[1]
     spacing = 0.5 * clearance
@@ -749,11 +761,16 @@ def reach_distance(
         ],
         axis=1,
     )
-    t = np.where(t < stretch[:, None], t, np.nan)
+    t = np.where(t <= stretch[:, None], t, np.nan)
+    t = np.where(np.hypot(gx - t * c[:, None], gy - t * s[:, None]) < within, t, np.nan)
+    keep = np.nonzero(np.isfinite(t).any(axis=1))[0]  # the beams with a point to look at
+    if keep.size == 0:
+        return own, position
+    t, c, s = t[keep], c[keep], s[keep]
     # A point is within reach when every beam that crosses the disc of radius ``clearance``
     # round it passes right through it: no reading inside the disc, nor short of it
     # (a wall seen at a grazing angle has its readings far apart, but it cuts the beams).
-    delta = theta[None, :] - theta[:, None]  # [i, j]: beam j's angle from beam i's
+    delta = theta[None, :] - theta[keep][:, None]  # [i, j]: beam j's angle from beam i's
     along = t[:, :, None] * np.cos(delta)[:, None, :]
     across = t[:, :, None] * np.sin(delta)[:, None, :]
     chord = np.sqrt(np.maximum(clearance**2 - across**2, 0.0))
@@ -801,7 +818,9 @@ def _followed_distance(
         members = np.arange(n)
     else:
         cw, ccw = ends
-        members = np.arange(cw, ccw + 1) if cw <= ccw else np.r_[np.arange(cw, n), np.arange(ccw + 1)]
+        members = (
+            np.arange(cw, ccw + 1) if cw <= ccw else np.r_[np.arange(cw, n), np.arange(ccw + 1)]
+        )
     px = here[0] + r[members] * np.cos(theta[members])
     py = here[1] + r[members] * np.sin(theta[members])
     return float(np.min(np.hypot(px - goal[0], py - goal[1])))
