@@ -56,6 +56,20 @@ def test_bug0_looping_in_the_trap_is_no_progress_in_finite_time() -> None:
     assert goal.sim_time_s < 120 and report.collisions == 0
 
 
+@pytest.mark.parametrize(("map_file", "goal"), [("small0", (4.0, 2.0)), ("medium1", (-4.0, 6.0))])
+def test_tangent_bug_flies_round_the_bend_it_used_to_loop_at(
+    map_file: str, goal: tuple[float, float]
+) -> None:
+    report = run_mission(
+        MissionConfig(map_file, [(*goal, 5.0)], navigator="tangent", timeout_s=300.0)
+    )
+    (flown,) = report.goals
+    assert flown.reached, flown.reason
+    assert report.collisions == 0 and report.cage_violations == 0
+    assert flown.navigator is not None and flown.navigator["outcome"] == "reached"
+    assert flown.flown_m < 30  # the climb to 5 m and the way round, no loop
+
+
 def test_a_bad_navigator_is_named() -> None:
     with pytest.raises(MissionError, match="navigator must be one of planner, bug0"):
         MissionConfig("bug_trap", [(0.0, 10.0, 5.0)], navigator="bug3")
