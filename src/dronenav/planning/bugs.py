@@ -11,8 +11,9 @@ Two behaviours make up every algorithm:
 * **motion to goal**: straight toward the goal while the corridor ahead (as wide as the
   boundary distance) is clear. Tangent Bug instead reads the scan's discontinuities (the
   endpoints of the local tangent graph): it heads for the goal while the scan shows the way to
-  it free, else for the endpoint ``O`` that minimises the heuristic distance
-  ``d(x, O) + d(O, goal)``, and starts following the boundary when that distance starts to grow;
+  it free, else for the endpoint ``O`` nearer the goal than the drone that minimises the
+  heuristic distance ``d(x, O) + d(O, goal)``, and starts following the boundary when that
+  distance starts to grow (or no endpoint is nearer the goal);
 * **boundary following**: along the obstacle at ``follow_distance`` metres, steered by the
   nearest reading: the tangent to it, plus a pull toward (or push away from) the obstacle in
   proportion to the distance error.
@@ -192,6 +193,7 @@ class BugNavigator:
     _at: Point | None = None  # Tangent Bug: the position at the last motion-to-goal step
     _transit: tuple[Point, float] | None = None  # Tangent Bug: (d_reach's point, d_followed)
     _heading: Point | None = None  # the boundary's direction at the last following step
+    _followed: Point | None = None  # the nearest reading followed at the last following step
 
     @property
     def outcome(self) -> str:
@@ -242,8 +244,10 @@ class BugNavigator:
         gx, gy = self.goal[0] - here[0], self.goal[1] - here[1]
         distance = math.hypot(gx, gy)
         if not _clear(here, (gx / distance, gy / distance), distance, points, p.follow_distance):
-            side = turning_side(here, theta, r, self.goal, p.follow_distance)
-            return self._hit(here, points, side if p.algorithm == "bug2" else 1.0)
+            side = 1.0  # Bug 0 and Bug 1 keep left
+            if p.algorithm == "bug2":
+                side = turning_side(here, theta, r, self.goal, p.follow_distance)
+            return self._hit(here, points, side)
         return BugStep(self._toward(here, self.goal, points), MOTION_TO_GOAL)
 
     def _tangent_motion(
@@ -335,13 +339,13 @@ class BugNavigator:
                 here, theta, r, self.goal, side, p.follow_distance, None
             )
         self.mode = BOUNDARY_FOLLOWING
-        self._heading = None
+        self._heading = self._followed = None
         return BugStep(self._along(here, points, side), BOUNDARY_FOLLOWING)
 
     def _leave(self, here: Point, points: FloatArray | None = None) -> BugStep:
         self.leave_points.append(here)
         self._encounter = None
-        self._heading = None
+        self._heading = self._followed = None
         self.mode = MOTION_TO_GOAL
         self._heuristic = math.inf
         self._tangent_side, self._aim = 0.0, None
@@ -447,10 +451,21 @@ class BugNavigator:
             hx, hy = self._heading
             ahead = rel[0] * hx + rel[1] * hy > 0.7 * dist
             followed = side * (hx * rel[1] - hy * rel[0]) <= 0
+            if self._followed is not None:
+                # and of the followed side only the boundary followed so far (within a
+                # follow distance of its last nearest point): rounding a corner into such a
+                # passage, its far wall, ahead and on the followed side, is nearer than the
+                # corner; only when it is nearer than 0.9 follow distances is it a wall to
+                # turn at
+                fx, fy = self._followed
+                same = np.hypot(points[0] - fx, points[1] - fy) <= p.follow_distance
+                followed &= same | (dist < 0.9 * p.follow_distance)
+                ahead &= same | (dist < 0.9 * p.follow_distance)
             dist = np.where(ahead | followed, dist, np.inf)
             if not np.isfinite(dist).any():
                 dist = np.hypot(rel[0], rel[1])
         k = int(np.argmin(dist))
+        self._followed = (float(points[0, k]), float(points[1, k]))
         near = max(float(dist[k]), 1e-6)
         nx, ny = rel[0, k] / near, rel[1, k] / near
         tx, ty = -side * ny, side * nx  # obstacle on the right: the normal turned left
@@ -487,22 +502,6 @@ def _in_the_way(here: Point, direction: Point, points: FloatArray, width: float)
     along = rel[0] * direction[0] + rel[1] * direction[1]
     across = np.abs(rel[0] * direction[1] - rel[1] * direction[0])
     return bool(((along > 0.25 * width) & (along < width) & (across < 0.8 * width)).any())
-
-
-def _free_toward(
-    here: Point, direction: Point, distance: float, points: FloatArray, width: float
-) -> float:
-    """How far along ``direction`` from ``here`` (up to ``distance`` metres) a corridor
-    ``width`` metres wide on either side stays free of readings, metres, less the width."""
-    if points.shape[1] == 0:
-        return distance
-    rel = points - np.array([[here[0]], [here[1]]])
-    along = rel[0] * direction[0] + rel[1] * direction[1]
-    across = np.abs(rel[0] * direction[1] - rel[1] * direction[0])
-    block = (along > -0.1) & (across < 0.8 * width) & (along < distance + width)
-    if not block.any():
-        return distance
-    return max(0.0, float(along[block].min()) - width)
 
 
 def _unit(a: Point, b: Point) -> Point | None:
