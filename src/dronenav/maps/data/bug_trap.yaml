@@ -2,7 +2,7 @@
 # Start (0, 0), goal (0, 10): the goal is straight above, behind the cup's bottom
 # (y = 6 m); the cup's sides run down to y = -3 m, past the start. Bug 1 heads for the
 # goal, hits the inside of the cup, and must follow the whole boundary (inside and
-# outside) before leaving from its closest point: 131.8 m flown in all (dronenav mission
+# outside) before leaving from its closest point: 132.1 m flown in all (dronenav mission
 # --navigator bug1), while a planned path around one side is about 35 m.
 image: bug_trap.pgm
 mode: trinary
