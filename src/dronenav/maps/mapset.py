@@ -148,7 +148,7 @@ DESIGNS: tuple[MapDesign, ...] = (
         "Start (0, 0), goal (0, 10): the goal is straight above, behind the cup's bottom\n"
         "(y = 6 m); the cup's sides run down to y = -3 m, past the start. Bug 1 heads for the\n"
         "goal, hits the inside of the cup, and must follow the whole boundary (inside and\n"
-        "outside) before leaving from its closest point: 131.8 m flown in all (dronenav mission\n"
+        "outside) before leaving from its closest point: 132.1 m flown in all (dronenav mission\n"
         "--navigator bug1), while a planned path around one side is about 35 m.",
         _bug_trap,
     ),

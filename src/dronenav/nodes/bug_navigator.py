@@ -14,9 +14,9 @@ state_safety, so the virtual cage still holds). Publishes:
 * ``/uav/planner/status`` (std_msgs/String, latched): path_planner's JSON (``state`` idle,
   following, reached or failed with a ``reason``; ``goal``), plus ``navigator`` (the
   algorithm), ``mode`` ("motion-to-goal" or "boundary-following"), ``hit_points`` and
-  ``leave_points`` ([[x, y], ...] metres), and ``outcome`` ("unreachable" when Bug 1 or Bug 2
-  proved the goal unreachable, "no progress" when the navigator loops). Sent when the mode,
-  the hit or leave points or the outcome change.
+  ``leave_points`` ([[x, y], ...] metres), and ``outcome`` ("unreachable" when Bug 1, Bug 2
+  or Tangent Bug went round the obstacle without a way on, "no progress" when the navigator
+  loops). Sent when the mode, the hit or leave points or the outcome change.
 * ``/uav/path`` (nav_msgs/Path, latched): the track flown toward the goal, a pose every
   ``~track_spacing`` metres.
 
