@@ -36,10 +36,12 @@ They differ in when boundary following ends (the leave point):
   the way toward the goal clear. Back at the hit point without one: unreachable.
 * Tangent Bug: keeps ``d_followed``, the least distance to the goal of the followed obstacle's
   boundary seen since following began, and ``d_reach``, the least distance to the goal of the
-  free space the scan shows within reach (each beam's free stretch, up to its reading or the
-  sensor's range, less ``follow_distance``). It leaves when ``d_reach < d_followed``: it flies
+  free space the scan shows within reach (points along the beams whose disc of radius
+  ``follow_distance`` the scan shows free, :func:`reach_distance`). It leaves when
+  ``d_reach < d_followed`` (by a quarter follow distance): it flies
   straight to that nearest free point (until it is nearer the goal than ``d_followed``), then
-  resumes motion to goal. Back where it began following (the loop closed): unreachable.
+  resumes motion to goal. Back where it first came to the boundary (the loop closed):
+  unreachable.
 """
 
 from __future__ import annotations
