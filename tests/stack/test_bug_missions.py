@@ -76,13 +76,14 @@ def test_a_bad_navigator_is_named() -> None:
 
 
 @pytest.mark.slow
-def test_every_navigator_on_every_packaged_map_collides_never() -> None:
+@pytest.mark.parametrize("map_file", sorted(bench_bugs().GOALS))
+def test_every_navigator_on_every_packaged_map_collides_never(map_file: str) -> None:
+    # one map a test: 5 flights each, well inside the per-test timeout on a loaded machine
     bench = bench_bugs()
-    for map_file in bench.GOALS:
-        for navigator in bench.NAVIGATORS:
-            flight = bench.fly(map_file, navigator)
-            assert flight.collisions == 0, flight
-            assert flight.outcome in ("reached", "unreachable", "no progress"), flight
+    for navigator in bench.NAVIGATORS:
+        flight = bench.fly(map_file, navigator)
+        assert flight.collisions == 0, flight
+        assert flight.outcome in ("reached", "unreachable", "no progress"), flight
 
 
 @pytest.mark.slow
