@@ -327,7 +327,8 @@ def _write_gif(
     from dronenav.stack import MissionError, flight_frames
 
     def drawing(k: int, n: int) -> None:
-        line.show(f"drawing {out}: frame {k} of {n}")
+        # the first frame at once (a new phase of the line), the rest at the line's pace
+        line.show(f"drawing {out}: frame {k} of {n}", force=k == 1)
 
     pictures = flight_frames(grid, report, frames, GIF_SIZE, drawing)
     line.show(f"writing {out}", force=True)
