@@ -43,7 +43,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "dronenav mission --map small0 --goal -4 0 5 --goal -2 2 --goal 4 -2 --png flight.png",
     )
     parser.add_argument(
-        "--map", required=True, help="map YAML file, or a packaged map's name (medium0)"
+        "--map",
+        required=True,
+        help="map YAML file, a packaged map's name (medium0), or a map saved in --maps-dir",
+    )
+    parser.add_argument(
+        "--maps-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="where a map given by name is looked for, as dronenav fly's map editor saves "
+        "them (default ~/dronenav-maps)",
     )
     parser.add_argument(
         "--goal",
@@ -183,6 +193,8 @@ def _goal_line(index: int, g: GoalReport) -> str:
         outcome = f"NOT reached: {g.reason}"
     clearance = "inf" if math.isinf(g.min_clearance_m) else f"{g.min_clearance_m:.2f} m"
     path = " -> ".join(f"({_fmt(x)}, {_fmt(y)})" for x, y in g.path) or "none"
+    if not g.reached and len({tuple(point) for point in g.path}) <= 1:
+        path = "none"  # a refused goal: no plan, only where the drone stood
     if g.navigator is not None:  # a Bug navigator's path is its whole track: its points say more
         points = ", ".join(
             f"{kind} " + (" ".join(f"({x:.1f}, {y:.1f})" for x, y in g.navigator[key]) or "none")
@@ -223,7 +235,13 @@ def format_report(report: MissionReport) -> str:
 def run(args: argparse.Namespace) -> int:
     """Fly the mission; 0 when every goal was reached with no collision or cage violation."""
     from dronenav.maps import load_map
-    from dronenav.stack import MissionConfig, MissionError, run_mission
+    from dronenav.stack import (
+        MissionConfig,
+        MissionError,
+        default_maps_dir,
+        map_argument,
+        run_mission,
+    )
 
     # Warnings (refused requests, collisions) always show; the info log only when asked.
     logging.basicConfig(
@@ -231,11 +249,16 @@ def run(args: argparse.Namespace) -> int:
     )
     png = check_output(args.png, args.force, "--png")
     gif = check_output(args.gif, args.force, "--gif")
+    record = check_output(None if args.record is None else str(args.record), args.force, "--record")
     if not 1 <= args.frames <= 300:
         raise MissionError(f"--frames must be 1..300, got {args.frames}")
-    grid = load_map(args.map)  # a bad map: one line here, not a node failing to start
+    # a map saved by name in the maps folder is found as fly finds it; a bad map is one line
+    # here, not a node failing to start
+    maps_dir = args.maps_dir if args.maps_dir is not None else default_maps_dir()
+    map_file = args.map if Path(args.map).is_file() else map_argument(args.map, maps_dir)
+    grid = load_map(map_file)
     config = MissionConfig(
-        map_file=args.map,
+        map_file=map_file,
         goals=_goals(args.goal or []),
         safe_distance=args.safe_distance,
         planner=args.planner,
@@ -274,6 +297,8 @@ def run(args: argparse.Namespace) -> int:
         with line:  # a few seconds of drawing: say so on a terminal
             written = _write_gif(grid, report, gif, args.frames, line)
         print(written, file=told)
+    if record is not None:
+        print(f"wrote {record}", file=told)
     return 0 if report.success else 1
 
 
@@ -302,7 +327,8 @@ def _write_gif(
     from dronenav.stack import MissionError, flight_frames
 
     def drawing(k: int, n: int) -> None:
-        line.show(f"drawing {out}: frame {k} of {n}")
+        # the first frame at once (a new phase of the line), the rest at the line's pace
+        line.show(f"drawing {out}: frame {k} of {n}", force=k == 1)
 
     pictures = flight_frames(grid, report, frames, GIF_SIZE, drawing)
     line.show(f"writing {out}", force=True)
