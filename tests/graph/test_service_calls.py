@@ -160,7 +160,7 @@ def test_a_hung_serialized_handler_stalls_only_its_own_node() -> None:
 
     def hang(request: SetBoolRequest) -> SetBoolResponse:
         entered.set()
-        release.wait(3.0)
+        release.wait(10.0)  # hung until the test lets it go (well past its 3 s of checks)
         return SetBoolResponse(success=True)
 
     provider = Node("provider", graph)
