@@ -1,7 +1,7 @@
 """A sweep of random missions: no collision and no cage violation, whatever the goals.
 
 Run: python bench/sweep.py [--missions 10000] [--seed 1] [--workers 2] [--random-maps 40]
-     [--minutes M]
+     [--minutes M] [--only N [N ...]] [--verbose]
 
 Draws ``--missions`` missions from ``--seed`` (the same seed draws the same missions): a map
 (a packaged one, or one of ``--random-maps`` random maps of 8 to 20 cells a side written to a
@@ -12,15 +12,22 @@ virtual cage smaller than the map. Each mission is flown by
 :func:`~dronenav.stack.run_mission` (fly.launch on the simulated clock), in a pool of
 ``--workers`` processes. Every goal ends reached, refused (off the map, outside the cage, not
 usable), unreachable (the planner found no path) or timed out. The sweep prints those counts,
-the collisions and cage violations over all missions and the wall time, and exits 1 if any
+the collisions and cage violations over all missions, the closest approach to an obstacle
+(against the drone's radius, the simulator's contact rule, and the planner's
+``min_clearance``), the largest tracking error (the drone's distance from the path it was
+flying, against the one the planner allows for) and the wall time, and exits 1 if any
 mission collided or left the cage (naming it, so that it can be flown again). ``--minutes``
 stops drawing new missions after that many wall-clock minutes and says how many were flown.
+``--only`` flies just the missions of those indices (drawn as in the whole sweep of
+``--missions``, so ``--seed 2 --only 8905`` flies the sweep's mission 8905 alone); with
+``--verbose`` each one's goals, outcomes, paths and closest approach are printed.
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import math
 import multiprocessing
 import random
 import sys
@@ -35,7 +42,10 @@ import numpy as np
 from PIL import Image
 
 from dronenav.maps import load_map, packaged_maps, resolve_map
+from dronenav.nodes.path_planner import MIN_CLEARANCE
+from dronenav.nodes.position_controller import TURN_TRACKING_ERROR
 from dronenav.planning.planners.registry import planner_names
+from dronenav.sim.quadrotor import DRONE_RADIUS
 from dronenav.stack import MissionConfig, MissionReport, run_mission
 
 #: Simulated seconds a goal may take: the maps are at most 50 m across.
@@ -80,7 +90,45 @@ class Tally:
     collisions: int = 0
     cage_violations: int = 0
     sim_time_s: float = 0.0
+    closest_m: float = math.inf
+    closest_mission: int = -1
+    near_legs: int = 0
+    tracking_m: float = 0.0
+    tracking_mission: int = -1
     bad: list[str] = field(default_factory=list)
+
+
+def tracking_error(report: MissionReport) -> float:
+    """The drone's largest distance (x, y, metres) from the path it was flying, over the whole
+    mission: each track sample against the last path published before it for that goal (none
+    before the first plan, nor after a goal's outcome)."""
+    worst = 0.0
+    track = np.asarray(report.track, dtype=np.float64).reshape(-1, 4)
+    for goal in report.goals:
+        ends = goal.sent_s + goal.sim_time_s
+        for n, path in enumerate(goal.paths):
+            until = goal.paths[n + 1].sim_time_s if n + 1 < len(goal.paths) else ends
+            leg = track[(track[:, 0] >= path.sim_time_s) & (track[:, 0] <= until), 1:3]
+            points = np.asarray(path.points, dtype=np.float64).reshape(-1, 2)
+            if len(leg) == 0 or len(points) == 0:
+                continue
+            worst = max(worst, float(polyline_distance(leg, points).max()))
+    return worst
+
+
+def polyline_distance(
+    samples: np.ndarray[tuple[int, int], np.dtype[np.float64]],
+    points: np.ndarray[tuple[int, int], np.dtype[np.float64]],
+) -> np.ndarray[tuple[int], np.dtype[np.float64]]:
+    """Each sample's distance to the polyline through ``points`` (metres)."""
+    if len(points) == 1:
+        return np.asarray(np.hypot(*(samples - points[0]).T))
+    a, b = points[:-1][None, :, :], points[1:][None, :, :]
+    d = b - a
+    length2 = np.maximum(np.sum(d * d, axis=-1), 1e-12)
+    t = np.clip(np.sum((samples[:, None, :] - a) * d, axis=-1) / length2, 0.0, 1.0)
+    gap = samples[:, None, :] - (a + t[..., None] * d)
+    return np.asarray(np.hypot(gap[..., 0], gap[..., 1]).min(axis=1))
 
 
 def write_random_map(folder: Path, index: int, rng: random.Random) -> Path:
@@ -181,6 +229,13 @@ def add(tally: Tally, mission: Mission, report: MissionReport) -> None:
         tally.outcomes[outcome(goal.reached, goal.reason)] += 1
     tally.collisions += report.collisions
     tally.cage_violations += report.cage_violations
+    for goal in report.goals:
+        if goal.min_clearance_m < tally.closest_m:
+            tally.closest_m, tally.closest_mission = goal.min_clearance_m, mission.index
+        tally.near_legs += goal.min_clearance_m < MIN_CLEARANCE
+    tracking = tracking_error(report)
+    if tracking > tally.tracking_m:
+        tally.tracking_m, tally.tracking_mission = tracking, mission.index
     if report.collisions or report.cage_violations:
         c = mission.config
         tally.bad.append(
@@ -190,10 +245,40 @@ def add(tally: Tally, mission: Mission, report: MissionReport) -> None:
         )
 
 
+def describe(mission: Mission, report: MissionReport) -> str:
+    """One mission's goals, outcomes, paths and closest approach, as lines of text."""
+    c = mission.config
+    lines = [
+        f"mission {mission.index}: map {c.map_file}, safe distance {c.safe_distance}, "
+        f"planner {c.planner}, params {dict(c.params)}"
+    ]
+    for goal in report.goals:
+        path = ", ".join(f"({x:.2f}, {y:.2f})" for x, y in goal.path)
+        lines += [
+            f"  goal {goal.goal}: {outcome(goal.reached, goal.reason)}"
+            f"{': ' + goal.reason if goal.reason else ''}",
+            f"    closest approach {goal.min_clearance_m:.3f} m, flown {goal.flown_m:.1f} m,"
+            f" {goal.plans} plan(s); path {path}",
+        ]
+    lines.append(f"  largest tracking error {tracking_error(report):.3f} m")
+    lines += [
+        f"  collision at t={t:.2f} s ({x:.2f}, {y:.2f}, {z:.2f})"
+        for t, x, y, z in report.collision_points
+    ]
+    return "\n".join(lines)
+
+
 def sweep(
-    count: int, seed: int, workers: int, random_maps: int, minutes: float | None
+    count: int,
+    seed: int,
+    workers: int,
+    random_maps: int,
+    minutes: float | None,
+    only: frozenset[int] | None = None,
+    verbose: bool = False,
 ) -> tuple[Tally, float]:
-    """Fly the sweep; the tally and the wall-clock seconds it took."""
+    """Fly the sweep (or only the missions whose indices are in ``only``); the tally and the
+    wall-clock seconds it took. ``verbose``: print each mission's :func:`describe`."""
     began = time.perf_counter()
     tally = Tally()
     with tempfile.TemporaryDirectory(prefix="dronenav-sweep-") as tmp:
@@ -207,6 +292,8 @@ def sweep(
 
         def until_deadline() -> Iterator[Mission]:
             for mission in missions:
+                if only is not None and mission.index not in only:
+                    continue
                 if deadline is not None and time.perf_counter() > deadline:
                     return
                 yield mission
@@ -214,12 +301,17 @@ def sweep(
         if workers == 1:
             _quiet()
             for mission in until_deadline():
-                add(tally, *fly(mission))
+                flown = fly(mission)
+                add(tally, *flown)
+                if verbose:
+                    print(describe(*flown), flush=True)
         else:
             context = multiprocessing.get_context("fork")
             with context.Pool(workers, initializer=_quiet) as pool:
                 for mission, report in pool.imap_unordered(fly, until_deadline(), chunksize=4):
                     add(tally, mission, report)
+                    if verbose:
+                        print(describe(mission, report), flush=True)
     return tally, time.perf_counter() - began
 
 
@@ -232,6 +324,11 @@ def summary(tally: Tally, wall_s: float, asked: int) -> str:
         f"unreachable {o['unreachable']}, timed out {o['timed out']}",
         f"collisions: {tally.collisions}",
         f"cage violations: {tally.cage_violations}",
+        f"closest approach: {tally.closest_m:.3f} m (mission {tally.closest_mission}; the drone's"
+        f" radius {DRONE_RADIUS:g} m); {tally.near_legs} legs nearer than min_clearance"
+        f" {MIN_CLEARANCE:g} m",
+        f"largest tracking error: {tally.tracking_m:.3f} m (mission {tally.tracking_mission};"
+        f" allowed for: {TURN_TRACKING_ERROR:g} m)",
         f"simulated time: {tally.sim_time_s:.0f} s",
         f"wall time: {wall_s:.1f} s ({tally.missions / max(wall_s, 1e-9):.1f} missions/s)",
     ]
@@ -245,11 +342,19 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--random-maps", type=int, default=40)
     parser.add_argument("--minutes", type=float, default=None)
+    parser.add_argument("--only", type=int, nargs="+", default=None, metavar="N")
+    parser.add_argument("--verbose", action="store_true")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.random_maps < 0:
         parser.error("--missions and --workers must be >= 1, --random-maps >= 0")
-    tally, wall_s = sweep(args.missions, args.seed, args.workers, args.random_maps, args.minutes)
-    print(summary(tally, wall_s, args.missions))
+    only = None if args.only is None else frozenset(args.only)
+    if only is not None and not all(0 <= n < args.missions for n in only):
+        parser.error(f"--only takes mission indices from 0 to {args.missions - 1}")
+    tally, wall_s = sweep(
+        args.missions, args.seed, args.workers, args.random_maps, args.minutes, only, args.verbose
+    )
+    asked = args.missions if only is None else len(only)
+    print(summary(tally, wall_s, asked))
     return 1 if tally.collisions or tally.cage_violations else 0
 
 
