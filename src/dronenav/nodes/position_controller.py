@@ -22,6 +22,11 @@ from dronenav.nodes._common import Range, StackNode, check_ranges, vector_proble
 
 Vec = tuple[float, float, float]
 
+#: The farthest the simulated drone strays from the planned line on a turn with the default
+#: gains, metres: path_planner keeps this much beyond the drone's radius between its path and
+#: any obstacle (its ``~min_clearance``).
+TURN_TRACKING_ERROR = 0.15
+
 
 #: The physical ranges of the controller's parameters (a 1e20 m/s speed limit is no limit).
 _CONTROLLER_RANGES: dict[str, Range] = {

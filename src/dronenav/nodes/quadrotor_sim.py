@@ -16,6 +16,7 @@ from dronenav.maps import ORIGIN_LIMIT
 from dronenav.msgs import Bool, OccupancyGrid, Point, Pose, PoseStamped, Quaternion, Twist
 from dronenav.nodes._common import Range, StackNode, check_ranges
 from dronenav.sim.quadrotor import (
+    DRONE_RADIUS,
     GRAVITY,
     Quadrotor,
     QuadrotorParams,
@@ -78,7 +79,7 @@ class QuadrotorSimParams:
     start_x: float = 0.0
     start_y: float = 0.0
     start_z: float = 0.0
-    radius: float = 0.2
+    radius: float = DRONE_RADIUS
     hard_landing_speed: float = 1.0
     command_timeout: float = 0.5
 

@@ -24,6 +24,10 @@ from dataclasses import dataclass, replace
 #: Standard gravity, m/s^2.
 GRAVITY = 9.80665
 
+#: The simulated drone's radius for obstacle contact, metres: a disc of this radius around its
+#: x, y touching an occupied cell is a collision.
+DRONE_RADIUS = 0.2
+
 
 @dataclass(frozen=True, slots=True)
 class QuadrotorParams:
