@@ -23,11 +23,14 @@ from dronenav.msgs import (
     Vector3,
 )
 from dronenav.nodes.path_planner import (
+    MIN_CLEARANCE,
     PathPlanner,
     PathPlannerParams,
+    cut_to_clearance,
     inflated_grid,
     keep_clear,
     margin_cells,
+    point_clearances,
     segment_clearance,
     world_to_cell_coordinates,
 )
@@ -287,6 +290,45 @@ def test_keep_clear_flies_the_grid_path_where_a_shortcut_grazes_a_corner() -> No
     assert keep_clear(raw, straight, blocked, 0.1).tolist() == straight.tolist()
 
 
+def test_keep_clear_checks_each_any_angle_segment_it_falls_back_to() -> None:
+    # large0 at safe distance 0 (bench/sweep.py seed 2, mission 8905): the shortcut from
+    # (4, 9) to (10, 4) grazed the wall's corner (9.5, 4.5); the fallback, Theta*'s own
+    # segments between them, passed it at 0.08 cells, and the drone hit it.
+    blocked = np.zeros((12, 14), dtype=bool)
+    blocked[10, 5:] = True
+    theta = np.array([[4, 9], [5, 8], [10, 4]])
+    assert segment_clearance(blocked, theta[1], theta[2], 1.0) == pytest.approx(0.078, abs=0.001)
+    kept = keep_clear(theta, theta[[0, 2]], blocked, 0.35)
+    assert kept[0].tolist() == [4, 9] and kept[-1].tolist() == [10, 4]
+    assert all(segment_clearance(blocked, a, b, 0.5) >= 0.35 for a, b in itertools.pairwise(kept))
+
+
+def test_a_path_into_the_zone_ends_on_its_last_segment_not_at_the_turn_before() -> None:
+    blocked = np.zeros((10, 12), dtype=bool)
+    blocked[:, 10] = True  # a wall; the goal (5, 9) lies next to it
+    reach = 0.7  # 0.35 m on 0.5 m cells
+    cells, end = cut_to_clearance(blocked, np.array([[1, 1], [5, 9]]), reach)
+    assert cells.tolist() == [[1, 1]]
+    assert end is not None
+    assert end.tolist() == [4.5, 8.0]  # one column short of the goal's, on the segment
+    assert point_clearances(blocked, [end], reach)[0] >= reach
+    assert segment_clearance(blocked, cells[-1], end, reach) >= reach
+    # A grid path ends at its last cell that keeps the clearance, as before.
+    grid_path = np.array([[5, 6], [5, 7], [5, 8], [5, 9]])
+    cells, end = cut_to_clearance(blocked, grid_path, reach)
+    assert cells.tolist() == [[5, 6], [5, 7], [5, 8]] and end is None
+
+
+def test_min_clearance_is_the_drone_radius_and_its_tracking_error() -> None:
+    from dronenav.nodes.position_controller import TURN_TRACKING_ERROR
+    from dronenav.nodes.quadrotor_sim import QuadrotorSimParams
+
+    radius = QuadrotorSimParams().radius
+    assert PathPlannerParams().min_clearance == MIN_CLEARANCE
+    assert round(radius + TURN_TRACKING_ERROR, 6) == MIN_CLEARANCE
+    assert repr(MIN_CLEARANCE) == repr(round(MIN_CLEARANCE, 6))  # no float-sum tail
+
+
 def test_keep_clear_steps_around_a_corner_an_any_angle_shortcut_grazes() -> None:
     # Theta*'s path is its turning points alone: no grid path lies between them to fall back
     # to, and its line of sight passed the corner (1.5, 2.5) at 0.22 cells (a drone of 0.2 m on
@@ -335,7 +377,7 @@ def test_a_drone_off_its_cell_centre_goes_via_the_centre_when_the_direct_line_gr
 def test_a_waypoint_near_an_obstacle_must_be_approached_closer() -> None:
     rig = Rig({"safe_distance": 0, "simplify": False})
     rig.goal(3.5, 3.5, 2.0)  # up the column beside the wall at x = 4
-    assert rig.node.radii[-1] == pytest.approx(0.5 - 0.35)  # 0.5 m from the wall
+    assert rig.node.radii[-1] == pytest.approx(0.5 - MIN_CLEARANCE)  # 0.5 m from the wall
     assert rig.node.radii[0] == pytest.approx(0.5)  # (0.5, 1.5): 3 m from the wall
     # At 0.3 m from a waypoint beside the wall, an at_waypoint report does not advance.
     while len(rig.requests) < len(rig.node.waypoints):

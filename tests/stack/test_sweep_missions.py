@@ -1,4 +1,5 @@
-"""Missions bench/sweep.py (seed 1) found failing, flown again: no contact, no cage violation."""
+"""Missions bench/sweep.py (seeds 1 and 2) found failing, flown again: no contact, no cage
+violation."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from dronenav.nodes.path_planner import MIN_CLEARANCE
+from dronenav.sim.quadrotor import DRONE_RADIUS
 from dronenav.stack import MissionConfig, MissionReport, run_mission
 
 # The sweep's random maps 4, 24 and 34 (``#`` an obstacle, row 0 at the top).
@@ -92,7 +95,7 @@ def test_a_goal_by_an_obstacle_on_half_metre_cells_is_not_flown_into_it(tmp_path
     assert report.collisions == 0, report
     goal = report.goals[1]
     assert goal.reached, goal
-    assert "nearer than min_clearance (0.35 m)" in goal.reason, goal
+    assert f"nearer than min_clearance ({MIN_CLEARANCE:g} m)" in goal.reason, goal
     assert goal.min_clearance_m >= 0.3, goal
 
 
@@ -124,3 +127,14 @@ def test_a_goal_at_the_cage_height_is_refused_not_overshot(tmp_path: Path) -> No
     first, second = report.goals
     assert not first.reached and "refused by state_safety" in first.reason, first
     assert second.reached, second
+
+
+def test_theta_star_at_safe_distance_0_on_metre_cells_passes_no_corner_within_reach() -> None:
+    # Seed 2, mission 8905: the shortcut past the wall at y = 15 m grazed its corner
+    # (-5, 15); the path fell back to Theta*'s own segments there, one of which passed that
+    # corner at 0.08 m, and the drone hit it at (-4.94, 14.80).
+    report = fly("large0", [(-2.73, 22.87, 8.09)], safe_distance=0, planner="theta_star")
+    assert report.collisions == 0, report.collision_points
+    (goal,) = report.goals
+    assert goal.reached, goal
+    assert goal.min_clearance_m > DRONE_RADIUS + (MIN_CLEARANCE - DRONE_RADIUS) / 2, goal

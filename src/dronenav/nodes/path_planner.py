@@ -81,6 +81,7 @@ from dronenav.msgs import (
     Vector3,
 )
 from dronenav.nodes._common import StackNode, grid_problem, vector_problem
+from dronenav.nodes.position_controller import TURN_TRACKING_ERROR
 from dronenav.planning import (
     FREE,
     SAFE_DISTANCE_RANGE,
@@ -104,11 +105,17 @@ from dronenav.planning.api import prepare_problem
 from dronenav.planning.planners.registry import check_planner, is_external
 from dronenav.planning.sandbox import PlannerFailure, PlannerWorker, WorkerAnswer
 from dronenav.planning.simplify import drop_collinear, simplify_path
+from dronenav.sim.quadrotor import DRONE_RADIUS
 
 Vec = tuple[float, float, float]
 
 #: ``~unknown`` -> how the cost grid treats unknown cells.
 _UNKNOWN = {"blocked": Unknown.OBSTACLE, "free": Unknown.FREE}
+
+#: The clearance kept between the drone's planned line and any obstacle, metres: the simulated
+#: drone's radius plus its tracking error on a turn (rounded: the float sum would otherwise
+#: read 0.35000000000000003 on the parameter server).
+MIN_CLEARANCE = round(DRONE_RADIUS + TURN_TRACKING_ERROR, 9)
 
 #: How soon after a goal its plan starts, seconds of graph time: at once, but after the
 #: messages queued before it are delivered.
@@ -136,8 +143,10 @@ class PathPlannerParams:
             ``min_clearance``), so that the drone never cuts a corner into one.
         min_clearance: a straight segment of the simplified path must stay this far from
             every obstacle cell (metres); where it would not, the grid path is flown instead.
-            The default is the simulated drone's radius (0.2 m) plus the controller's tracking
-            error on a turn (0.15 m). On fine cells the safe distance is raised to the cells
+            The default is :data:`MIN_CLEARANCE`: the simulated drone's radius
+            (:data:`~dronenav.sim.quadrotor.DRONE_RADIUS`) plus the controller's tracking error
+            on a turn (:data:`~dronenav.nodes.position_controller.TURN_TRACKING_ERROR`). On
+            fine cells the safe distance is raised to the cells
             that keep the path's cell centres this far (:func:`margin_cells`).
             A waypoint nearer than ``waypoint_tolerance + min_clearance`` to an obstacle must
             be approached that much closer before the next one is sent.
@@ -156,7 +165,7 @@ class PathPlannerParams:
     inflation: str = "square"
     corner_cutting: bool = False
     waypoint_tolerance: float = 0.5
-    min_clearance: float = 0.35
+    min_clearance: float = MIN_CLEARANCE
     unknown: str = "blocked"
     replan: str = "always"
 
@@ -407,17 +416,64 @@ def point_clearances(
     return np.asarray(out)
 
 
+def cut_to_clearance(
+    blocked: npt.NDArray[np.bool_], path: npt.ArrayLike, reach: float
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64] | None]:
+    """The path (cells, (row, col)) up to its last point that keeps ``reach`` cells from every
+    blocked cell, for a path that walks into the inflated zone to a goal there: the cells kept
+    and, when the path ends partway along the segment after them, that end point (else None).
+
+    Points are looked at one grid step apart along each segment: a grid path's cells, and on
+    an any-angle planner's longer segment the points where it crosses the next row or column
+    (centres), each with the way to it from the segment's start keeping ``reach`` too. So a
+    grid path ends at its last cell that keeps ``reach``, and an any-angle path on its final
+    segment, not back at the turning point before it. The first cell is always kept."""
+    cells = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+    clear = point_clearances(blocked, cells, reach)
+    for k in range(len(cells) - 1, 0, -1):
+        if clear[k] >= reach:
+            return cells[: k + 1], None
+        a, b = cells[k - 1].astype(np.float64), cells[k].astype(np.float64)
+        steps = int(np.abs(b - a).max())
+        if steps < 2 or clear[k - 1] < reach:
+            continue
+        # The way from ``a`` keeps less the farther it goes: the last step that keeps
+        # ``reach`` is found by bisection (step 0, ``a`` itself, keeps it).
+        low, high = 0, steps  # ``low`` keeps it, ``high`` (``b``) does not
+        while high - low > 1:
+            mid = (low + high) // 2
+            point = a + (b - a) * (mid / steps)
+            if segment_clearance(blocked, a, point, reach) >= reach:
+                low = mid
+            else:
+                high = mid
+        if low > 0:
+            return cells[:k], a + (b - a) * (low / steps)
+        return cells[:k], None
+    return cells[:1], None
+
+
 def keep_clear(
     raw: npt.NDArray[np.int64],
     simplified: npt.NDArray[np.int64],
     blocked: npt.NDArray[np.bool_],
     reach: float,
 ) -> npt.NDArray[np.int64]:
-    """``simplified`` (a subsequence of the grid path ``raw``), with every straight segment
-    that passes nearer than ``reach`` cells to an obstacle replaced by the grid path's turning
-    cells between its ends (grid steps never cut an obstacle's corner)."""
+    """``simplified`` (a subsequence of the planner's path ``raw``), with every straight
+    segment that passes nearer than ``reach`` cells to an obstacle replaced by ``raw``'s
+    turning cells between its ends, each of their segments kept clear in turn: flown as it is
+    when it keeps ``reach``, else by grid steps (:func:`grid_steps`, which never cut an
+    obstacle's corner). ``raw`` may be an any-angle planner's turning points, whose own
+    segments can pass a corner as near as its line of sight allows."""
     if len(simplified) < 2:
         return simplified
+
+    def clear_steps(a: npt.NDArray[np.int64], b: npt.NDArray[np.int64]) -> list[Any]:
+        """The waypoints after ``a`` that fly from ``a`` to ``b`` keeping ``reach``."""
+        if segment_clearance(blocked, a, b, reach) >= reach:
+            return [b]
+        return list(grid_steps(blocked, a, b)[1:])
+
     # Where each kept waypoint sits on the grid path (both run from start to goal).
     path = [tuple(c) for c in raw.tolist()]
     positions = []
@@ -430,12 +486,12 @@ def keep_clear(
     for n in range(len(simplified) - 1):
         i, j = positions[n], positions[n + 1]
         a, b = simplified[n], simplified[n + 1]
-        if segment_clearance(blocked, a, b, reach) >= reach:
-            out.append(b)
-        elif j - i > 1:
-            out.extend(drop_collinear(raw[i : j + 1])[1:])
-        else:
-            out.extend(grid_steps(blocked, a, b)[1:])
+        if j - i <= 1 or segment_clearance(blocked, a, b, reach) >= reach:
+            out.extend(clear_steps(a, b))
+            continue
+        turns = drop_collinear(raw[i : j + 1])
+        for c, d in itertools.pairwise(turns):
+            out.extend(clear_steps(c, d))
     return np.asarray(out, dtype=np.int64)
 
 
@@ -970,20 +1026,20 @@ class PathPlanner(StackNode):
         reach = self.params.min_clearance / self.grid.info.resolution
         in_zone = self.cost.classes[goal_cell] != FREE
         short = False
+        end: npt.NDArray[np.float64] | None = None
         if in_zone and len(raw) > 1:
-            # The path walks into the zone to a goal there; a cell whose centre lies nearer
-            # than min_clearance to an obstacle is not flown to: the path ends before it.
-            clear = point_clearances(self.cost.blocked, raw, reach)
-            keep = len(raw)
-            while keep > 1 and clear[keep - 1] < reach:
-                keep -= 1
-            short = keep < len(raw)
-            raw = raw[:keep]
+            # The path walks into the zone to a goal there; a point nearer than min_clearance
+            # to an obstacle is not flown to: the path ends at the last one that keeps it.
+            kept, end = cut_to_clearance(self.cost.blocked, raw, reach)
+            short = len(kept) < len(raw)
+            raw = kept
             cells = raw.astype(np.float64)
         if self.params.simplify:
             cells = keep_clear(
                 raw, simplify_path(raw, self.cost.inflated), self.cost.blocked, reach
             ).astype(np.float64)
+        if end is not None:
+            cells = np.concatenate([cells, [end]])
         # The exact goal point is flown when its cell keeps the safe distance and the last
         # segment toward it keeps its clearance; otherwise the goal cell's centre.
         exact = world_to_cell_coordinates(self.grid, goal[0], goal[1])
@@ -1037,8 +1093,8 @@ class PathPlanner(StackNode):
             if short:
                 return (
                     f"{lead} and its cell's centre nearer than min_clearance "
-                    f"({self.params.min_clearance:g} m), so the path ends at the last cell "
-                    "that keeps it"
+                    f"({self.params.min_clearance:g} m), so the path ends at the last point "
+                    "along it that keeps it"
                 )
             return f"{lead}, so the path ends at the centre of its cell"
         return (
