@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from dronenav.errors import DronenavError
+from dronenav.nodes.position_controller import TURN_TRACKING_ERROR
 from dronenav.stack import GoalReport, MissionConfig, MissionError, MissionReport, run_mission
 
 
@@ -75,7 +76,7 @@ def test_gap_safe_distance_2_goes_around() -> None:
     assert_clean(report)
     (x,) = crosses(report.goals[0], 4.5)
     assert x >= 7.0  # around the free end of the short wall
-    assert report.goals[0].min_clearance_m >= 2.0 - 0.15
+    assert report.goals[0].min_clearance_m >= 2.0 - TURN_TRACKING_ERROR
     assert report.goals[0].flown_m > fly("gap", (0.0, 7.0, 5.0)).goals[0].flown_m
 
 
