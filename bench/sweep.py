@@ -1,7 +1,7 @@
 """A sweep of random missions: no collision and no cage violation, whatever the goals.
 
 Run: python bench/sweep.py [--missions 10000] [--seed 1] [--workers 2] [--random-maps 40]
-     [--minutes M] [--only N [N ...]] [--verbose]
+     [--minutes M] [--only N [N ...]] [--verbose] [--progress N]
 
 Draws ``--missions`` missions from ``--seed`` (the same seed draws the same missions): a map
 (a packaged one, or one of ``--random-maps`` random maps of 8 to 20 cells a side written to a
@@ -21,6 +21,7 @@ stops drawing new missions after that many wall-clock minutes and says how many 
 ``--only`` flies just the missions of those indices (drawn as in the whole sweep of
 ``--missions``, so ``--seed 2 --only 8905`` flies the sweep's mission 8905 alone); with
 ``--verbose`` each one's goals, outcomes, paths and closest approach are printed.
+``--progress N`` prints the running figures every N missions (stderr).
 """
 
 from __future__ import annotations
@@ -276,9 +277,12 @@ def sweep(
     minutes: float | None,
     only: frozenset[int] | None = None,
     verbose: bool = False,
+    progress: int = 0,
 ) -> tuple[Tally, float]:
     """Fly the sweep (or only the missions whose indices are in ``only``); the tally and the
-    wall-clock seconds it took. ``verbose``: print each mission's :func:`describe`."""
+    wall-clock seconds it took. ``verbose``: print each mission's :func:`describe`;
+    ``progress``: every that many missions, print the running figures (on stderr, as a failing
+    mission is, at once: a run stopped early still tells what it flew)."""
     began = time.perf_counter()
     tally = Tally()
     with tempfile.TemporaryDirectory(prefix="dronenav-sweep-") as tmp:
@@ -298,25 +302,35 @@ def sweep(
                     return
                 yield mission
 
+        def record(mission: Mission, report: MissionReport) -> None:
+            bad = len(tally.bad)
+            add(tally, mission, report)
+            if verbose:
+                print(describe(mission, report), flush=True)
+            for line in tally.bad[bad:]:
+                print(line, file=sys.stderr, flush=True)
+            if progress and tally.missions % progress == 0:
+                wall_s = time.perf_counter() - began
+                print(
+                    f"after {wall_s:.0f} s: " + summary(tally, wall_s, count, failures=False),
+                    file=sys.stderr,
+                    flush=True,
+                )
+
         if workers == 1:
             _quiet()
             for mission in until_deadline():
-                flown = fly(mission)
-                add(tally, *flown)
-                if verbose:
-                    print(describe(*flown), flush=True)
+                record(*fly(mission))
         else:
             context = multiprocessing.get_context("fork")
             with context.Pool(workers, initializer=_quiet) as pool:
-                for mission, report in pool.imap_unordered(fly, until_deadline(), chunksize=4):
-                    add(tally, mission, report)
-                    if verbose:
-                        print(describe(mission, report), flush=True)
+                for flown in pool.imap_unordered(fly, until_deadline(), chunksize=4):
+                    record(*flown)
     return tally, time.perf_counter() - began
 
 
-def summary(tally: Tally, wall_s: float, asked: int) -> str:
-    """The sweep's figures as lines of text."""
+def summary(tally: Tally, wall_s: float, asked: int, failures: bool = True) -> str:
+    """The sweep's figures as lines of text (then the failing missions, with ``failures``)."""
     o = tally.outcomes
     lines = [
         f"missions: {tally.missions} of {asked} ({tally.random_map_missions} on random maps)",
@@ -332,7 +346,7 @@ def summary(tally: Tally, wall_s: float, asked: int) -> str:
         f"simulated time: {tally.sim_time_s:.0f} s",
         f"wall time: {wall_s:.1f} s ({tally.missions / max(wall_s, 1e-9):.1f} missions/s)",
     ]
-    return "\n".join(lines + tally.bad)
+    return "\n".join(lines + (tally.bad if failures else []))
 
 
 def main() -> int:
@@ -344,6 +358,7 @@ def main() -> int:
     parser.add_argument("--minutes", type=float, default=None)
     parser.add_argument("--only", type=int, nargs="+", default=None, metavar="N")
     parser.add_argument("--verbose", action="store_true")
+    parser.add_argument("--progress", type=int, default=0, metavar="N")
     args = parser.parse_args()
     if args.missions < 1 or args.workers < 1 or args.random_maps < 0:
         parser.error("--missions and --workers must be >= 1, --random-maps >= 0")
@@ -351,7 +366,14 @@ def main() -> int:
     if only is not None and not all(0 <= n < args.missions for n in only):
         parser.error(f"--only takes mission indices from 0 to {args.missions - 1}")
     tally, wall_s = sweep(
-        args.missions, args.seed, args.workers, args.random_maps, args.minutes, only, args.verbose
+        args.missions,
+        args.seed,
+        args.workers,
+        args.random_maps,
+        args.minutes,
+        only,
+        args.verbose,
+        max(args.progress, 0),
     )
     asked = args.missions if only is None else len(only)
     print(summary(tally, wall_s, asked))
