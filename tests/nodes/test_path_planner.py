@@ -313,6 +313,15 @@ def test_a_path_into_the_zone_ends_on_its_last_segment_not_at_the_turn_before() 
     assert end.tolist() == [4.5, 8.0]  # one column short of the goal's, on the segment
     assert point_clearances(blocked, [end], reach)[0] >= reach
     assert segment_clearance(blocked, cells[-1], end, reach) >= reach
+    # A walk along the wall ends before its first cell nearer than the clearance, even when
+    # a later one (the goal's) keeps it again.
+    blocked[:, 10] = False
+    blocked[3:7, 7] = True
+    walk = np.array([[0, 6], [1, 6], [2, 6], [3, 6], [4, 6], [5, 6], [6, 6], [7, 6], [8, 6]])
+    cells, end = cut_to_clearance(blocked, walk, reach)
+    assert cells.tolist() == [[0, 6], [1, 6], [2, 6]] and end is None
+    blocked[:, 7] = False
+    blocked[:, 10] = True
     # A grid path ends at its last cell that keeps the clearance, as before.
     grid_path = np.array([[5, 6], [5, 7], [5, 8], [5, 9]])
     cells, end = cut_to_clearance(blocked, grid_path, reach)

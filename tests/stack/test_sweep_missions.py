@@ -65,6 +65,22 @@ RANDOM34 = """
 ...................
 """
 
+# Seed 3's random map 5.
+RANDOM5_SEED3 = """
+.................
+.................
+.................
+.................
+.................
+...........#####.
+...........#####.
+...........#####.
+......##########.
+......##########.
+......##########.
+.................
+"""
+
 
 def write_map(folder: Path, name: str, rows: str, resolution: float) -> str:
     """The map drawn in ``rows``, with (0, 0) at its centre cell as the sweep writes it."""
@@ -137,4 +153,21 @@ def test_theta_star_at_safe_distance_0_on_metre_cells_passes_no_corner_within_re
     assert report.collisions == 0, report.collision_points
     (goal,) = report.goals
     assert goal.reached, goal
+    assert goal.min_clearance_m > DRONE_RADIUS + (MIN_CLEARANCE - DRONE_RADIUS) / 2, goal
+
+
+def test_a_walk_in_the_zone_along_a_wall_on_half_metre_cells_ends_before_it(tmp_path: Path) -> None:
+    # Seed 3, mission 62: the goal lies in the zone below the blocks; the path walked the zone
+    # down the blocks' side along cell centres 0.25 m from them (the goal cut kept only its end
+    # 0.35 m off), and on the turn into that walk the drone touched the wall at (3.93, 0.32).
+    report = fly(
+        write_map(tmp_path, "random5", RANDOM5_SEED3, 0.5),
+        [(3.32, -3.04, 0.75)],
+        safe_distance=1,
+        planner="greedy",
+    )
+    assert report.collisions == 0, report.collision_points
+    (goal,) = report.goals
+    assert goal.reached, goal
+    assert f"nearer than min_clearance ({MIN_CLEARANCE:g} m)" in goal.reason, goal
     assert goal.min_clearance_m > DRONE_RADIUS + (MIN_CLEARANCE - DRONE_RADIUS) / 2, goal

@@ -419,38 +419,43 @@ def point_clearances(
 def cut_to_clearance(
     blocked: npt.NDArray[np.bool_], path: npt.ArrayLike, reach: float
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64] | None]:
-    """The path (cells, (row, col)) up to its last point that keeps ``reach`` cells from every
-    blocked cell, for a path that walks into the inflated zone to a goal there: the cells kept
-    and, when the path ends partway along the segment after them, that end point (else None).
+    """The path (cells, (row, col)) up to the last point before it first comes nearer than
+    ``reach`` cells to a blocked cell, for a path that walks the inflated zone to a goal there:
+    the cells kept and, when the path ends partway along the segment after them, that end point
+    (else None). A path that begins nearer (a start in the zone) is looked at from its first
+    point that keeps ``reach``; the way out to it is flown.
 
     Points are looked at one grid step apart along each segment: a grid path's cells, and on
     an any-angle planner's longer segment the points where it crosses the next row or column
     (centres), each with the way to it from the segment's start keeping ``reach`` too. So a
-    grid path ends at its last cell that keeps ``reach``, and an any-angle path on its final
-    segment, not back at the turning point before it. The first cell is always kept."""
+    grid path ends at its last cell before the first that does not keep ``reach`` (a zone cell
+    next to an obstacle on fine cells: its centre is half a cell off), and an any-angle path
+    partway along that segment, not back at the turning point before it. The first cell is
+    always kept."""
     cells = np.asarray(path, dtype=np.int64).reshape(-1, 2)
-    clear = point_clearances(blocked, cells, reach)
-    for k in range(len(cells) - 1, 0, -1):
-        if clear[k] >= reach:
-            return cells[: k + 1], None
-        a, b = cells[k - 1].astype(np.float64), cells[k].astype(np.float64)
-        steps = int(np.abs(b - a).max())
-        if steps < 2 or clear[k - 1] < reach:
-            continue
-        # The way from ``a`` keeps less the farther it goes: the last step that keeps
-        # ``reach`` is found by bisection (step 0, ``a`` itself, keeps it).
-        low, high = 0, steps  # ``low`` keeps it, ``high`` (``b``) does not
-        while high - low > 1:
-            mid = (low + high) // 2
-            point = a + (b - a) * (mid / steps)
-            if segment_clearance(blocked, a, point, reach) >= reach:
-                low = mid
-            else:
-                high = mid
-        if low > 0:
-            return cells[:k], a + (b - a) * (low / steps)
+    clear = point_clearances(blocked, cells, reach) >= reach
+    if not clear.any():
+        return cells[:1], None
+    first = int(np.argmax(clear))
+    later = np.flatnonzero(~clear[first:])
+    if len(later) == 0:
+        return cells, None
+    k = first + int(later[0])  # the first point nearer than reach, after one that keeps it
+    a, b = cells[k - 1].astype(np.float64), cells[k].astype(np.float64)
+    steps = int(np.abs(b - a).max())
+    if steps < 2:
         return cells[:k], None
-    return cells[:1], None
+    # The way from ``a`` keeps less the farther it goes: the last step that keeps ``reach``
+    # is found by bisection (step 0, ``a`` itself, keeps it).
+    low, high = 0, steps  # ``low`` keeps it, ``high`` (``b``) does not
+    while high - low > 1:
+        mid = (low + high) // 2
+        point = a + (b - a) * (mid / steps)
+        if segment_clearance(blocked, a, point, reach) >= reach:
+            low = mid
+        else:
+            high = mid
+    return cells[:k], (a + (b - a) * (low / steps) if low > 0 else None)
 
 
 def keep_clear(
@@ -1028,8 +1033,8 @@ class PathPlanner(StackNode):
         short = False
         end: npt.NDArray[np.float64] | None = None
         if in_zone and len(raw) > 1:
-            # The path walks into the zone to a goal there; a point nearer than min_clearance
-            # to an obstacle is not flown to: the path ends at the last one that keeps it.
+            # The path walks the zone to a goal there; a point nearer than min_clearance to an
+            # obstacle is not flown to: the path ends at the last one before the first such.
             kept, end = cut_to_clearance(self.cost.blocked, raw, reach)
             short = len(kept) < len(raw)
             raw = kept
@@ -1084,7 +1089,8 @@ class PathPlanner(StackNode):
 
     def _stop_why(self, goal: Vec, stop: Vec, in_zone: bool, short: bool = False) -> str:
         """Why the path ends at ``stop`` and not at the goal point; "" when it ends there.
-        ``short``: the path ends before the goal's cell, whose centre is too near an obstacle."""
+        ``short``: the path ends before the goal's cell, as the way there comes too near an
+        obstacle."""
         if math.dist(goal[:2], stop[:2]) < 1e-6:
             return ""
         if in_zone:
@@ -1092,9 +1098,9 @@ class PathPlanner(StackNode):
             lead = f"the goal is within the safe distance ({n} cell{'s' * (n != 1)}) of an obstacle"
             if short:
                 return (
-                    f"{lead} and its cell's centre nearer than min_clearance "
+                    f"{lead} and the way to it comes nearer than min_clearance "
                     f"({self.params.min_clearance:g} m), so the path ends at the last point "
-                    "along it that keeps it"
+                    "before that"
                 )
             return f"{lead}, so the path ends at the centre of its cell"
         return (
