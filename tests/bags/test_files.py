@@ -11,9 +11,12 @@ import pytest
 
 from dronenav.bags import RecordingError, RecordingWriter, load_recording, read_recording
 from dronenav.bags.files import Channel
+from dronenav.cli import main
 from dronenav.msgs import OccupancyGrid, PoseStamped, Vector3
 from dronenav.msgs.wire import deserialize, serialize
 
+#: A play child's ports: any free ones, never the machine's defaults (should it get to serving).
+FREE_PORTS = ("--port", "0", "--http-port", "0")
 LAB_TOPICS = ("/map", "/map_metadata", "/uav/sensors/gps", "/uav/path", "/uav/input/goal")
 
 
@@ -93,7 +96,7 @@ def test_a_truncated_bag_is_one_line(flight_bag: Path, tmp_path: Path) -> None:
     cut.write_bytes(data[: len(data) // 2])
     with pytest.raises(RecordingError, match=r"cut\.bag: not a readable ROS 1 bag.*reindex"):
         read_recording(cut)
-    _one_line_error(_cli("play", str(cut), "--no-browser"), "cut.bag", "reindex")
+    _one_line_error(_cli("play", str(cut), "--no-browser", *FREE_PORTS), "cut.bag", "reindex")
 
 
 def test_a_truncated_mcap_and_files_that_are_no_recording_are_one_line(
@@ -116,7 +119,7 @@ def test_a_truncated_mcap_and_files_that_are_no_recording_are_one_line(
         read_recording(tmp_path / "flight.csv")
     with pytest.raises(RecordingError, match=r"nothing\.bag: no such recording"):
         read_recording(tmp_path / "nothing.bag")
-    _one_line_error(_cli("play", str(text), "--no-browser"), "notes.bag")
+    _one_line_error(_cli("play", str(text), "--no-browser", *FREE_PORTS), "notes.bag")
     _one_line_error(
         _cli("mission", "--map", "small0", "--goal", "1", "1", "--record", "out.txt"), "out.txt"
     )
@@ -155,4 +158,49 @@ def test_unknown_types_and_damaged_messages(tmp_path: Path, suffix: str) -> None
     writer.close()
     with pytest.raises(RecordingError, match=r"/uav/input/goal at 0\.000 s is damaged"):
         load_recording(damaged)
-    _one_line_error(_cli("play", str(damaged), "--no-browser"), "damaged")
+    _one_line_error(_cli("play", str(damaged), "--no-browser", *FREE_PORTS), "damaged")
+
+
+@pytest.mark.parametrize("command", ["mission", "fly"])
+def test_record_refuses_a_file_that_exists_as_png_does(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    kept = tmp_path / "keep.bag"
+    kept.write_bytes(b"an earlier flight")
+    words = (
+        ["mission", "--map", "small0", "--goal", "-4", "0", "5"]
+        if command == "mission"
+        else ["fly", "--no-browser", "--port", "0", "--http-port", "0"]
+    )
+    assert main([*words, "--record", str(kept)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        err == f"dronenav {command}: error: --record {kept}: exists; pass --force to replace it\n"
+    )
+    assert kept.read_bytes() == b"an earlier flight"
+
+
+def test_record_with_force_replaces_it_and_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    kept = tmp_path / "keep.bag"
+    kept.write_bytes(b"an earlier flight")
+    words = ["mission", "--map", "small0", "--goal", "-4", "0", "5", "--record", str(kept)]
+    assert main([*words, "--force"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == f"wrote {kept}"
+    assert "/uav/sensors/gps" in {entry.channel.topic for entry in read_recording(kept)}
+
+
+@pytest.mark.parametrize(("module", "suffix"), [("rosbags", ".bag"), ("mcap", ".mcap")])
+def test_a_missing_extra_names_both_ways_to_install_it(
+    module: str, suffix: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    for name in [m for m in sys.modules if m == module or m.startswith(f"{module}.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, module, None)  # import raises ImportError
+    with pytest.raises(RecordingError) as caught:
+        RecordingWriter(tmp_path / f"w{suffix}")
+    assert str(caught.value) == (
+        f'recordings need the {module} package: pip install "dronenav[bags]", '
+        'or pip install -e ".[bags]" in a clone'
+    )

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import webbrowser
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -177,6 +176,7 @@ def page_options(plan: LaunchPlan, args: argparse.Namespace) -> PageOptions | No
         if getattr(args, "http_port", None) is not None:
             raise DronenavError("--http-port is the page's port: give --page too")
         return None
+    from dronenav.planning import DEFAULT_PLANNER
     from dronenav.planning.planners.registry import planner_names
     from dronenav.stack import PageOptions, default_maps_dir
 
@@ -189,7 +189,7 @@ def page_options(plan: LaunchPlan, args: argparse.Namespace) -> PageOptions | No
         http_port=args.http_port,
         planners=tuple(planner_names()),
         safe_distance=given("/path_planner/safe_distance", int, 1),
-        planner=given("/path_planner/planner", str, "astar"),
+        planner=given("/path_planner/planner", str, DEFAULT_PLANNER),
         map_file=given("/map_server/map_file", str, ""),
     )
 
@@ -230,6 +230,8 @@ def run_plan(plan: LaunchPlan, args: argparse.Namespace, what: str) -> int:
         print(f"{what}: running on wall time{speed}; press Ctrl-C to stop", file=sys.stderr)
         sys.stderr.flush()
         if stack.web is not None and not args.no_browser and has_display():
+            import webbrowser  # subprocess, shlex: only when a browser opens
+
             webbrowser.open(stack.url)
 
     reason = run_until_stopped(stack, ready=ready)

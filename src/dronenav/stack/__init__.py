@@ -25,27 +25,13 @@ from typing import TYPE_CHECKING, Any
 from dronenav.stack.assembly import NodeFactory, Stack, pick_port
 from dronenav.stack.fly import (
     DEFAULT_MAP,
+    MAP_SOURCES,
     FlyOptions,
     default_maps_dir,
     fly_page,
     fly_plan,
     fly_stack,
     map_argument,
-)
-from dronenav.stack.mission import (
-    DEFAULT_ALTITUDE,
-    EXPLORE_BEAMS,
-    NAVIGATOR_BEAMS,
-    NAVIGATORS,
-    GoalReport,
-    MappingReport,
-    MissionConfig,
-    MissionError,
-    MissionProgress,
-    MissionReport,
-    TimedPath,
-    planner_words,
-    run_mission,
 )
 from dronenav.stack.options import (
     DEFAULT_BRIDGE_PORT,
@@ -54,17 +40,65 @@ from dronenav.stack.options import (
     RunOptions,
     StackOptions,
 )
-from dronenav.stack.picture import FlightPicture, flight_frames, flight_image
-from dronenav.stack.play import PlayOptions, play_stack
 from dronenav.stack.running import configure_logging, run_until_stopped
 
 if TYPE_CHECKING:
+    from dronenav.stack.mission import (
+        DEFAULT_ALTITUDE,
+        EXPLORE_BEAMS,
+        NAVIGATOR_BEAMS,
+        NAVIGATORS,
+        GoalReport,
+        MappingReport,
+        MissionConfig,
+        MissionError,
+        MissionProgress,
+        MissionReport,
+        TimedPath,
+        planner_words,
+        run_mission,
+    )
+    from dronenav.stack.picture import FlightPicture, flight_frames, flight_image
+    from dronenav.stack.play import PlayOptions, play_stack
     from dronenav.web.server import DEFAULT_HTTP_PORT
+
+#: What is imported only when asked for: a command loads what it runs (a mission neither the
+#: page's HTTP server nor the playback, ``dronenav fly`` no mission, and neither draws with
+#: Pillow unless a picture is asked for).
+_MISSION_NAMES = frozenset(
+    {
+        "DEFAULT_ALTITUDE",
+        "EXPLORE_BEAMS",
+        "NAVIGATOR_BEAMS",
+        "NAVIGATORS",
+        "GoalReport",
+        "MappingReport",
+        "MissionConfig",
+        "MissionError",
+        "MissionProgress",
+        "MissionReport",
+        "TimedPath",
+        "planner_words",
+        "run_mission",
+    }
+)
+_PICTURE_NAMES = frozenset({"FlightPicture", "flight_frames", "flight_image"})
+_PLAY_NAMES = frozenset({"PlayOptions", "play_stack"})
 
 
 def __getattr__(name: str) -> Any:
-    # The page's port lives with the page's server, imported only when asked for: a mission
-    # (no page) does not load the HTTP server.
+    if name in _MISSION_NAMES:
+        from dronenav.stack import mission
+
+        return getattr(mission, name)
+    if name in _PICTURE_NAMES:
+        from dronenav.stack import picture
+
+        return getattr(picture, name)
+    if name in _PLAY_NAMES:
+        from dronenav.stack import play
+
+        return getattr(play, name)
     if name == "DEFAULT_HTTP_PORT":
         from dronenav.web.server import DEFAULT_HTTP_PORT
 
@@ -79,6 +113,7 @@ __all__ = [
     "DEFAULT_MAP",
     "EXPLORE_BEAMS",
     "HOST",
+    "MAP_SOURCES",
     "NAVIGATORS",
     "NAVIGATOR_BEAMS",
     "FlightPicture",

@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from dronenav.bags import Recorder, recording_format
 from dronenav.errors import DronenavError
@@ -40,6 +39,7 @@ from dronenav.maps.exploration import (
 )
 from dronenav.msgs import OccupancyGrid, Path, String, Vector3
 from dronenav.nodes.mission_observer import MissionObserver
+from dronenav.planning import DEFAULT_PLANNER
 from dronenav.planning.bugs import BUG_ALGORITHMS
 from dronenav.stack.assembly import Stack
 from dronenav.stack.fly import MAP_SOURCES, fly_plan, planner_argument
@@ -106,7 +106,7 @@ class MissionConfig:
     map_file: str
     goals: Sequence[tuple[float, float, float]]
     safe_distance: int = 1
-    planner: str = "astar"
+    planner: str = DEFAULT_PLANNER
     timeout_s: float = 120.0
     simplify: bool = True
     params: Mapping[str, Any] = field(default_factory=dict)
@@ -604,6 +604,8 @@ def drone_reachable(
     ``safe_distance`` of them (which its sensor sees on the way)."""
     core = reachable_free(truth, start, safe_distance)
     if safe_distance > 0 and core.any():
+        from scipy import ndimage  # scipy.ndimage takes ~0.3 s to import: only where it is used
+
         eight = np.ones((3, 3), dtype=np.bool_)
         core = ndimage.binary_dilation(core, eight, iterations=safe_distance)
     return np.asarray(core & (truth >= 0) & (truth < DEFAULT_OCCUPIED_THRESHOLD))

@@ -6,8 +6,9 @@
   <arg name="map_file" default="medium0.yaml"/>
   <!-- How far (in cells) the planner keeps the path from obstacles. -->
   <arg name="safe_distance" default="1"/>
-  <!-- The search algorithm: astar, dijkstra, greedy, jps, ..., or yours: my_astar.py:AStarPlanner -->
-  <arg name="planner" default="astar"/>
+  <!-- The search algorithm: jps (A*'s optimal paths, jump-point pruned), astar (the lab's A*),
+       dijkstra, greedy, theta_star, ..., or yours: my_astar.py:AStarPlanner -->
+  <arg name="planner" default="jps"/>
   <!-- Where /map comes from: "file" (map_server publishes the map file) or "sensed"
        (slam_mapping builds it in flight from range_sensor's scans; the map file is then the
        world the sensor sees and the drone can hit, on /world). -->
@@ -58,7 +59,10 @@
       <param name="noise" value="$(arg sensor_noise)"/>
       <remap from="/map" to="/world"/>
     </node>
-    <node name="slam_mapping" pkg="dronenav" type="slam_mapping" output="screen"/>
+    <node name="slam_mapping" pkg="dronenav" type="slam_mapping" output="screen">
+      <!-- the frontiers it publishes for the page keep the planner's distance -->
+      <param name="frontier_clearance" value="$(arg safe_distance)"/>
+    </node>
   </group>
 
   <!-- A Bug navigator's range sensor on the map file (the world is /map itself). -->
