@@ -1,4 +1,5 @@
-"""Missions bench/sweep.py (seed 1) found failing, flown again: no contact, no cage violation."""
+"""Missions bench/sweep.py (seeds 1 and 2) found failing, flown again: no contact, no cage
+violation."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from dronenav.nodes.path_planner import MIN_CLEARANCE
+from dronenav.sim.quadrotor import DRONE_RADIUS
 from dronenav.stack import MissionConfig, MissionReport, run_mission
 
 # The sweep's random maps 4, 24 and 34 (``#`` an obstacle, row 0 at the top).
@@ -62,6 +65,22 @@ RANDOM34 = """
 ...................
 """
 
+# Seed 3's random map 5.
+RANDOM5_SEED3 = """
+.................
+.................
+.................
+.................
+.................
+...........#####.
+...........#####.
+...........#####.
+......##########.
+......##########.
+......##########.
+.................
+"""
+
 
 def write_map(folder: Path, name: str, rows: str, resolution: float) -> str:
     """The map drawn in ``rows``, with (0, 0) at its centre cell as the sweep writes it."""
@@ -92,7 +111,7 @@ def test_a_goal_by_an_obstacle_on_half_metre_cells_is_not_flown_into_it(tmp_path
     assert report.collisions == 0, report
     goal = report.goals[1]
     assert goal.reached, goal
-    assert "nearer than min_clearance (0.35 m)" in goal.reason, goal
+    assert f"nearer than min_clearance ({MIN_CLEARANCE:g} m)" in goal.reason, goal
     assert goal.min_clearance_m >= 0.3, goal
 
 
@@ -124,3 +143,31 @@ def test_a_goal_at_the_cage_height_is_refused_not_overshot(tmp_path: Path) -> No
     first, second = report.goals
     assert not first.reached and "refused by state_safety" in first.reason, first
     assert second.reached, second
+
+
+def test_theta_star_at_safe_distance_0_on_metre_cells_passes_no_corner_within_reach() -> None:
+    # Seed 2, mission 8905: the shortcut past the wall at y = 15 m grazed its corner
+    # (-5, 15); the path fell back to Theta*'s own segments there, one of which passed that
+    # corner at 0.08 m, and the drone hit it at (-4.94, 14.80).
+    report = fly("large0", [(-2.73, 22.87, 8.09)], safe_distance=0, planner="theta_star")
+    assert report.collisions == 0, report.collision_points
+    (goal,) = report.goals
+    assert goal.reached, goal
+    assert goal.min_clearance_m > DRONE_RADIUS + (MIN_CLEARANCE - DRONE_RADIUS) / 2, goal
+
+
+def test_a_walk_in_the_zone_along_a_wall_on_half_metre_cells_ends_before_it(tmp_path: Path) -> None:
+    # Seed 3, mission 62: the goal lies in the zone below the blocks; the path walked the zone
+    # down the blocks' side along cell centres 0.25 m from them (the goal cut kept only its end
+    # 0.35 m off), and on the turn into that walk the drone touched the wall at (3.93, 0.32).
+    report = fly(
+        write_map(tmp_path, "random5", RANDOM5_SEED3, 0.5),
+        [(3.32, -3.04, 0.75)],
+        safe_distance=1,
+        planner="greedy",
+    )
+    assert report.collisions == 0, report.collision_points
+    (goal,) = report.goals
+    assert goal.reached, goal
+    assert f"nearer than min_clearance ({MIN_CLEARANCE:g} m)" in goal.reason, goal
+    assert goal.min_clearance_m > DRONE_RADIUS + (MIN_CLEARANCE - DRONE_RADIUS) / 2, goal
