@@ -143,3 +143,48 @@ def test_sim_time_follows_clock_when_use_sim_time_is_set(master_uri: str) -> Non
             child.wait(timeout=10)
     finally:
         ros_tool(master_uri, "rosparam", "delete", "/use_sim_time")
+
+
+def test_a_callback_busy_when_rosnode_kill_stops_its_node_finishes_quietly(
+    master_uri: str,
+) -> None:
+    # rospy closes its topics as it shuts down: what a callback still in flight publishes then
+    # has nowhere to go, which is no error of the node's (no "callback ... raised" line)
+    with subprocess.Popen(
+        [sys.executable, str(HERE / "busy_node.py")],
+        cwd=ROOT,
+        env=ros_env(master_uri),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    ) as child:
+        try:
+            assert child.stdout is not None
+            seen: list[str] = []
+            for line in child.stdout:
+                seen.append(line)
+                if line.startswith("ready"):
+                    break
+            assert seen and seen[-1].startswith("ready"), seen
+            ros_tool(
+                master_uri,
+                "rostopic",
+                "pub",
+                "-1",
+                "/uav/input/goal",
+                "geometry_msgs/Vector3",
+                "{x: 1, y: 2, z: 5}",
+            )
+            for line in child.stdout:
+                seen.append(line)
+                if line.startswith("busy"):
+                    break
+            assert "killed" in ros_tool(master_uri, "rosnode", "kill", "/busy")
+            rest, _ = child.communicate(timeout=30)
+            out = "".join(seen) + rest
+            assert child.returncode == 0, out
+            assert "published" in out, out
+            assert "raised" not in out and "Traceback" not in out, out
+        finally:
+            if child.poll() is None:
+                child.kill()

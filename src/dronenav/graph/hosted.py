@@ -229,8 +229,14 @@ class HostedPublisher(PublisherHandle):
         self._owner, self.node, self.topic, self.latch = owner, node, topic, latch
         self.closed = False
 
-    def _check(self, msg: Message) -> None:
+    def _check(self, msg: Message) -> bool:
+        """Whether to send ``msg``: False when the transport is stopping and has closed this
+        publisher under a callback still in flight (its message has nowhere to go, and that is
+        no fault of the node's); refused as :func:`check_publish` says otherwise."""
+        if self.closed and self._owner.stopping:
+            return False
         check_publish(self.closed, self.node, self.topic.name, self.topic.msg_type, msg)
+        return True
 
     def subscriber_count(self) -> int:
         return self._owner._subscriber_count(self.topic)
@@ -275,6 +281,13 @@ class HostedTransport(Transport):
         self._timers: list[tuple[float, int, Timer]] = []
         self._seq = itertools.count(1)
         self._closing = False
+        self._close_begun = False  # set first thing in a transport's close()
+
+    @property
+    def stopping(self) -> bool:
+        """Whether this transport is shutting down (from the start of :meth:`close`)."""
+        with self._lock:
+            return self._closing or self._close_begun
 
     # --- what a transport adds ----------------------------------------------------------------
 

@@ -105,13 +105,18 @@ class _Publisher(HostedPublisher):
         self.ros_pub = ros_pub
 
     def publish(self, msg: Message) -> None:
-        self._check(msg)
+        if not self._check(msg):
+            return
         ros_msg = self._owner._convert.to_ros(msg)
         if self.latch:
             self.topic.latched = msg
         try:
             self.ros_pub.publish(ros_msg)
         except Exception as exc:  # rospy's serialization and closed-publisher errors
+            if self._owner.stopping:
+                # rosnode kill or Ctrl-C closed rospy's publishers under a callback still in
+                # flight: its message has nowhere to go, and that is no fault of the node's
+                return
             raise GraphError(f"cannot publish on {self.topic.name}: {exc}") from None
 
 
@@ -190,6 +195,7 @@ class Ros1Transport(HostedTransport):
         with self._lock:
             if self._closing:
                 return
+            self._close_begun = True
             nodes = list(self._nodes)
         for name in nodes:
             self.unregister_node(name)
@@ -535,6 +541,13 @@ class Ros1Transport(HostedTransport):
     def shutdown_requested(self) -> bool:
         """Whether ROS asked this process's rospy node to stop (``rosnode kill``)."""
         return bool(self._ros.rospy.core.is_shutdown_requested())
+
+    @property
+    def stopping(self) -> bool:
+        """Whether this transport or its rospy node is shutting down."""
+        return (
+            super().stopping or self.shutdown_requested or bool(self._ros.rospy.core.is_shutdown())
+        )
 
     def node_names(self) -> list[str]:
         with self._lock:

@@ -140,7 +140,8 @@ class _Publisher(HostedPublisher):
     _owner: BridgeTransport
 
     def publish(self, msg: Message) -> None:
-        self._check(msg)
+        if not self._check(msg):
+            return
         if self.latch:
             self.topic.latched = msg
         self._owner._send_text(
