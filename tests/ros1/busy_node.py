@@ -1,5 +1,5 @@
 """A dronenav node on a ROS 1 graph whose callback is still busy when ``rosnode kill`` stops it
-(run by test_launch.py).
+(run by test_interop.py).
 
 Node /busy: a goal on /uav/input/goal starts a callback that says ``busy``, waits until ROS has
 asked the process to stop, then publishes on /busy/done, as a planner finishing its work would.

@@ -159,32 +159,16 @@ def test_a_callback_busy_when_rosnode_kill_stops_its_node_finishes_quietly(
         text=True,
     ) as child:
         try:
-            assert child.stdout is not None
-            seen: list[str] = []
-            for line in child.stdout:
-                seen.append(line)
-                if line.startswith("ready"):
-                    break
-            assert seen and seen[-1].startswith("ready"), seen
-            ros_tool(
-                master_uri,
-                "rostopic",
-                "pub",
-                "-1",
-                "/uav/input/goal",
-                "geometry_msgs/Vector3",
-                "{x: 1, y: 2, z: 5}",
-            )
-            for line in child.stdout:
-                seen.append(line)
-                if line.startswith("busy"):
-                    break
+            out = Lines(child.stdout, "busy_node")
+            out.wait_for("ready", timeout_s=60)
+            goal = ["/uav/input/goal", "geometry_msgs/Vector3", "{x: 1, y: 2, z: 5}"]
+            ros_tool(master_uri, "rostopic", "pub", "-1", *goal)
+            out.wait_for("busy", timeout_s=30)
             assert "killed" in ros_tool(master_uri, "rosnode", "kill", "/busy")
-            rest, _ = child.communicate(timeout=30)
-            out = "".join(seen) + rest
-            assert child.returncode == 0, out
-            assert "published" in out, out
-            assert "raised" not in out and "Traceback" not in out, out
+            text = out.rest(timeout_s=30)
+            assert child.wait(timeout=10) == 0, text
+            assert "published" in text, text
+            assert "raised" not in text and "Traceback" not in text, text
         finally:
             if child.poll() is None:
                 child.kill()

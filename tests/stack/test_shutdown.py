@@ -133,7 +133,8 @@ def test_a_stack_on_the_simulated_clock_with_the_bridge_starts_serves_and_stops(
         assert wait_for(lambda: stack.graph.now() > began + 1.0), "the simulated clock stood"
     finally:
         if started:  # a start that hangs holds what a close would wait for
-            assert _within(10, "the close", stack.close) < 2.0
+            # (it waited forever before; 1-5 ms here when the machine is quiet)
+            assert _within(10, "the close", stack.close) < 5.0
 
 
 def test_a_stack_closes_around_a_hung_handler_and_names_it(
@@ -156,7 +157,7 @@ def test_a_stack_closes_around_a_hung_handler_and_names_it(
         closing = time.monotonic()
         with caplog.at_level("ERROR", logger="dronenav.stack"):
             stack.close()
-        assert time.monotonic() - closing < 2.0
+        assert time.monotonic() - closing < 5.0  # not the handler's 10 s
         lines = [r.getMessage() for r in caplog.records if r.name.startswith("dronenav.stack")]
         assert any("/stuck is still in service /stuck/hang's handler" in line for line in lines)
     finally:

@@ -325,18 +325,25 @@ class LocalGraph(Transport):
     def _answer_here(self, srv: _Service, request: Message) -> Message:
         """``srv``'s answer on this thread, once its node is free (for a caller that serves
         a node itself: a callback or a handler)."""
-        if srv.concurrent:
-            return self._answer(srv, request)
-        serial = self._serial(srv.node)
-        if not self._enter(serial, timeout=self.service_timeout):
-            raise ServiceError(
-                f"service {srv.name} did not answer within {self.service_timeout:g} s "
-                f"(service_timeout): {self._busy_with(srv.node, serial)}"
-            )
+        # The nested handler's caller (the one on this thread) waits for it: caller_waits()
+        # speaks of this call, not of the outer one this thread may be answering.
+        outer = getattr(self._here, "call", None)
+        self._here.call = None
         try:
-            return self._answer(srv, request)
+            if srv.concurrent:
+                return self._answer(srv, request)
+            serial = self._serial(srv.node)
+            if not self._enter(serial, timeout=self.service_timeout):
+                raise ServiceError(
+                    f"service {srv.name} did not answer within {self.service_timeout:g} s "
+                    f"(service_timeout): {self._busy_with(srv.node, serial)}"
+                )
+            try:
+                return self._answer(srv, request)
+            finally:
+                self._leave(serial)
         finally:
-            self._leave(serial)
+            self._here.call = outer
 
     def _answer_in_time(self, srv: _Service, request: Message) -> Message:
         """``srv``'s answer from a thread of its own, waited for ``service_timeout`` seconds."""

@@ -152,9 +152,10 @@ class Transport(abc.ABC):
     def caller_waits(self, *, commit: bool = False) -> bool:
         """Whether the caller of the service handler running on this thread still waits for
         its answer (False: it gave up, its time ran out). With ``commit`` a True answer also
-        promises the caller the answer, even when it comes after the caller's timeout: a
-        handler asks so right before it does what it cannot take back (a caller told that
-        its call failed must not find it done). The default knows no caller that gives up."""
+        promises the caller the answer, even when it comes after the caller's timeout (it then
+        waits one more ``service_timeout``): a handler asks so right before it does what it
+        cannot take back and what takes a moment (a caller told that its call failed must not
+        find it done). The default knows no caller that gives up."""
         return True
 
     @abc.abstractmethod

@@ -6,7 +6,9 @@ area it floods: on a 4000 x 4000 map the first waypoint arrives within half a se
 A*'s four million expansions take seconds. ``astar``, the lab's algorithm and the page's cell by
 cell search flood, stays registered: ``--planner astar``, ``planner:=astar``.
 
-It imports nothing, so every module of the package can read it without an import cycle.
+It imports nothing itself, so every module of the package can read it without an import
+cycle (importing it still runs the package's ``__init__``: the commands read it only once they
+run, so that ``dronenav --help`` loads no numpy).
 """
 
 from __future__ import annotations

@@ -157,12 +157,14 @@ def fly_plan(
     """``fly.launch`` with its ``map_file``, ``safe_distance``, ``planner`` and
     ``map_source`` args, and any ``extra_args`` (``unknown``, ``beams``, ...)."""
     if map_source not in MAP_SOURCES:
-        raise DronenavError(f"map_source must be file or sensed, got {map_source!r}")
+        raise DronenavError(
+            f"map_source must be {' or '.join(MAP_SOURCES)}, got {quote(map_source)}"
+        )
     args = {
         "map_file": map_file,
         "safe_distance": str(safe_distance),
         "planner": planner,
-        **({"map_source": map_source} if map_source != "file" else {}),
+        **({"map_source": map_source} if map_source != MAP_SOURCES[0] else {}),
         **(extra_args or {}),
     }
     return load_launch("fly.launch", args)

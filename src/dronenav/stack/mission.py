@@ -137,7 +137,9 @@ class MissionConfig:
         if not self.goals and not self.explore:
             raise MissionError("a mission needs at least one goal (or --explore)")
         if self.map_source not in MAP_SOURCES:
-            raise MissionError(f"map source must be file or sensed, got {self.map_source!r}")
+            raise MissionError(
+                f"map source must be {' or '.join(MAP_SOURCES)}, got {self.map_source!r}"
+            )
         if self.unknown not in (None, "free", "blocked"):
             raise MissionError(f"unknown must be free or blocked, got {self.unknown!r}")
         if self.save_map is not None and self.map_source != "sensed":

@@ -48,7 +48,7 @@ from dronenav.errors import DronenavError
 from dronenav.inputs import json_depth_problem
 from dronenav.planning import DEFAULT_PLANNER
 from dronenav.web.access import Access, Offered, shown, url_host
-from dronenav.web.bridge.protocol import DEFAULT_HOST
+from dronenav.web.bridge.defaults import DEFAULT_HOST
 from dronenav.web.maps_api import (
     MAP_FILE_SUFFIXES,
     PACKAGED,
