@@ -342,3 +342,32 @@ def test_a_handler_learns_whether_its_caller_still_waits() -> None:
     )
     graph.spin(0.2)
     assert heard == [True, False, True]
+
+
+def test_a_handler_called_from_a_handler_whose_caller_gave_up_is_still_waited_for() -> None:
+    # The inner call is made on the outer handler's thread, which waits for its answer: its
+    # handler must hear that, whatever became of the outer call's own caller.
+    graph = LocalGraph(service_timeout=0.3)
+    node = Node("node", graph)
+    heard: list[bool] = []
+    inner_done = threading.Event()
+
+    def inner(request: SetBoolRequest) -> SetBoolResponse:
+        heard.append(node.caller_waits())
+        return SetBoolResponse(success=True)
+
+    def outer(request: SetBoolRequest) -> SetBoolResponse:
+        time.sleep(0.5)  # past the timeout: the outer caller has given up
+        answer = graph.call_service("/inner", SetBool, SetBoolRequest(data=True))
+        inner_done.set()
+        return answer
+
+    node.create_service("/inner", SetBool, inner, concurrent=True)
+    node.create_service("/outer", SetBool, outer)  # serialized: it answers the inner call itself
+    try:
+        with pytest.raises(ServiceError, match=r"/outer did not answer within 0\.3 s"):
+            graph.call_service("/outer", SetBool, SetBoolRequest(data=True))
+        assert inner_done.wait(5), "the inner call never ended"
+        assert heard == [True]
+    finally:
+        graph.shutdown()
