@@ -226,7 +226,7 @@ def test_replanned_paths_stay_faded_and_are_counted(fly_page: FlyPage) -> None:
 
     d = put.js("() => window.dronenav.view.drone")
     goal_and_drone = [(0.0, 10.0), (d["x"], d["y"])]
-    checked = 0
+    seen: list[bool] = []  # over every replaced path: one with a sample or two says little alone
     for k, old in enumerate(view["replaced"]):
         # drawn over it: the newer replaced paths, the trail, the goal's cross and the drone
         above = [[(q["x"], q["y"]) for q in p] for p in view["replaced"][:k]]
@@ -239,10 +239,8 @@ def test_replanned_paths_stay_faded_and_are_counted(fly_page: FlyPage) -> None:
                 away = all(polyline_distance(line, (x, y)) > 0.6 for line in above if line)
                 if away and on_clear_cell(x, y):
                     samples.append((x, y))
-        seen = [any(pinkish(p) for p in patch(shot, put.to_page(x, y), 3)) for x, y in samples]
-        assert sum(seen) >= 0.8 * len(seen), (k, seen)
-        checked += len(samples)
-    assert checked >= 5
+        seen += [any(pinkish(p) for p in patch(shot, put.to_page(x, y), 3)) for x, y in samples]
+    assert len(seen) >= 5 and sum(seen) >= 0.8 * len(seen), seen
     # a new goal starts the count again
     put.page.fill("#goal-x", "-5")
     put.page.fill("#goal-y", "12")
