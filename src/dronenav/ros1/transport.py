@@ -66,13 +66,15 @@ _log = logging.getLogger("dronenav.ros1")
 #: rospy's own logger of refused connections (a publisher of another type on a topic).
 _ROSPY_INTERNAL = "rospy.internal"
 _SOCKET_TO = re.compile(r"Unable to initiate TCP/IP socket to \S+ \((\S+)\)")
+_SOCKET_CLOSED = re.compile(r"^Traceback[\s\S]*(OSError: \[Errno 9\] Bad file descriptor)")
 _TYPES_DIFFER = re.compile(r"topic types do not match: \[([^\]]*)\] vs\. \[([^\]]*)\]")
 
 
 class _RefusedPublishers(logging.Filter):
     """Turns rospy's report of a refused connection (a publisher of another type on a topic
     this process subscribes; rospy logs a traceback and retries with back-off) into one line
-    per publisher, through the subscribing dronenav nodes' logs (and /rosout)."""
+    per publisher, through the subscribing dronenav nodes' logs (and /rosout); and leaves out
+    the traceback of a connection whose socket rospy closed under its reader as it stopped."""
 
     def __init__(self, owner: Ros1Transport) -> None:
         super().__init__()
@@ -82,6 +84,11 @@ class _RefusedPublishers(logging.Filter):
 
     def filter(self, record: logging.LogRecord) -> bool:
         text = record.getMessage()
+        if self._owner.stopping and _SOCKET_CLOSED.search(text):
+            # rospy closes its connections' sockets under their reader threads as it shuts
+            # down (rosnode kill, Ctrl-C) and logs the reader's traceback: a race of rospy's
+            # shutdown, not a fault of the node's
+            return False
         if "topic types do not match" not in text:
             return True
         uri = _SOCKET_TO.search(text)
