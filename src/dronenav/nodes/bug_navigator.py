@@ -35,7 +35,10 @@ import numpy as np
 from dronenav.msgs import LaserScan, MapMetaData, Path, PoseStamped, String, Vector3
 from dronenav.nodes._common import StackNode, vector_problem
 from dronenav.nodes.state_safety import map_bounds
-from dronenav.planning.bugs import BUG_ALGORITHMS, BugNavigator, BugParams, fence_ranges
+from dronenav.planning.bugs import BugNavigator, BugParams, fence_ranges
+
+#: BugParams' defaults (frozen), which the node's parameters start from.
+_NAVIGATOR = BugParams()
 
 
 @dataclass(frozen=True)
@@ -53,19 +56,16 @@ class BugNavigatorParams:
         track_spacing: metres between the poses of the track on ``/uav/path``.
     """
 
-    algorithm: str = "bug1"
-    follow_distance: float = 1.0
-    step: float = 0.8
-    goal_tolerance: float = 0.5
-    point_tolerance: float = 0.6
-    max_travel: float = 500.0
+    # the navigator's own defaults and checks are BugParams' (one source)
+    algorithm: str = _NAVIGATOR.algorithm
+    follow_distance: float = _NAVIGATOR.follow_distance
+    step: float = _NAVIGATOR.step
+    goal_tolerance: float = _NAVIGATOR.goal_tolerance
+    point_tolerance: float = _NAVIGATOR.point_tolerance
+    max_travel: float = _NAVIGATOR.max_travel
     track_spacing: float = 0.5
 
     def __post_init__(self) -> None:
-        if self.algorithm not in BUG_ALGORITHMS:
-            raise ValueError(
-                f"algorithm must be one of {', '.join(BUG_ALGORITHMS)}, got {self.algorithm!r}"
-            )
         if not (math.isfinite(self.track_spacing) and self.track_spacing > 0):
             raise ValueError(f"track_spacing must be positive metres, got {self.track_spacing}")
         self.bug_params(10.0)  # the navigator's own checks, once
